@@ -1,0 +1,286 @@
+"""Component catalogues: the thesis's candidate tables as package data, and users' CSVs.
+
+A catalogue is three CSV files (motors, gearheads, springs), one row per component, SI
+units.  Loading validates every cell first and builds objects only when the whole file is
+clean, so a bad file is rejected whole with an error naming file, row and column.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ._components import Gearhead, Motor, Spring, motor_viscous_friction, torque_constant
+from ._errors import CatalogError, UnknownComponentError
+
+_Check = Callable[[float], str | None]
+
+
+def _positive(value: float) -> str | None:
+    return None if value > 0 else f"must be > 0, got {value:g}"
+
+
+def _non_negative(value: float) -> str | None:
+    return None if value >= 0 else f"must be >= 0, got {value:g}"
+
+
+def _efficiency(value: float) -> str | None:
+    return None if 0 < value <= 1 else f"must be in (0, 1], got {value:g}"
+
+
+@dataclass(frozen=True)
+class _Column:
+    name: str
+    required: bool = True
+    number: bool = True
+    check: _Check | None = None
+
+
+_TEXT = dict(number=False)
+_META = (
+    _Column("id", **_TEXT),
+    _Column("name", required=False, **_TEXT),
+    _Column("table", required=False, **_TEXT),
+    _Column("row", required=False, **_TEXT),
+)
+MOTOR_COLUMNS = _META + (
+    _Column("power_W", required=False, check=_non_negative),
+    _Column("nominal_voltage_V", check=_positive),
+    _Column("mass_kg", check=_positive),
+    _Column("rotor_inertia_kgm2", check=_positive),
+    _Column("viscous_friction_Nms_rad", required=False, check=_non_negative),
+    _Column("no_load_current_A", required=False, check=_non_negative),
+    _Column("no_load_speed_rad_s", check=_positive),
+    _Column("stall_torque_Nm", check=_positive),
+    _Column("torque_constant_Nm_A", required=False, check=_positive),
+    _Column("resistance_ohm", required=False, check=_positive),
+)
+GEARHEAD_COLUMNS = _META + (
+    _Column("mass_kg", check=_positive),
+    _Column("inertia_kgm2", check=_positive),
+    _Column("ratio", check=_positive),
+    _Column("efficiency", check=_efficiency),
+)
+SPRING_COLUMNS = _META + (
+    _Column("stiffness_Nm_rad", check=_positive),
+    _Column("mass_kg", required=False, check=_non_negative),
+)
+
+
+def _read_rows(path: Path | str, text: str, columns: Sequence[_Column]) -> list[dict[str, Any]]:
+    """Parse and validate CSV text; return one dict per row or raise CatalogError."""
+    reader = csv.DictReader(text.splitlines())
+    header = reader.fieldnames or []
+    if not header:
+        raise CatalogError(str(path), None, None, "file is empty (no header row)")
+    known = {c.name for c in columns}
+    for name in header:
+        if name not in known:
+            raise CatalogError(
+                str(path), None, name, f"unknown column; valid columns: {', '.join(sorted(known))}"
+            )
+    for column in columns:
+        if column.required and column.name not in header:
+            raise CatalogError(str(path), None, column.name, "required column is missing")
+    rows: list[dict[str, Any]] = []
+    seen: dict[str, int] = {}
+    for index, raw in enumerate(reader, start=1):
+        if None in raw:
+            raise CatalogError(str(path), index, None, "row has more cells than the header")
+        row: dict[str, Any] = {}
+        for column in columns:
+            cell = (raw.get(column.name) or "").strip()
+            if cell == "":
+                if column.required:
+                    raise CatalogError(str(path), index, column.name, "value is missing")
+                row[column.name] = None
+                continue
+            if not column.number:
+                row[column.name] = cell
+                continue
+            try:
+                value = float(cell)
+            except ValueError:
+                raise CatalogError(
+                    str(path), index, column.name, f"not a number: {cell!r}"
+                ) from None
+            if not math.isfinite(value):
+                raise CatalogError(str(path), index, column.name, f"not a finite number: {cell!r}")
+            problem = column.check(value) if column.check else None
+            if problem:
+                raise CatalogError(str(path), index, column.name, problem)
+            row[column.name] = value
+        if row["id"] in seen:
+            raise CatalogError(
+                str(path), index, "id", f"duplicate id {row['id']!r} (first on row {seen[row['id']]})"
+            )
+        seen[row["id"]] = index
+        rows.append(row)
+    return rows
+
+
+def _source(row: dict[str, Any]) -> str:
+    if row.get("table"):
+        return f"Table {row['table']}, row {row.get('row') or '?'}"
+    return ""
+
+
+def _motor(path: Path | str, index: int, row: dict[str, Any]) -> Motor:
+    friction = row["viscous_friction_Nms_rad"]
+    kt = row["torque_constant_Nm_A"]
+    if friction is None:
+        if row["no_load_current_A"] is None:
+            raise CatalogError(
+                str(path),
+                index,
+                "viscous_friction_Nms_rad",
+                "give viscous_friction_Nms_rad or no_load_current_A (Eq. 2.1)",
+            )
+        kt_used = kt or torque_constant(row["nominal_voltage_V"], row["no_load_speed_rad_s"])
+        friction = motor_viscous_friction(
+            kt_used, row["no_load_current_A"], row["no_load_speed_rad_s"]
+        )
+    return Motor(
+        id=row["id"],
+        name=row["name"] or row["id"],
+        mass=row["mass_kg"],
+        rotor_inertia=row["rotor_inertia_kgm2"],
+        viscous_friction=friction,
+        no_load_speed=row["no_load_speed_rad_s"],
+        stall_torque=row["stall_torque_Nm"],
+        nominal_voltage=row["nominal_voltage_V"],
+        power=row["power_W"] if row["power_W"] is not None else float("nan"),
+        kt=kt,
+        resistance=row["resistance_ohm"],
+        source=_source(row),
+    )
+
+
+def _gearhead(path: Path | str, index: int, row: dict[str, Any]) -> Gearhead:
+    return Gearhead(
+        id=row["id"],
+        name=row["name"] or row["id"],
+        mass=row["mass_kg"],
+        inertia=row["inertia_kgm2"],
+        ratio=row["ratio"],
+        efficiency=row["efficiency"],
+        source=_source(row),
+    )
+
+
+def _spring(path: Path | str, index: int, row: dict[str, Any]) -> Spring:
+    return Spring(
+        id=row["id"],
+        name=row["name"] or row["id"],
+        stiffness=row["stiffness_Nm_rad"],
+        mass=row["mass_kg"] or 0.0,
+        source=_source(row),
+    )
+
+
+def _load(path: Path | str, text: str, columns, build) -> tuple:
+    rows = _read_rows(path, text, columns)
+    return tuple(build(path, index, row) for index, row in enumerate(rows, start=1))
+
+
+def _read_text(path: Path | str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8-sig")
+    except OSError as error:
+        raise CatalogError(str(path), None, None, f"cannot read file: {error.strerror}") from None
+
+
+def load_motors(path: Path | str) -> tuple[Motor, ...]:
+    """Load a motor catalogue CSV (columns: see ``MOTOR_COLUMNS`` and the README)."""
+    return _load(path, _read_text(path), MOTOR_COLUMNS, _motor)
+
+
+def load_gearheads(path: Path | str) -> tuple[Gearhead, ...]:
+    """Load a gearhead catalogue CSV."""
+    return _load(path, _read_text(path), GEARHEAD_COLUMNS, _gearhead)
+
+
+def load_springs(path: Path | str) -> tuple[Spring, ...]:
+    """Load a spring catalogue CSV."""
+    return _load(path, _read_text(path), SPRING_COLUMNS, _spring)
+
+
+def _find(items: Iterable, component_id: str, kind: str):
+    for item in items:
+        if item.id == component_id:
+            return item
+    valid = ", ".join(item.id for item in items)
+    raise UnknownComponentError(f"no {kind} with id {component_id!r}; valid ids: {valid}")
+
+
+@dataclass(frozen=True)
+class Catalog:
+    """Motors, gearheads and springs to choose from.
+
+    Parameters
+    ----------
+    motors, gearheads, springs : tuple
+        The components, in file order.
+    """
+
+    motors: tuple[Motor, ...] = ()
+    gearheads: tuple[Gearhead, ...] = ()
+    springs: tuple[Spring, ...] = ()
+
+    def motor(self, component_id: str) -> Motor:
+        """The motor with this id (the error lists the valid ids)."""
+        return _find(self.motors, component_id, "motor")
+
+    def gearhead(self, component_id: str) -> Gearhead:
+        """The gearhead with this id."""
+        return _find(self.gearheads, component_id, "gearhead")
+
+    def spring(self, component_id: str) -> Spring:
+        """The spring with this id."""
+        return _find(self.springs, component_id, "spring")
+
+    def from_table(self, table: str) -> Catalog:
+        """The components the thesis lists in one table, e.g. ``"4.1"``.
+
+        Table 4.6 repeats Table 4.4's gearheads and springs, so those come from 4.4.
+        """
+        shared = {"4.6": "4.4"}.get(table, table)
+
+        def pick(items, wanted):
+            return tuple(i for i in items if i.source.startswith(f"Table {wanted},"))
+
+        return Catalog(
+            pick(self.motors, table), pick(self.gearheads, shared), pick(self.springs, shared)
+        )
+
+
+def load_catalog(
+    motors: Path | str | None = None,
+    gearheads: Path | str | None = None,
+    springs: Path | str | None = None,
+) -> Catalog:
+    """Load a catalogue from up to three CSV files; a missing file gives an empty part."""
+    return Catalog(
+        load_motors(motors) if motors else (),
+        load_gearheads(gearheads) if gearheads else (),
+        load_springs(springs) if springs else (),
+    )
+
+
+def thesis_catalog() -> Catalog:
+    """Every candidate of Tables 3.1, 4.1, 4.3, 4.4 and 4.6, as shipped with jointlab."""
+    data = resources.files("jointlab") / "data"
+    parts = []
+    for name, columns, build in (
+        ("motors.csv", MOTOR_COLUMNS, _motor),
+        ("gearheads.csv", GEARHEAD_COLUMNS, _gearhead),
+        ("springs.csv", SPRING_COLUMNS, _spring),
+    ):
+        resource = data / name
+        parts.append(_load(f"jointlab/data/{name}", resource.read_text("utf-8"), columns, build))
+    return Catalog(*parts)

@@ -1,0 +1,226 @@
+"""Motor, gearhead and spring models with the derived quantities of thesis Sec. 2.2.
+
+Pure functions implement the formulas; the frozen dataclasses bundle catalogue parameters
+and forward to them.  Everything is SI: N·m, rad/s, kg, kg·m², N·m·s/rad, Ω, V.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+def torque_constant(nominal_voltage: float, no_load_speed: float) -> float:
+    """Torque constant of an ideal DC/EC motor from its no-load point.
+
+    Parameters
+    ----------
+    nominal_voltage : float
+        Nominal terminal voltage. [V]
+    no_load_speed : float
+        Speed at zero load and nominal voltage. [rad/s]
+
+    Returns
+    -------
+    float
+        Kt = V / ω_nl (SPEC-NOTES, "Components"). [N·m/A]
+    """
+    return nominal_voltage / no_load_speed
+
+
+def winding_resistance(nominal_voltage: float, stall_torque: float, kt: float) -> float:
+    """Terminal resistance from the stall point: R = Kt V / τ_stall. [Ω]
+
+    Parameters
+    ----------
+    nominal_voltage : float
+        Nominal terminal voltage. [V]
+    stall_torque : float
+        Torque at zero speed and nominal voltage. [N·m]
+    kt : float
+        Torque constant. [N·m/A]
+    """
+    return kt * nominal_voltage / stall_torque
+
+
+def motor_viscous_friction(kt: float, no_load_current: float, no_load_speed: float) -> float:
+    """Viscous friction coefficient from the no-load current (thesis Eq. 2.1).
+
+    τ_f = Kt I_nl = B ω_nl, so B = Kt I_nl / ω_nl. [N·m·s/rad]
+
+    Parameters
+    ----------
+    kt : float
+        Torque constant. [N·m/A]
+    no_load_current : float
+        Current drawn at no-load speed. [A]
+    no_load_speed : float
+        Speed at zero load. [rad/s]
+    """
+    return kt * no_load_current / no_load_speed
+
+
+def gearbox_viscous_friction(efficiency: float, stall_torque: float, no_load_speed: float) -> float:
+    """Gearbox friction as a viscous coefficient on the motor shaft (thesis Eq. 2.2).
+
+    B_g = (1 − η) τ_stall / ω_nl, with the driving motor's stall torque and no-load speed.
+
+    Parameters
+    ----------
+    efficiency : float
+        Gearbox efficiency η in (0, 1]. [-]
+    stall_torque : float
+        Stall torque of the motor that drives the gearbox. [N·m]
+    no_load_speed : float
+        No-load speed of that motor. [rad/s]
+
+    Returns
+    -------
+    float
+        Friction coefficient referred to the motor shaft. [N·m·s/rad]
+    """
+    return (1.0 - efficiency) * stall_torque / no_load_speed
+
+
+def copper_loss_power(motor_torque, kt, resistance):
+    """Joule heating power (τ_m / Kt)² R (thesis Sec. 4.1.1, E3). [W]
+
+    Parameters
+    ----------
+    motor_torque : float or ndarray
+        Torque produced by the motor at its shaft. [N·m]
+    kt : float or ndarray
+        Torque constant. [N·m/A]
+    resistance : float or ndarray
+        Winding resistance. [Ω]
+    """
+    current = motor_torque / kt
+    return current * current * resistance
+
+
+def viscous_loss_power(damping, speed):
+    """Power dissipated by viscous friction, B ω². [W]
+
+    Parameters
+    ----------
+    damping : float or ndarray
+        Viscous coefficient. [N·m·s/rad]
+    speed : float or ndarray
+        Shaft speed at which the coefficient acts. [rad/s]
+    """
+    return damping * speed * speed
+
+
+@dataclass(frozen=True)
+class Motor:
+    """A brushless motor from a catalogue (Maxon-style datasheet values, SI units).
+
+    Parameters
+    ----------
+    id : str
+        Unique catalogue id.
+    name : str
+        Human-readable name.
+    mass : float
+        Motor mass. [kg]
+    rotor_inertia : float
+        Rotor inertia. [kg·m²]
+    viscous_friction : float
+        Viscous friction coefficient B_m at the shaft. [N·m·s/rad]
+    no_load_speed : float
+        ω_nl at nominal voltage. [rad/s]
+    stall_torque : float
+        τ_stall at nominal voltage. [N·m]
+    nominal_voltage : float
+        Nominal voltage. [V]
+    power : float
+        Nominal power class (informative only). [W]
+    kt : float or None
+        Torque constant; None derives it as V / ω_nl. [N·m/A]
+    resistance : float or None
+        Winding resistance; None derives it as Kt V / τ_stall. [Ω]
+    source : str
+        Where the row comes from (e.g. "Table 4.1, row 5").
+    """
+
+    id: str
+    name: str
+    mass: float
+    rotor_inertia: float
+    viscous_friction: float
+    no_load_speed: float
+    stall_torque: float
+    nominal_voltage: float
+    power: float = float("nan")
+    kt: float | None = None
+    resistance: float | None = None
+    source: str = ""
+
+    @property
+    def torque_constant(self) -> float:
+        """Torque constant Kt. [N·m/A]"""
+        if self.kt is not None:
+            return self.kt
+        return torque_constant(self.nominal_voltage, self.no_load_speed)
+
+    @property
+    def winding_resistance(self) -> float:
+        """Winding resistance R. [Ω]"""
+        if self.resistance is not None:
+            return self.resistance
+        return winding_resistance(self.nominal_voltage, self.stall_torque, self.torque_constant)
+
+
+@dataclass(frozen=True)
+class Gearhead:
+    """A planetary gearhead.
+
+    Parameters
+    ----------
+    id, name : str
+        Catalogue id and name.
+    mass : float
+        Mass. [kg]
+    inertia : float
+        Inertia at the input (motor) shaft. [kg·m²]
+    ratio : float
+        Reduction ratio n (output speed = input speed / n). [-]
+    efficiency : float
+        Efficiency η in (0, 1]. [-]
+    source : str
+        Where the row comes from.
+    """
+
+    id: str
+    name: str
+    mass: float
+    inertia: float
+    ratio: float
+    efficiency: float
+    source: str = ""
+
+    def viscous_friction(self, motor: Motor) -> float:
+        """Friction referred to the motor shaft when driven by `motor` (Eq. 2.2). [N·m·s/rad]"""
+        return gearbox_viscous_friction(self.efficiency, motor.stall_torque, motor.no_load_speed)
+
+
+@dataclass(frozen=True)
+class Spring:
+    """A torsional spring of a series elastic actuator.
+
+    Parameters
+    ----------
+    id, name : str
+        Catalogue id and name.
+    stiffness : float
+        Torsional stiffness k. [N·m/rad]
+    mass : float
+        Mass (the thesis neglects it). [kg]
+    source : str
+        Where the row comes from.
+    """
+
+    id: str
+    name: str
+    stiffness: float
+    mass: float = 0.0
+    source: str = ""

@@ -1,0 +1,34 @@
+"""Exception hierarchy of jointlab (each subclasses a builtin)."""
+
+from __future__ import annotations
+
+
+class JointlabError(Exception):
+    """Base class of every error jointlab raises on purpose."""
+
+
+class CatalogError(JointlabError, ValueError):
+    """A catalogue file is malformed; the message names file, row and column."""
+
+    def __init__(self, path: str, row: int | None, column: str | None, problem: str) -> None:
+        self.path = path
+        self.row = row
+        self.column = column
+        self.problem = problem
+        where = str(path)
+        if row is not None:
+            where += f", row {row}"
+        if column is not None:
+            where += f", column '{column}'"
+        super().__init__(f"{where}: {problem}")
+
+
+class UnknownComponentError(JointlabError, KeyError):
+    """A component id is not in the catalogue; the message lists the valid ids."""
+
+    def __str__(self) -> str:  # KeyError quotes its argument; keep the message readable
+        return str(self.args[0])
+
+
+class InfeasibleDesignError(JointlabError, ValueError):
+    """A design breaks a limit that the caller asked to enforce."""

@@ -1,0 +1,324 @@
+"""Result objects: metrics of a batch, and one simulation with its time series."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from ._metrics import moving_average, phase_lag
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+Window = Literal["full", "steady"]
+"""Integration window of a metric: the whole run, or the steady window [steady_from, end]."""
+
+
+def _window(window: str) -> str:
+    if window not in ("full", "steady"):
+        raise ValueError(f"window must be 'full' or 'steady', got {window!r}")
+    return window
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """Metrics of every case of a :func:`simulate` call, in the order given.
+
+    Diverged candidates keep ``status == "diverged"`` and a ``message``; their metrics are
+    NaN in arrays and missing (``<NA>`` / JSON ``null``) in tables, never silent.
+    """
+
+    cases: tuple
+    options: Any
+    motor_names: tuple[str, ...]
+    status: np.ndarray
+    message: np.ndarray
+    substeps: np.ndarray
+    integrals_full: dict[str, np.ndarray]
+    integrals_steady: dict[str, np.ndarray]
+    peak_torque: np.ndarray
+    peak_speed: np.ndarray
+    stall_torque: np.ndarray
+    no_load_speed: np.ndarray
+    series: dict[str, np.ndarray]
+
+    @classmethod
+    def collect(cls, collector, cases, nsub) -> BatchResult:
+        offset = collector.n_dynamic
+        ok = (collector.status == "ok")[:, None]
+        full, steady = {}, {}
+        for name, sl in collector.slices.items():
+            if sl.start < offset or sl.stop == sl.start:
+                continue
+            local = slice(sl.start - offset, sl.stop - offset)
+            end = collector.final[:, local]
+            full[name] = np.where(ok, end, np.nan)
+            steady[name] = np.where(ok, end - collector.steady[:, local], np.nan)
+        motors = [case.motors for case in cases]
+        return cls(
+            cases=tuple(cases),
+            options=collector.options,
+            motor_names=tuple(name for name, _ in motors[0]),
+            status=collector.status,
+            message=collector.message,
+            substeps=np.asarray(nsub),
+            integrals_full=full,
+            integrals_steady=steady,
+            peak_torque=np.where(ok, collector.peak_torque, np.nan),
+            peak_speed=np.where(ok, collector.peak_speed, np.nan),
+            stall_torque=np.array([[d.motor.stall_torque for _, d in m] for m in motors]),
+            no_load_speed=np.array([[d.motor.no_load_speed for _, d in m] for m in motors]),
+            series=collector.series,
+        )
+
+    def __len__(self) -> int:
+        return len(self.cases)
+
+    def __getitem__(self, index: int) -> SimulationResult:
+        if not -len(self) <= index < len(self):
+            raise IndexError(f"index {index} out of range for {len(self)} cases")
+        return SimulationResult(self, index % len(self))
+
+    @property
+    def ok(self) -> np.ndarray:
+        """True where the candidate did not diverge."""
+        return self.status == "ok"
+
+    @property
+    def time(self) -> np.ndarray:
+        """Output sample times. [s]"""
+        o = self.options
+        return np.arange(o.n_samples) * o.output_step
+
+    def _duration(self, window: str) -> float:
+        o = self.options
+        start = 0.0 if _window(window) == "full" else o.steady_index * o.output_step
+        return (o.n_samples - 1) * o.output_step - start
+
+    def integral(self, name: str, window: Window = "steady") -> np.ndarray:
+        """Time integral of an accumulated quantity, e.g. 'heat' per motor. Shape (batch, n)."""
+        table = self.integrals_full if _window(window) == "full" else self.integrals_steady
+        return table[name]
+
+    def heat(self, window: Window = "steady") -> np.ndarray:
+        """Joule heat ∫(τ_m/Kt)² R dt per motor. [J], shape (batch, n_motors)"""
+        return self.integral("heat", window)
+
+    def friction(self, window: Window = "steady") -> np.ndarray:
+        """Motor and gearbox friction loss ∫(B_m + B_g) ω_m² dt per motor. [J]"""
+        return self.integral("friction", window)
+
+    def total_loss(self, window: Window = "steady") -> np.ndarray:
+        """Heat plus friction over all motors. [J], shape (batch,)"""
+        return (self.heat(window) + self.friction(window)).sum(axis=1)
+
+    def rms_error(self, window: Window = "full") -> np.ndarray:
+        """RMS position tracking error per joint. [rad], shape (batch, n_joints)"""
+        return np.sqrt(self.integral("pos_err2", window) / self._duration(window))
+
+    def rms_torque_error(self, window: Window = "full") -> np.ndarray:
+        """RMS of demand minus delivered joint torque per joint. [N·m]"""
+        return np.sqrt(self.integral("torque_err2", window) / self._duration(window))
+
+    def rms_sea_error(self, window: Window = "full") -> np.ndarray:
+        """RMS of the SEA's demand minus its spring torque per joint. [N·m]"""
+        if "sea_err2" not in self.integrals_full:
+            raise ValueError("this batch has no series elastic drive")
+        return np.sqrt(self.integral("sea_err2", window) / self._duration(window))
+
+    @property
+    def torque_ok(self) -> np.ndarray:
+        """Peak motor torque within stall torque over the steady window, per motor."""
+        return self.peak_torque <= self.stall_torque * (1 + 1e-9)
+
+    @property
+    def speed_ok(self) -> np.ndarray:
+        """Peak motor speed within no-load speed over the steady window, per motor."""
+        return self.peak_speed <= self.no_load_speed * (1 + 1e-9)
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """Every motor within its stall torque and no-load speed (steady window)."""
+        return self.ok & (self.torque_ok & self.speed_ok).all(axis=1)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per case: status, RMS error, energies and peaks per motor."""
+        import pandas as pd
+
+        rows = [self[i].summary_row() for i in range(len(self))]
+        frame = pd.DataFrame(rows)
+        numeric = frame.select_dtypes("number").columns
+        return frame.astype({c: "Float64" for c in numeric})
+
+
+def _num(value: float) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """One case of a batch: metrics, time series and plots."""
+
+    batch: BatchResult
+    index: int
+
+    @property
+    def case(self):
+        return self.batch.cases[self.index]
+
+    @property
+    def status(self) -> str:
+        return str(self.batch.status[self.index])
+
+    @property
+    def message(self) -> str:
+        return str(self.batch.message[self.index])
+
+    def rms_error(self, window: Window = "full") -> float:
+        """RMS position error of the first joint. [rad]"""
+        return float(self.batch.rms_error(window)[self.index, 0])
+
+    @property
+    def phase_lag(self) -> float:
+        """Delay of the link angle behind the reference over the steady window. [s]
+
+        NaN without recorded series, a non-sinusoidal reference or a non-position demand.
+        """
+        b = self.batch
+        ref = self.case.reference
+        if not b.series or b.options.demand != "position" or ref.frequency_hz <= 0:
+            return math.nan
+        start = b.options.steady_index
+        t = b.time[start:]
+        return phase_lag(
+            t,
+            b.series["reference"][self.index, start:, 0],
+            b.series["q"][self.index, start:, 0],
+            ref.frequency_hz,
+        )
+
+    def energy(self, window: Window = "steady") -> dict[str, float]:
+        """Heat, friction and total loss over all motors. [J]"""
+        heat = float(self.batch.heat(window)[self.index].sum())
+        friction = float(self.batch.friction(window)[self.index].sum())
+        return {"heat_J": heat, "friction_J": friction, "total_J": heat + friction}
+
+    def motors(self) -> list[dict[str, Any]]:
+        """Per motor: losses (steady and full), peaks over the steady window, limits."""
+        b, i = self.batch, self.index
+        out = []
+        for m, name in enumerate(b.motor_names):
+            out.append(
+                {
+                    "name": name,
+                    "heat_J": _num(b.heat("steady")[i, m]),
+                    "friction_J": _num(b.friction("steady")[i, m]),
+                    "heat_full_J": _num(b.heat("full")[i, m]),
+                    "friction_full_J": _num(b.friction("full")[i, m]),
+                    "peak_torque_Nm": _num(b.peak_torque[i, m]),
+                    "stall_torque_Nm": float(b.stall_torque[i, m]),
+                    "peak_speed_rad_s": _num(b.peak_speed[i, m]),
+                    "no_load_speed_rad_s": float(b.no_load_speed[i, m]),
+                    "feasible": bool(b.ok[i] and b.torque_ok[i, m] and b.speed_ok[i, m]),
+                }
+            )
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of ``jointlab simulate arm --json`` (schema in the README)."""
+        b, o = self.batch, self.batch.options
+
+        def energies(window):
+            return {k: _num(v) for k, v in self.energy(window).items()}
+
+        return {
+            "status": self.status,
+            "message": self.message,
+            "rms_error_rad": _num(self.rms_error("full")),
+            "rms_error_steady_rad": _num(self.rms_error("steady")),
+            "phase_lag_s": _num(self.phase_lag),
+            "energy": {
+                "full": energies("full"),
+                "steady": energies("steady"),
+                "steady_window_s": [o.steady_index * o.output_step, o.duration],
+            },
+            "motors": self.motors(),
+            "feasible": bool(b.feasible[self.index]),
+            "substeps_per_sample": int(b.substeps[self.index]),
+        }
+
+    def summary_row(self) -> dict[str, Any]:
+        """Flat dict of the main metrics (one row of :meth:`BatchResult.to_pandas`)."""
+        row: dict[str, Any] = {"status": self.status, "message": self.message}
+        row["rms_error_rad"] = self.rms_error("full")
+        row["rms_error_steady_rad"] = self.rms_error("steady")
+        for window in ("full", "steady"):
+            for k, v in self.energy(window).items():
+                row[f"{k[:-2]}_{window}_J"] = v
+        for m in self.motors():
+            for key in ("heat_J", "friction_J", "peak_torque_Nm", "peak_speed_rad_s"):
+                row[f"{m['name']}_{key}"] = m[key]
+            row[f"{m['name']}_feasible"] = m["feasible"]
+        row["feasible"] = bool(self.batch.feasible[self.index])
+        return row
+
+    def _series(self) -> dict[str, np.ndarray]:
+        b = self.batch
+        if not b.series:
+            raise ValueError("no time series: simulate with SimOptions(record=True)")
+        return {k: v[self.index] for k, v in b.series.items()}
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Time series: t, q, dq, ddq, reference, demand, joint torque, motor torques/speeds."""
+        import pandas as pd
+
+        s = self._series()
+        nj = s["q"].shape[1]
+        columns: dict[str, np.ndarray] = {"t": self.batch.time}
+
+        def joint_name(base, j):
+            return base if nj == 1 else f"{base}{j + 1}"
+
+        for key in ("q", "dq", "ddq", "reference", "demand", "joint_torque",
+                    "sea_demand", "spring_torque"):
+            if key in s:
+                for j in range(nj):
+                    columns[joint_name(key, j)] = s[key][:, j]
+        for m, name in enumerate(self.batch.motor_names):
+            columns[f"{name}_torque"] = s["motor_torque"][:, m]
+            columns[f"{name}_speed"] = s["motor_speed"][:, m]
+        return pd.DataFrame(columns)
+
+    def power(self, window_s: float | None = None) -> pd.DataFrame:
+        """Heat and friction power per motor over time, optionally moving-averaged. [W]
+
+        Parameters
+        ----------
+        window_s : float, optional
+            Moving-average window for plotting (the thesis's "2 Hz-sized window" is
+            ambiguous; SPEC-NOTES). Energies never use it. [s]
+        """
+        import pandas as pd
+
+        s = self._series()
+        columns: dict[str, np.ndarray] = {"t": self.batch.time}
+        for m, (name, drive) in enumerate(self.case.motors):
+            tau, w = s["motor_torque"][:, m], s["motor_speed"][:, m]
+            heat = (tau / drive.motor.torque_constant) ** 2 * drive.motor.winding_resistance
+            friction = drive.damping * w**2
+            if window_s:
+                n = max(1, int(round(window_s / self.batch.options.output_step)))
+                heat, friction = moving_average(heat, n), moving_average(friction, n)
+            columns[f"{name}_heat_W"] = heat
+            columns[f"{name}_friction_W"] = friction
+        return pd.DataFrame(columns)
+
+    def plot(self, ax=None):
+        """Tracking, torques and power; see :func:`jointlab.plotting.plot_simulation`."""
+        from .plotting import plot_simulation
+
+        return plot_simulation(self, ax=ax)

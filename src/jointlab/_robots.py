@@ -1,0 +1,97 @@
+"""Robots the joints drive.  Here: the 1-DOF arm of thesis Sec. 2.3 (a pendulum).
+
+A robot supplies, batched over candidates, its mass matrix M(q), its bias forces
+(gravity, Coriolis) and its potential energy; actuators add their own terms on top.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+GRAVITY = 9.81
+"""Gravitational acceleration used by the thesis. [m/s²]"""
+
+
+@dataclass(frozen=True)
+class Arm:
+    """The 1-DOF arm: one rigid link on a horizontal axis, q = 0 horizontal (Eq. 2.3).
+
+    Parameters
+    ----------
+    link_mass : float
+        Link mass m_l. [kg]
+    link_inertia : float
+        Link inertia I_l about the joint axis. [kg·m²]
+    com_distance : float
+        Joint-to-centre-of-mass distance d_l (0.15 m, SPEC-NOTES). [m]
+    length : float
+        Link length L, where an end-effector load sits. [m]
+    joint_friction : float
+        Viscous joint friction f_v. [N·m·s/rad]
+    load_mass : float
+        Point mass at the link tip. [kg]
+    gravity : float
+        Gravitational acceleration. [m/s²]
+    """
+
+    link_mass: float = 1.0
+    link_inertia: float = 0.03
+    com_distance: float = 0.15
+    length: float = 0.3
+    joint_friction: float = 0.0
+    load_mass: float = 0.0
+    gravity: float = GRAVITY
+
+    n_joints: ClassVar[int] = 1
+
+    def __post_init__(self) -> None:
+        for name in ("link_mass", "link_inertia", "length", "gravity"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"Arm.{name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("com_distance", "joint_friction", "load_mass"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"Arm.{name} must be >= 0, got {getattr(self, name)!r}")
+
+    @property
+    def inertia(self) -> float:
+        """Inertia about the joint including the tip load, I_l + m_load L². [kg·m²]"""
+        return self.link_inertia + self.load_mass * self.length**2
+
+    @property
+    def gravity_stiffness(self) -> float:
+        """Gravity moment amplitude k = (m_l d_l + m_load L) g (Eq. 3.1). [N·m/rad]"""
+        return (self.link_mass * self.com_distance + self.load_mass * self.length) * self.gravity
+
+    @staticmethod
+    def pack(arms: Sequence[Arm]) -> _ArmArrays:
+        """Batch a sequence of arms for the simulation core."""
+        return _ArmArrays(
+            inertia=np.array([[a.inertia] for a in arms]),
+            gravity_stiffness=np.array([[a.gravity_stiffness] for a in arms]),
+            joint_friction=np.array([[a.joint_friction] for a in arms]),
+        )
+
+
+@dataclass(frozen=True)
+class _ArmArrays:
+    """Batched arm: every array has shape (batch, 1)."""
+
+    inertia: np.ndarray
+    gravity_stiffness: np.ndarray
+    joint_friction: np.ndarray
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q), shape (batch, 1, 1): constant for the pendulum."""
+        return self.inertia[:, :, None]
+
+    def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Gravity plus velocity-product terms, shape (batch, 1)."""
+        return self.gravity_stiffness * np.cos(q)
+
+    def potential_energy(self, q: np.ndarray) -> np.ndarray:
+        """Gravitational potential energy relative to q = 0, shape (batch,). [J]"""
+        return (self.gravity_stiffness * np.sin(q)).sum(axis=1)

@@ -1,0 +1,183 @@
+"""simulate(): run a batch of cases through the one core and collect metrics."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._integrate import fastest_pole, rk4_step, substeps
+from ._results import BatchResult
+from ._system import Case, ClosedLoop, Demand, pack
+
+DIVERGENCE_LIMIT = 1e8
+"""A dynamic state beyond this magnitude (rad, rad/s, N·m) counts as diverged."""
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    """Timing, test scenario and integrator settings shared by a batch.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time, from t = 0. [s]
+    steady_from : float
+        Start of the steady window for energies, peaks and feasibility (SPEC-NOTES);
+        snapped to the output grid. [s]
+    output_step : float
+        Sampling interval of recorded signals and peak detection. [s]
+    demand : {"position", "torque", "zero"}
+        Source of the joint-torque demand (see :data:`jointlab.Demand`).
+    locked_link : bool
+        Hold the link at q = 0 (torque-tracking test).
+    initial_angle : float
+        Initial link angle, at rest. [rad]
+    stability_factor : float
+        RK4 step h = factor / |λ|max of the linearised closed loop (stability limit 2.785).
+    max_step : float or None
+        Upper bound on the RK4 step. [s]
+    record : bool
+        Keep the time series (else only streamed metrics: memory independent of duration).
+    """
+
+    duration: float = 5.0
+    steady_from: float = 0.5
+    output_step: float = 1e-3
+    demand: Demand = "position"
+    locked_link: bool = False
+    initial_angle: float = 0.0
+    stability_factor: float = 1.0
+    max_step: float | None = None
+    record: bool = True
+
+    def __post_init__(self) -> None:
+        checks = [
+            ("duration", self.duration > 0, "must be > 0"),
+            ("output_step", 0 < self.output_step <= self.duration, "must be in (0, duration]"),
+            ("steady_from", 0 <= self.steady_from < self.duration, "must be in [0, duration)"),
+            ("stability_factor", 0 < self.stability_factor <= 2.7, "must be in (0, 2.7]"),
+            ("max_step", self.max_step is None or self.max_step > 0, "must be > 0"),
+            ("demand", self.demand in ("position", "torque", "zero"), "must be position|torque|zero"),
+        ]
+        for name, ok, what in checks:
+            if not ok:
+                raise ValueError(f"SimOptions.{name} {what}, got {getattr(self, name)!r}")
+
+    @property
+    def n_samples(self) -> int:
+        """Output samples including t = 0."""
+        return int(round(self.duration / self.output_step)) + 1
+
+    @property
+    def steady_index(self) -> int:
+        """Output sample where the steady window starts."""
+        return int(round(self.steady_from / self.output_step))
+
+
+def simulate(cases: Case | Sequence[Case], options: SimOptions | None = None) -> BatchResult:
+    """Simulate a batch of cases of one structure at once.
+
+    Candidates are grouped by stiffness (the RK4 step follows each one's fastest
+    closed-loop pole), integrated together, and returned in the order given.  A candidate
+    whose state stops being finite is marked ``status="diverged"`` with a message; the
+    others are unaffected.
+
+    Parameters
+    ----------
+    cases : Case or sequence of Case
+        Same actuator kind, robot type and torque-loop form throughout.
+    options : SimOptions, optional
+        Timing and scenario; the thesis's 1-DOF settings by default.
+
+    Returns
+    -------
+    BatchResult
+        Metrics for every case, time series if ``options.record``.
+    """
+    if isinstance(cases, Case):
+        cases = [cases]
+    cases = list(cases)
+    options = options or SimOptions()
+    params = pack(cases)
+    system = ClosedLoop(params, options.demand, options.locked_link)
+    x0 = system.initial_state(options.initial_angle)
+    nsub = substeps(
+        fastest_pole(system, x0), options.output_step, options.stability_factor, options.max_step
+    )
+    collector = _Collector(system, options, len(cases))
+    for n in np.unique(nsub):
+        index = np.flatnonzero(nsub == n)
+        group = ClosedLoop(pack([cases[i] for i in index]), options.demand, options.locked_link)
+        _run(group, x0[index], int(n), options, collector, index)
+    return collector.result(cases, nsub)
+
+
+def _run(system, x, nsub, options, collector, index) -> None:
+    dt = options.output_step
+    h = dt / nsub
+    dead = np.zeros(x.shape[0], dtype=bool)
+    with np.errstate(all="ignore"):
+        for i in range(options.n_samples):
+            t = i * dt
+            if i > 0:
+                for j in range(nsub):
+                    x = rk4_step(system, t - dt + j * h, x, h)
+                bad = ~np.isfinite(x).all(axis=1)
+                bad |= (np.abs(x[:, : system.n_dynamic]) > DIVERGENCE_LIMIT).any(axis=1)
+                new = bad & ~dead
+                if new.any():
+                    collector.diverged(index[new], t)
+                    dead |= new
+                x[dead] = 0.0
+            collector.sample(system, index, i, t, x)
+
+
+class _Collector:
+    """Gathers samples, steady-window peaks and accumulator snapshots from all groups."""
+
+    def __init__(self, system: ClosedLoop, options: SimOptions, batch: int) -> None:
+        self.options = options
+        self.slices = system.slices
+        self.n_dynamic = system.n_dynamic
+        n_acc = system.n_state - system.n_dynamic
+        self.steady = np.zeros((batch, n_acc))
+        self.final = np.zeros((batch, n_acc))
+        self.peak_torque = np.zeros((batch, system.n_motors))
+        self.peak_speed = np.zeros((batch, system.n_motors))
+        self.status = np.array(["ok"] * batch, dtype=object)
+        self.message = np.array([""] * batch, dtype=object)
+        self.series: dict[str, np.ndarray] = {}
+
+    def diverged(self, index: np.ndarray, t: float) -> None:
+        for i in index:
+            self.status[i] = "diverged"
+            self.message[i] = (
+                f"diverged at t = {t:.4g} s: state not finite or beyond {DIVERGENCE_LIMIT:g}"
+            )
+
+    def sample(self, system: ClosedLoop, index: np.ndarray, i: int, t: float, x) -> None:
+        opts = self.options
+        acc = x[:, self.n_dynamic :]
+        if i == opts.steady_index:
+            self.steady[index] = acc
+        if i == opts.n_samples - 1:
+            self.final[index] = acc
+        if not (opts.record or i >= opts.steady_index):
+            return
+        _, sig = system.evaluate(t, x, signals=True)
+        if i >= opts.steady_index:
+            self.peak_torque[index] = np.maximum(
+                self.peak_torque[index], np.abs(sig["motor_torque"])
+            )
+            self.peak_speed[index] = np.maximum(self.peak_speed[index], np.abs(sig["motor_speed"]))
+        if opts.record:
+            for name, value in sig.items():
+                if name not in self.series:
+                    shape = (len(self.status), opts.n_samples, value.shape[1])
+                    self.series[name] = np.zeros(shape)
+                self.series[name][index, i] = value
+
+    def result(self, cases, nsub) -> BatchResult:
+        return BatchResult.collect(self, cases, nsub)

@@ -1,0 +1,406 @@
+"""The one closed-loop model behind every simulation.
+
+A batch of cases (robot + one actuator and controller per joint + reference) is packed
+into arrays of shape (batch, n_joints).  Actuators contribute *terms*:
+
+* a rigid drive adds reflected inertia n²J and damping n²B to the link coordinate and
+  applies n τ_m to it (Eq. 2.4; DD is n = 1 without gearhead, Eq. 2.3);
+* an elastic drive adds a motor coordinate θ with J θ̈ + B θ̇ + (k/n)(θ/n − q) = τ_s and
+  applies the spring torque τ_e = k (θ/n − q) to the link (Eq. 2.6–2.8, SPEC-NOTES);
+* a redundant joint has both, plus the state of the low-pass split (Fig. 5.3).
+
+The state also carries *accumulators*, integrals of loss powers, motor work and squared
+errors, so energies come out of the integrator at its own order of accuracy and sweeps
+need not keep time series.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+
+from ._actuators import Actuator, Drive
+from ._control import JointController
+from ._references import Sinusoid
+from ._robots import Arm
+
+Demand = Literal["position", "torque", "zero"]
+"""Where the joint-torque demand τ* comes from: the position PD tracking the reference,
+the reference itself read as a torque [N·m], or zero (the transparency test)."""
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One joint: its actuator and what commands it."""
+
+    actuator: Actuator
+    controller: JointController
+
+    def __post_init__(self) -> None:
+        a, c = self.actuator, self.controller
+        if a.elastic is not None and c.torque is None:
+            raise ValueError(f"a {a.kind} joint needs controller.torque (a TorqueLoop)")
+        if a.elastic is None and c.torque is not None:
+            raise ValueError(f"controller.torque is set but a {a.kind} joint has no SEA")
+        both = a.elastic is not None and a.rigid is not None
+        if both and c.split is None:
+            raise ValueError("a redundant joint needs controller.split (a LowPassSplit)")
+        if not both and c.split is not None:
+            raise ValueError(f"controller.split is set but a {a.kind} joint has one drive")
+
+
+@dataclass(frozen=True)
+class Case:
+    """Everything one simulation needs except timing.
+
+    Parameters
+    ----------
+    robot : Arm
+        The robot.
+    joints : tuple of Joint
+        One per robot joint.
+    reference : Sinusoid
+        Joint-angle reference [rad] (or torque demand [N·m] under ``demand="torque"``).
+    """
+
+    robot: Arm
+    joints: tuple[Joint, ...]
+    reference: Sinusoid = field(default_factory=Sinusoid)
+
+    def __post_init__(self) -> None:
+        if len(self.joints) != self.robot.n_joints:
+            raise ValueError(
+                f"robot has {self.robot.n_joints} joint(s), got {len(self.joints)} Joint(s)"
+            )
+
+    @property
+    def motors(self) -> tuple[tuple[str, Drive], ...]:
+        """(name, drive) of every motor: all rigid drives by joint, then all elastic ones."""
+        return _motor_list(self)
+
+
+def _motor_list(case: Case) -> tuple[tuple[str, Drive], ...]:
+    nj = len(case.joints)
+    out = []
+    for part in ("rigid", "elastic"):
+        for j, joint in enumerate(case.joints):
+            drive = getattr(joint.actuator, part)
+            if drive is None:
+                continue
+            name = ("dd" if drive.gearhead is None else "qdd") if part == "rigid" else "sea"
+            out.append((name if nj == 1 else f"{name}{j + 1}", drive))
+    return tuple(out)
+
+
+def _col(values) -> np.ndarray:
+    return np.asarray(values, dtype=float)
+
+
+@dataclass(frozen=True)
+class _DriveArrays:
+    """Batched drive parameters at the motor shaft, each of shape (batch, n_joints)."""
+
+    ratio: np.ndarray
+    inertia: np.ndarray
+    damping: np.ndarray
+    kt: np.ndarray
+    resistance: np.ndarray
+    stall: np.ndarray
+    no_load: np.ndarray
+    limit: np.ndarray  # clip bound of the motor torque: stall if saturating, else inf
+
+    @staticmethod
+    def pack(drives: list[list[Drive]], saturate: np.ndarray) -> _DriveArrays:
+        def get(f):
+            return _col([[f(d) for d in row] for row in drives])
+
+        stall = get(lambda d: d.motor.stall_torque)
+        return _DriveArrays(
+            ratio=get(lambda d: d.ratio),
+            inertia=get(lambda d: d.inertia),
+            damping=get(lambda d: d.damping),
+            kt=get(lambda d: d.motor.torque_constant),
+            resistance=get(lambda d: d.motor.winding_resistance),
+            stall=stall,
+            no_load=get(lambda d: d.motor.no_load_speed),
+            limit=np.where(saturate, stall, np.inf),
+        )
+
+
+@dataclass(frozen=True)
+class Params:
+    """A packed batch: the arrays the core integrates.  Built by :func:`pack`."""
+
+    robot: object
+    reference: object
+    kp: np.ndarray
+    kd: np.ndarray
+    rigid: _DriveArrays | None
+    elastic: _DriveArrays | None
+    stiffness: np.ndarray | None
+    torque_kp: np.ndarray | None
+    torque_kd: np.ndarray | None
+    torque_derivative: str
+    cutoff: np.ndarray | None  # ω_c [rad/s]
+
+    @property
+    def batch(self) -> int:
+        return self.kp.shape[0]
+
+    @property
+    def n_joints(self) -> int:
+        return self.kp.shape[1]
+
+    def unsaturated(self) -> Params:
+        """The same batch with motor saturation switched off."""
+
+        def free(d):
+            return None if d is None else replace(d, limit=np.full_like(d.limit, np.inf))
+
+        return replace(self, rigid=free(self.rigid), elastic=free(self.elastic))
+
+
+def pack(cases: Sequence[Case]) -> Params:
+    """Pack cases of one structure (same actuator kind, robot type and loop form)."""
+    if not cases:
+        raise ValueError("cases is empty")
+    first = cases[0]
+    kinds = tuple(j.actuator.kind for j in first.joints)
+    derivative = {j.controller.torque.derivative for j in first.joints if j.controller.torque}
+    for i, case in enumerate(cases):
+        if type(case.robot) is not type(first.robot):
+            raise ValueError(f"cases[{i}].robot is a {type(case.robot).__name__}, not like cases[0]")
+        if tuple(j.actuator.kind for j in case.joints) != kinds:
+            raise ValueError(f"cases[{i}] has actuator kinds {kinds!r} unlike cases[0]; "
+                             "simulate one actuator kind per call")
+        d = {j.controller.torque.derivative for j in case.joints if j.controller.torque}
+        if d != derivative:
+            raise ValueError(f"cases[{i}] uses another torque-loop derivative form than cases[0]")
+        if type(case.reference) is not type(first.reference):
+            raise ValueError(f"cases[{i}].reference is not of the type of cases[0].reference")
+    nj = first.robot.n_joints
+    joints = [case.joints for case in cases]
+    saturate = _col([[j.controller.saturate for j in row] for row in joints]).astype(bool)
+    rigid = [[j.actuator.rigid for j in row] for row in joints]
+    elastic = [[j.actuator.elastic for j in row] for row in joints]
+    has_rigid = rigid[0][0] is not None
+    has_elastic = elastic[0][0] is not None
+    return Params(
+        robot=type(first.robot).pack([c.robot for c in cases]),
+        reference=type(first.reference).pack([c.reference for c in cases], nj),
+        kp=_col([[j.controller.position.kp for j in row] for row in joints]),
+        kd=_col([[j.controller.position.kd for j in row] for row in joints]),
+        rigid=_DriveArrays.pack(rigid, saturate) if has_rigid else None,
+        elastic=_DriveArrays.pack(elastic, saturate) if has_elastic else None,
+        stiffness=_col([[j.actuator.spring.stiffness for j in row] for row in joints])
+        if has_elastic
+        else None,
+        torque_kp=_col([[j.controller.torque.kp for j in row] for row in joints])
+        if has_elastic
+        else None,
+        torque_kd=_col([[j.controller.torque.kd for j in row] for row in joints])
+        if has_elastic
+        else None,
+        torque_derivative=derivative.pop() if derivative else "measured",
+        cutoff=_col([[j.controller.split.cutoff_rad_s for j in row] for row in joints])
+        if has_rigid and has_elastic
+        else None,
+    )
+
+
+def _solve(mass: np.ndarray, force: np.ndarray) -> np.ndarray:
+    if mass.shape[-1] == 1:
+        return force / mass[:, :, 0]
+    return np.linalg.solve(mass, force[:, :, None])[:, :, 0]
+
+
+class ClosedLoop:
+    """Right-hand side of the closed loop for one packed batch.
+
+    Parameters
+    ----------
+    params : Params
+        The packed batch.
+    demand : {"position", "torque", "zero"}
+        Source of the joint-torque demand τ*.
+    locked_link : bool
+        Hold the link at q = 0 (the torque-tracking test of Fig. 4.4).
+    """
+
+    def __init__(self, params: Params, demand: Demand = "position", locked_link: bool = False):
+        self.params = params
+        self.demand = demand
+        self.locked_link = locked_link
+        nj = params.n_joints
+        n_motors = nj * ((params.rigid is not None) + (params.elastic is not None))
+        sizes = [
+            ("q", nj),
+            ("v", nj),
+            ("theta", nj if params.elastic is not None else 0),
+            ("omega", nj if params.elastic is not None else 0),
+            ("split", nj if params.cutoff is not None else 0),
+            # accumulators: integrals over time
+            ("pos_err2", nj),
+            ("torque_err2", nj),
+            ("sea_err2", nj if params.elastic is not None else 0),
+            ("joint_friction", nj),
+            ("heat", n_motors),
+            ("friction", n_motors),
+            ("work", n_motors),
+        ]
+        self.slices: dict[str, slice] = {}
+        start = 0
+        for name, size in sizes:
+            self.slices[name] = slice(start, start + size)
+            start += size
+        self.n_state = start
+        self.n_dynamic = self.slices["split"].stop
+        self.n_motors = n_motors
+
+    def initial_state(self, angle: float = 0.0) -> np.ndarray:
+        """At rest at q = angle, springs relaxed (θ = n q), filters and integrals empty."""
+        p = self.params
+        x = np.zeros((p.batch, self.n_state))
+        x[:, self.slices["q"]] = 0.0 if self.locked_link else angle
+        if p.elastic is not None:
+            x[:, self.slices["theta"]] = p.elastic.ratio * x[:, self.slices["q"]]
+        return x
+
+    def evaluate(self, t: float, x: np.ndarray, signals: bool = False):
+        """Time derivative of the state; with ``signals`` also a dict of named signals."""
+        p = self.params
+        s = self.slices
+        q, v = x[:, s["q"]], x[:, s["v"]]
+        zeros = np.zeros_like(q)
+
+        ref = p.reference.value(t)
+        if self.demand == "position":
+            demand = p.kp * (ref - q) - p.kd * v
+        elif self.demand == "torque":
+            demand = ref + zeros
+        else:
+            demand = zeros
+
+        rigid, elastic = p.rigid, p.elastic
+        d_low = None
+        if p.cutoff is not None:  # redundant: SEA gets the low-pass part (Fig. 5.3)
+            low = x[:, s["split"]]
+            d_low = p.cutoff * (demand - low)
+            sea_demand, rigid_demand = low, demand - low
+        else:
+            sea_demand = rigid_demand = demand
+
+        force = -p.robot.joint_friction * v
+        joint_torque = zeros
+        if rigid is not None:
+            rigid_torque = np.clip(rigid_demand / rigid.ratio, -rigid.limit, rigid.limit)
+            rigid_speed = rigid.ratio * v
+            force = force + rigid.ratio * rigid_torque - rigid.ratio**2 * rigid.damping * v
+        if elastic is not None:
+            theta, omega = x[:, s["theta"]], x[:, s["omega"]]
+            n, k = elastic.ratio, p.stiffness
+            spring_torque = k * (theta / n - q)
+            spring_rate = k * (omega / n - v)
+            force = force + spring_torque
+
+        if self.locked_link:
+            accel = zeros
+        else:
+            mass = p.robot.mass_matrix(q)
+            if rigid is not None:
+                mass = mass + np.einsum("bj,jk->bjk", rigid.ratio**2 * rigid.inertia,
+                                        np.eye(p.n_joints))
+            accel = _solve(mass, force - p.robot.bias(q, v))
+
+        if rigid is not None:
+            # torque the rigid drive delivers to the link, net of its own rotor and friction
+            joint_torque = joint_torque + rigid.ratio * rigid_torque - rigid.ratio**2 * (
+                rigid.inertia * accel + rigid.damping * v
+            )
+        if elastic is not None:
+            error = sea_demand - spring_torque
+            command = sea_demand / n + p.torque_kp * error
+            if p.torque_derivative == "measured":
+                command = command - p.torque_kd * spring_rate
+            else:
+                command = command + p.torque_kd * (self._demand_rate(t, v, accel, d_low) - spring_rate)
+            sea_torque = np.clip(command, -elastic.limit, elastic.limit)
+            sea_accel = (sea_torque - elastic.damping * omega - spring_torque / n) / elastic.inertia
+            joint_torque = joint_torque + spring_torque
+
+        torques, speeds, motors = [], [], []
+        if rigid is not None:
+            motors.append(rigid)
+            torques.append(rigid_torque)
+            speeds.append(rigid_speed)
+        if elastic is not None:
+            motors.append(elastic)
+            torques.append(sea_torque)
+            speeds.append(omega)
+        tau_m = np.concatenate(torques, axis=1)
+        w_m = np.concatenate(speeds, axis=1)
+        kt = np.concatenate([m.kt for m in motors], axis=1)
+        res = np.concatenate([m.resistance for m in motors], axis=1)
+        damp = np.concatenate([m.damping for m in motors], axis=1)
+        current = tau_m / kt
+
+        pos_err = ref - q
+        torque_err = demand - joint_torque
+        parts = [v, accel]
+        if elastic is not None:
+            parts += [omega, sea_accel]
+        if p.cutoff is not None:
+            parts.append(d_low)
+        parts += [pos_err**2, torque_err**2]
+        if elastic is not None:
+            parts.append(error**2)
+        parts += [p.robot.joint_friction * v**2, current**2 * res, damp * w_m**2, tau_m * w_m]
+        dx = np.concatenate(parts, axis=1)
+        if not signals:
+            return dx
+        out = {
+            "q": q,
+            "dq": v,
+            "ddq": accel,
+            "reference": ref,
+            "demand": demand,
+            "joint_torque": joint_torque,
+            "motor_torque": tau_m,
+            "motor_speed": w_m,
+        }
+        if elastic is not None:
+            out["sea_demand"] = sea_demand
+            out["spring_torque"] = spring_torque
+        return dx, out
+
+    def _demand_rate(self, t, v, accel, d_low):
+        """dτ*_s/dt for the error-derivative form of the SEA loop."""
+        p = self.params
+        if d_low is not None:
+            return d_low
+        if self.demand == "position":
+            return p.kp * (p.reference.derivative(t) - v) - p.kd * accel
+        if self.demand == "torque":
+            return p.reference.derivative(t) + np.zeros_like(v)
+        return np.zeros_like(v)
+
+    def stored_energy(self, x: np.ndarray) -> np.ndarray:
+        """Kinetic plus potential (gravity and spring) energy of each candidate. [J]"""
+        p = self.params
+        s = self.slices
+        q, v = x[:, s["q"]], x[:, s["v"]]
+        mass = p.robot.mass_matrix(q)
+        kinetic = 0.5 * np.einsum("bj,bjk,bk->b", v, mass, v)
+        potential = p.robot.potential_energy(q)
+        if p.rigid is not None:
+            kinetic = kinetic + 0.5 * (p.rigid.ratio**2 * p.rigid.inertia * v**2).sum(axis=1)
+        if p.elastic is not None:
+            theta, omega = x[:, s["theta"]], x[:, s["omega"]]
+            kinetic = kinetic + 0.5 * (p.elastic.inertia * omega**2).sum(axis=1)
+            defl = theta / p.elastic.ratio - q
+            potential = potential + 0.5 * (p.stiffness * defl**2).sum(axis=1)
+        return kinetic + potential
+

@@ -1,0 +1,131 @@
+"""The thesis's 1-DOF designs (Table 5.1), built from the shipped catalogue.
+
+Gains are *computed* by pole placement from the chosen α (17.1 for position, 5.1 for SEA
+torque, Sec. 3.1 and 4.2.4); the printed values are only used by tests and reports to
+compare against.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ._actuators import (
+    AbstractActuator,
+    ActuatorKind,
+    DirectDrive,
+    QuasiDirectDrive,
+    Redundant,
+    SeriesElastic,
+)
+from ._catalog import Catalog, thesis_catalog
+from ._control import (
+    JointController,
+    LowPassSplit,
+    PositionPD,
+    TorqueDerivative,
+    TorqueLoop,
+)
+from ._references import Sinusoid
+from ._robots import Arm
+from ._system import Case, Joint
+
+POSITION_ALPHA = 17.1
+"""α of the 1-DOF position loop (Sec. 3.1)."""
+TORQUE_ALPHA = 5.1
+"""α of the SEA torque loop after re-tuning (Sec. 4.2.4)."""
+SELECTION_TORQUE_ALPHA = 100.0
+"""α of the SEA torque loop during parameter selection (Sec. 3.2)."""
+CUTOFF_HZ = 5.0
+"""Low-pass cutoff of the 1-DOF redundant joint (Sec. 5.3.1)."""
+
+DD_MOTOR = "M3.1-1"
+QDD_MOTOR, QDD_GEARHEAD = "M4.1-5", "G4.1-3"
+SEA_MOTOR, SEA_GEARHEAD, SEA_SPRING = "M4.3-1", "G4.4-1", "S4.4-10"
+
+THESIS_ENERGY_4_5_S = {
+    # Tables 5.2 and 5.3: heat and friction loss over 4.5 s [J]
+    "dd": {"heat_J": 2001.0, "friction_J": 0.53, "total_J": 2001.53},
+    "qdd": {"heat_J": 1261.0, "friction_J": 9.15, "total_J": 1270.15},
+    "sea": {"heat_J": 261.25, "friction_J": 154.86, "total_J": 416.11},
+    "redundant": {"heat_J": 472.52, "friction_J": 163.94, "total_J": 636.46},
+}
+"""Energy figures the thesis prints for the 1-DOF comparison (reference data only)."""
+
+THESIS_GAINS = {
+    "position_kp": 428.81,
+    "position_kd": 7.25,
+    "torque_kp": 0.96,
+    "torque_kd": 1.3e-3,
+}
+"""Gains the thesis's text prints (Sec. 3.1, 4.2.4) — reference data only."""
+
+
+def thesis_reference() -> Sinusoid:
+    """q*(t) = (π/2) sin(2π · 2 Hz · t) (Eq. 3.6)."""
+    return Sinusoid(math.pi / 2, 2.0)
+
+
+def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> AbstractActuator:
+    """The actuator of Table 5.1 for `kind` in {"dd", "qdd", "sea", "redundant"}."""
+    c = catalog or thesis_catalog()
+    qdd = QuasiDirectDrive(c.motor(QDD_MOTOR), c.gearhead(QDD_GEARHEAD))
+    sea = SeriesElastic(c.motor(SEA_MOTOR), c.gearhead(SEA_GEARHEAD), c.spring(SEA_SPRING))
+    actuators = {
+        "dd": DirectDrive(c.motor(DD_MOTOR)),
+        "qdd": qdd,
+        "sea": sea,
+        "redundant": Redundant(qdd, sea),
+    }
+    if kind not in actuators:
+        raise ValueError(f"actuator kind must be one of {', '.join(actuators)}, got {kind!r}")
+    return actuators[kind]
+
+
+def thesis_position_pd(arm: Arm | None = None, catalog: Catalog | None = None,
+                       alpha: float = POSITION_ALPHA) -> PositionPD:
+    """Position gains of Sec. 3.1: pole placement on the DD arm (I = I_l + J_r, d = B_r).
+
+    The same gains drive every actuator in the 1-DOF comparison (Table 5.1).
+    """
+    arm = arm or Arm()
+    dd = thesis_actuator("dd", catalog).rigid
+    return PositionPD.from_alpha(
+        arm.link_inertia + dd.inertia, arm.link_mass * arm.com_distance * arm.gravity,
+        arm.joint_friction + dd.damping, alpha,
+    )
+
+
+def thesis_joint(
+    kind: ActuatorKind,
+    *,
+    cutoff_hz: float = CUTOFF_HZ,
+    saturate: bool = False,
+    torque_alpha: float = TORQUE_ALPHA,
+    derivative: TorqueDerivative = "measured",
+    position: PositionPD | None = None,
+    catalog: Catalog | None = None,
+) -> Joint:
+    """Actuator and controller of the thesis's 1-DOF comparison for one kind."""
+    actuator = thesis_actuator(kind, catalog)
+    torque = None
+    if actuator.elastic is not None:
+        torque = TorqueLoop.from_alpha(
+            actuator.elastic, actuator.spring.stiffness, torque_alpha, derivative
+        )
+    split = LowPassSplit(cutoff_hz) if kind == "redundant" else None
+    controller = JointController(
+        position or thesis_position_pd(catalog=catalog), torque, split, saturate
+    )
+    return Joint(actuator, controller)
+
+
+def thesis_case(
+    kind: ActuatorKind,
+    *,
+    arm: Arm | None = None,
+    reference: Sinusoid | None = None,
+    **joint_options,
+) -> Case:
+    """A ready-to-simulate 1-DOF case; keyword options go to :func:`thesis_joint`."""
+    return Case(arm or Arm(), (thesis_joint(kind, **joint_options),),
+                reference or thesis_reference())
