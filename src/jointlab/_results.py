@@ -44,6 +44,7 @@ class BatchResult:
     stall_torque: np.ndarray
     no_load_speed: np.ndarray
     series: dict[str, np.ndarray]
+    final_state: np.ndarray
 
     @classmethod
     def collect(cls, collector, cases, nsub) -> BatchResult:
@@ -72,6 +73,7 @@ class BatchResult:
             stall_torque=np.array([[d.motor.stall_torque for _, d in m] for m in motors]),
             no_load_speed=np.array([[d.motor.no_load_speed for _, d in m] for m in motors]),
             series=collector.series,
+            final_state=np.where(ok, collector.final_state, np.nan),
         )
 
     def __len__(self) -> int:

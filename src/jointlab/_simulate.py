@@ -144,6 +144,7 @@ class _Collector:
         n_acc = system.n_state - system.n_dynamic
         self.steady = np.zeros((batch, n_acc))
         self.final = np.zeros((batch, n_acc))
+        self.final_state = np.zeros((batch, system.n_state))
         self.peak_torque = np.zeros((batch, system.n_motors))
         self.peak_speed = np.zeros((batch, system.n_motors))
         self.status = np.array(["ok"] * batch, dtype=object)
@@ -164,6 +165,7 @@ class _Collector:
             self.steady[index] = acc
         if i == opts.n_samples - 1:
             self.final[index] = acc
+            self.final_state[index] = x
         if not (opts.record or i >= opts.steady_index):
             return
         _, sig = system.evaluate(t, x, signals=True)

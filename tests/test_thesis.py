@@ -1,0 +1,56 @@
+"""The thesis's 1-DOF numbers (Tables 5.2, 5.3) with stated tolerances.
+
+Steady window [0.5, 5] s of a 5-s run (SPEC-NOTES).  Two comparisons: against the values
+SPEC-NOTES reproduced independently (3 %), and against the thesis's printed tables (the
+tolerance states how far each is known to differ, and why).
+"""
+
+import pytest
+
+import jointlab as jl
+
+SPEC_NOTES_HEAT = {"dd": 2018, "qdd": 1262, "sea": 261, "redundant": 462}
+SPEC_NOTES_FRICTION = {"dd": 0.27, "qdd": 9.5, "sea": 160, "redundant": 170}
+
+
+@pytest.mark.parametrize("kind", ["dd", "qdd", "sea", "redundant"])
+def test_steady_heat_within_3_percent_of_spec_notes(thesis_results, kind):
+    e = thesis_results[kind].energy("steady")
+    assert e["heat_J"] == pytest.approx(SPEC_NOTES_HEAT[kind], rel=0.03)
+    assert e["friction_J"] == pytest.approx(SPEC_NOTES_FRICTION[kind], rel=0.03)
+
+
+# (kind, quantity, relative tolerance, why)
+THESIS = [
+    ("dd", "heat_J", 0.015, "rounded Kt/R in the thesis"),
+    ("qdd", "heat_J", 0.01, ""),
+    ("sea", "heat_J", 0.01, ""),
+    ("redundant", "heat_J", 0.03, "unknown details of the thesis's filter implementation"),
+    ("qdd", "friction_J", 0.05, ""),
+    ("sea", "friction_J", 0.05, ""),
+    ("redundant", "friction_J", 0.06, "as for heat"),
+    ("qdd", "total_J", 0.01, ""),
+    ("sea", "total_J", 0.02, ""),
+    ("redundant", "total_J", 0.01, ""),
+]
+
+
+@pytest.mark.parametrize(("kind", "quantity", "tol", "why"), THESIS)
+def test_tables_5_2_and_5_3(thesis_results, kind, quantity, tol, why):
+    value = thesis_results[kind].energy("steady")[quantity]
+    assert value == pytest.approx(jl.THESIS_ENERGY_4_5_S[kind][quantity], rel=tol)
+
+
+def test_dd_friction_is_half_the_thesis_value(thesis_results):
+    """Known, unexplained: B_r ω² integrates to 0.27 J, the thesis prints 0.53 (SPEC-NOTES)."""
+    ratio = thesis_results["dd"].energy("steady")["friction_J"] / 0.53
+    assert ratio == pytest.approx(0.51, abs=0.02)
+
+
+def test_ranking_and_tracking(thesis_results):
+    total = {k: r.energy("steady")["total_J"] for k, r in thesis_results.items()}
+    assert total["sea"] < total["redundant"] < total["qdd"] < total["dd"]
+    for res in thesis_results.values():
+        assert res.rms_error("full") == pytest.approx(0.23, abs=0.01)  # "about 0.2 rad"
+        assert 0 < res.phase_lag < 0.020  # "less than 20 ms" (Sec. 3.1)
+        assert res.to_dict()["feasible"]
