@@ -11,4 +11,6 @@ def catalog():
 @pytest.fixture(scope="session")
 def thesis_results():
     """The four actuators of the 1-DOF comparison at the thesis settings, with series."""
-    return {kind: jl.simulate(jl.thesis_case(kind))[0] for kind in ("dd", "qdd", "sea", "redundant")}
+    return {
+        kind: jl.simulate(jl.thesis_case(kind))[0] for kind in ("dd", "qdd", "sea", "redundant")
+    }

@@ -81,8 +81,12 @@ def _write(tmp_path: Path, text: str) -> Path:
 @pytest.mark.parametrize(
     ("body", "row", "column", "words"),
     [
-        ("A,a,24,0.15,1.8e-5,1.9e-5,586.43,1.69\nB,b,24,abc,1.8e-5,1.9e-5,586,1.6",
-         2, "mass_kg", "not a number"),
+        (
+            "A,a,24,0.15,1.8e-5,1.9e-5,586.43,1.69\nB,b,24,abc,1.8e-5,1.9e-5,586,1.6",
+            2,
+            "mass_kg",
+            "not a number",
+        ),
         ("A,a,24,0.15,1.8e-5,1.9e-5,586.43,nan", 1, "stall_torque_Nm", "finite"),
         ("A,a,24,0,1.8e-5,1.9e-5,586.43,1.69", 1, "mass_kg", "> 0"),
         ("A,a,24,0.15,-1e-5,1.9e-5,586.43,1.69", 1, "rotor_inertia_kgm2", "> 0"),
@@ -118,13 +122,16 @@ def test_motor_without_any_friction_source_is_rejected(tmp_path):
 @pytest.mark.parametrize("efficiency", ["0", "1.2", "-0.5"])
 def test_gearhead_efficiency_outside_unit_interval(tmp_path, efficiency):
     path = tmp_path / "g.csv"
-    path.write_text(f"id,mass_kg,inertia_kgm2,ratio,efficiency\nG,0.3,1e-6,6,0.9\nH,0.3,1e-6,6,{efficiency}\n")
+    path.write_text(
+        f"id,mass_kg,inertia_kgm2,ratio,efficiency\nG,0.3,1e-6,6,0.9\nH,0.3,1e-6,6,{efficiency}\n"
+    )
     with pytest.raises(jl.CatalogError, match=r"row 2, column 'efficiency': must be in \(0, 1\]"):
         jl.load_gearheads(path)
 
 
-@pytest.mark.parametrize(("column", "line"), [("ratio", "G,0.3,1e-6,0,0.9"),
-                                              ("inertia_kgm2", "G,0.3,0,6,0.9")])
+@pytest.mark.parametrize(
+    ("column", "line"), [("ratio", "G,0.3,1e-6,0,0.9"), ("inertia_kgm2", "G,0.3,0,6,0.9")]
+)
 def test_gearhead_non_positive_values(tmp_path, column, line):
     path = tmp_path / "g.csv"
     path.write_text(f"id,mass_kg,inertia_kgm2,ratio,efficiency\n{line}\n")

@@ -63,8 +63,9 @@ def _sinusoid_steady_state(result, key, frequency):
 
 def test_split_is_first_order_butterworth_and_sums_to_demand(catalog):
     cutoff = 5.0
-    case = jl.thesis_case("redundant", catalog=catalog, cutoff_hz=cutoff,
-                          reference=jl.Sinusoid(1.0, cutoff))
+    case = jl.thesis_case(
+        "redundant", catalog=catalog, cutoff_hz=cutoff, reference=jl.Sinusoid(1.0, cutoff)
+    )
     opts = jl.SimOptions(duration=2.0, steady_from=0.0, demand="torque", locked_link=True)
     res = jl.simulate(case, opts)[0]
     gain, phase = _sinusoid_steady_state(res, "sea_demand", cutoff)
@@ -74,8 +75,9 @@ def test_split_is_first_order_butterworth_and_sums_to_demand(catalog):
     assert phase == pytest.approx(np.angle(h[0]), abs=1e-3)
     s = res.batch.series
     rigid_part = s["motor_torque"][0, :, 0] * case.joints[0].actuator.rigid.ratio
-    np.testing.assert_allclose(rigid_part + s["sea_demand"][0, :, 0], s["demand"][0, :, 0],
-                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        rigid_part + s["sea_demand"][0, :, 0], s["demand"][0, :, 0], rtol=0, atol=1e-12
+    )
 
 
 def test_error_derivative_form_kicks_the_motor_at_the_start_up_step(catalog):

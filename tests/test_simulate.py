@@ -52,7 +52,9 @@ def test_energy_balance(catalog, kind):
     res = jl.simulate(case, jl.SimOptions(duration=1.0, steady_from=0.5, max_step=5e-5))[0]
     b = res.batch
     system = jl.ClosedLoop(jl.pack([res.case]))
-    stored = system.stored_energy(b.final_state)[0] - system.stored_energy(system.initial_state())[0]
+    stored = (
+        system.stored_energy(b.final_state)[0] - system.stored_energy(system.initial_state())[0]
+    )
     work = b.integral("work", "full")[0].sum()
     friction = b.friction("full")[0].sum() + b.integral("joint_friction", "full")[0].sum()
     assert abs(stored) > 1.0 and friction > 0.01  # the balance is not trivially 0 = 0
@@ -77,8 +79,10 @@ def test_qdd_with_unit_ratio_and_no_gearbox_equals_dd(catalog):
     motor = catalog.motor("M3.1-1")
     ideal = jl.Gearhead("ideal", "no gearbox", mass=0.0, inertia=0.0, ratio=1.0, efficiency=1.0)
     pd = jl.thesis_position_pd(catalog=catalog)
-    cases = [jl.Case(jl.Arm(), (jl.Joint(a, jl.JointController(pd)),), jl.thesis_reference())
-             for a in (jl.DirectDrive(motor), jl.QuasiDirectDrive(motor, ideal))]
+    cases = [
+        jl.Case(jl.Arm(), (jl.Joint(a, jl.JointController(pd)),), jl.thesis_reference())
+        for a in (jl.DirectDrive(motor), jl.QuasiDirectDrive(motor, ideal))
+    ]
     dd, qdd = (jl.simulate(c, jl.SimOptions(duration=1.0)) for c in cases)
     for key in ("q", "motor_torque", "motor_speed", "joint_torque"):
         np.testing.assert_allclose(qdd.series[key], dd.series[key], rtol=1e-13, atol=1e-13)
@@ -92,8 +96,9 @@ def test_sea_tends_to_the_rigid_joint_as_stiffness_grows(catalog):
     pd = jl.PositionPD(60.0, 2.0)
     ref = jl.Sinusoid(0.5, 1.0)
     opts = jl.SimOptions(duration=1.0, steady_from=0.0)
-    rigid = jl.Case(jl.Arm(), (jl.Joint(jl.QuasiDirectDrive(motor, gear),
-                                        jl.JointController(pd)),), ref)
+    rigid = jl.Case(
+        jl.Arm(), (jl.Joint(jl.QuasiDirectDrive(motor, gear), jl.JointController(pd)),), ref
+    )
     q_rigid = jl.simulate(rigid, opts).series["q"][0, :, 0]
     gaps = []
     for k in (1e3, 1e4, 1e5):
@@ -108,10 +113,19 @@ def test_sea_tends_to_the_rigid_joint_as_stiffness_grows(catalog):
 def _variants(catalog):
     """A heterogeneous batch: other frequencies, amplitudes, cutoffs, loads, springs."""
     out = []
-    for f, amp, cut, load, spring in ((2.0, 1.5, 5.0, 0.0, "S4.4-10"), (1.0, 0.5, 2.0, 0.5, "S4.4-1"),
-                                      (3.0, 1.0, 8.0, 0.0, "S4.4-5"), (3.0, 1.0, 8.0, 0.0, "S4.4-5")):
-        case = jl.thesis_case("redundant", catalog=catalog, cutoff_hz=cut,
-                              reference=jl.Sinusoid(amp, f), arm=jl.Arm(load_mass=load))
+    for f, amp, cut, load, spring in (
+        (2.0, 1.5, 5.0, 0.0, "S4.4-10"),
+        (1.0, 0.5, 2.0, 0.5, "S4.4-1"),
+        (3.0, 1.0, 8.0, 0.0, "S4.4-5"),
+        (3.0, 1.0, 8.0, 0.0, "S4.4-5"),
+    ):
+        case = jl.thesis_case(
+            "redundant",
+            catalog=catalog,
+            cutoff_hz=cut,
+            reference=jl.Sinusoid(amp, f),
+            arm=jl.Arm(load_mass=load),
+        )
         qdd, sea = case.joints[0].actuator.qdd, case.joints[0].actuator.sea
         sea = replace(sea, series_spring=catalog.spring(spring))
         loop = jl.TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, 5.1)
@@ -130,11 +144,13 @@ def test_batched_equals_one_at_a_time(catalog):
         assert one.substeps[0] == batch.substeps[i]
         for name in ("heat", "friction", "work", "pos_err2", "sea_err2"):
             for window in ("full", "steady"):
-                np.testing.assert_allclose(batch.integral(name, window)[i],
-                                           one.integral(name, window)[0], rtol=1e-12)
+                np.testing.assert_allclose(
+                    batch.integral(name, window)[i], one.integral(name, window)[0], rtol=1e-12
+                )
         np.testing.assert_allclose(batch.peak_torque[i], one.peak_torque[0], rtol=1e-12)
-        np.testing.assert_allclose(batch.series["q"][i], one.series["q"][0], rtol=1e-12,
-                                   atol=1e-15)
+        np.testing.assert_allclose(
+            batch.series["q"][i], one.series["q"][0], rtol=1e-12, atol=1e-15
+        )
     # duplicated candidates give identical results
     np.testing.assert_array_equal(batch.heat()[2], batch.heat()[3])
 
@@ -168,12 +184,14 @@ def pd_na():
 def test_saturation_clips_every_motor_at_stall(catalog):
     arm = jl.Arm(load_mass=3.5)
     for kind in ("qdd", "redundant"):
-        res = jl.simulate(jl.thesis_case(kind, catalog=catalog, arm=arm, saturate=True),
-                          jl.SimOptions(duration=1.0))
+        res = jl.simulate(
+            jl.thesis_case(kind, catalog=catalog, arm=arm, saturate=True),
+            jl.SimOptions(duration=1.0),
+        )
         stall = res.stall_torque[0]
         torque = np.abs(res.series["motor_torque"][0])
         assert (torque <= stall * (1 + 1e-12)).all()
-        assert (torque.max(axis=0) == pytest.approx(stall))  # the limit is actually reached
+        assert torque.max(axis=0) == pytest.approx(stall)  # the limit is actually reached
 
 
 def test_peaks_and_feasibility_use_the_steady_window(thesis_results):
@@ -188,8 +206,13 @@ def test_peaks_and_feasibility_use_the_steady_window(thesis_results):
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("duration", 0.0), ("steady_from", 5.0), ("output_step", -1e-3), ("stability_factor", 3.0),
-     ("demand", "force")],
+    [
+        ("duration", 0.0),
+        ("steady_from", 5.0),
+        ("output_step", -1e-3),
+        ("stability_factor", 3.0),
+        ("demand", "force"),
+    ],
 )
 def test_invalid_options_name_the_field(field, value):
     with pytest.raises(ValueError, match=f"SimOptions.{field}"):
@@ -198,7 +221,9 @@ def test_invalid_options_name_the_field(field, value):
 
 def test_mixed_actuator_kinds_are_rejected(catalog):
     with pytest.raises(ValueError, match="one actuator kind per call"):
-        jl.simulate([jl.thesis_case("dd", catalog=catalog), jl.thesis_case("qdd", catalog=catalog)])
+        jl.simulate(
+            [jl.thesis_case("dd", catalog=catalog), jl.thesis_case("qdd", catalog=catalog)]
+        )
 
 
 def test_phase_lag_and_moving_average():
@@ -212,8 +237,17 @@ def test_phase_lag_and_moving_average():
 def test_series_table_and_power_curves(thesis_results):
     res = thesis_results["redundant"]
     frame = res.to_pandas()
-    for col in ("t", "q", "dq", "ddq", "joint_torque", "qdd_torque", "qdd_speed", "sea_torque",
-                "sea_speed"):
+    for col in (
+        "t",
+        "q",
+        "dq",
+        "ddq",
+        "joint_torque",
+        "qdd_torque",
+        "qdd_speed",
+        "sea_torque",
+        "sea_speed",
+    ):
         assert col in frame.columns
     power = res.power()
     start = res.batch.options.steady_index

@@ -54,3 +54,15 @@ def test_ranking_and_tracking(thesis_results):
         assert res.rms_error("full") == pytest.approx(0.23, abs=0.01)  # "about 0.2 rad"
         assert 0 < res.phase_lag < 0.020  # "less than 20 ms" (Sec. 3.1)
         assert res.to_dict()["feasible"]
+
+
+def test_compare_arm_at_thesis_settings_reports_ratios(thesis_results):
+    table, results = jl.compare_arm()
+    assert list(table["actuator"]) == ["dd", "qdd", "sea", "redundant"]
+    for kind, res in thesis_results.items():
+        row = table[table["actuator"] == kind].iloc[0]
+        assert row["heat_J"] == pytest.approx(res.energy()["heat_J"], rel=1e-12)
+        assert row["ratio_total"] == pytest.approx(
+            res.energy()["total_J"] / jl.THESIS_ENERGY_4_5_S[kind]["total_J"]
+        )
+    assert table["reduction_vs_dd"].iloc[3] == pytest.approx(0.682, abs=0.01)  # Table 5.3

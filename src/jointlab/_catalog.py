@@ -117,7 +117,10 @@ def _read_rows(path: Path | str, text: str, columns: Sequence[_Column]) -> list[
             row[column.name] = value
         if row["id"] in seen:
             raise CatalogError(
-                str(path), index, "id", f"duplicate id {row['id']!r} (first on row {seen[row['id']]})"
+                str(path),
+                index,
+                "id",
+                f"duplicate id {row['id']!r} (first on row {seen[row['id']]})",
             )
         seen[row["id"]] = index
         rows.append(row)

@@ -59,7 +59,9 @@ def motor_viscous_friction(kt: float, no_load_current: float, no_load_speed: flo
     return kt * no_load_current / no_load_speed
 
 
-def gearbox_viscous_friction(efficiency: float, stall_torque: float, no_load_speed: float) -> float:
+def gearbox_viscous_friction(
+    efficiency: float, stall_torque: float, no_load_speed: float
+) -> float:
     """Gearbox friction as a viscous coefficient on the motor shaft (thesis Eq. 2.2).
 
     B_g = (1 − η) τ_stall / ω_nl, with the driving motor's stall torque and no-load speed.

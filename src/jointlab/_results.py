@@ -285,8 +285,16 @@ class SimulationResult:
         def joint_name(base, j):
             return base if nj == 1 else f"{base}{j + 1}"
 
-        for key in ("q", "dq", "ddq", "reference", "demand", "joint_torque",
-                    "sea_demand", "spring_torque"):
+        for key in (
+            "q",
+            "dq",
+            "ddq",
+            "reference",
+            "demand",
+            "joint_torque",
+            "sea_demand",
+            "spring_torque",
+        ):
             if key in s:
                 for j in range(nj):
                     columns[joint_name(key, j)] = s[key][:, j]

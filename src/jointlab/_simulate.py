@@ -59,7 +59,11 @@ class SimOptions:
             ("steady_from", 0 <= self.steady_from < self.duration, "must be in [0, duration)"),
             ("stability_factor", 0 < self.stability_factor <= 2.7, "must be in (0, 2.7]"),
             ("max_step", self.max_step is None or self.max_step > 0, "must be > 0"),
-            ("demand", self.demand in ("position", "torque", "zero"), "must be position|torque|zero"),
+            (
+                "demand",
+                self.demand in ("position", "torque", "zero"),
+                "must be position|torque|zero",
+            ),
         ]
         for name, ok, what in checks:
             if not ok:

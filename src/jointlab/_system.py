@@ -172,10 +172,14 @@ def pack(cases: Sequence[Case]) -> Params:
     derivative = {j.controller.torque.derivative for j in first.joints if j.controller.torque}
     for i, case in enumerate(cases):
         if type(case.robot) is not type(first.robot):
-            raise ValueError(f"cases[{i}].robot is a {type(case.robot).__name__}, not like cases[0]")
+            raise ValueError(
+                f"cases[{i}].robot is a {type(case.robot).__name__}, not like cases[0]"
+            )
         if tuple(j.actuator.kind for j in case.joints) != kinds:
-            raise ValueError(f"cases[{i}] has actuator kinds {kinds!r} unlike cases[0]; "
-                             "simulate one actuator kind per call")
+            raise ValueError(
+                f"cases[{i}] has actuator kinds {kinds!r} unlike cases[0]; "
+                "simulate one actuator kind per call"
+            )
         d = {j.controller.torque.derivative for j in case.joints if j.controller.torque}
         if d != derivative:
             raise ValueError(f"cases[{i}] uses another torque-loop derivative form than cases[0]")
@@ -259,6 +263,16 @@ class ClosedLoop:
         self.n_state = start
         self.n_dynamic = self.slices["split"].stop
         self.n_motors = n_motors
+        # constants of the batch, assembled once: motor arrays in motor order, and the
+        # rigid drives' reflected inertia as a diagonal matrix on the link coordinates
+        motors = [d for d in (params.rigid, params.elastic) if d is not None]
+        self._kt = np.concatenate([m.kt for m in motors], axis=1)
+        self._resistance = np.concatenate([m.resistance for m in motors], axis=1)
+        self._damping = np.concatenate([m.damping for m in motors], axis=1)
+        self._reflected = None
+        if params.rigid is not None:
+            r = params.rigid
+            self._reflected = (r.ratio**2 * r.inertia)[:, :, None] * np.eye(nj)
 
     def initial_state(self, angle: float = 0.0) -> np.ndarray:
         """At rest at q = angle, springs relaxed (θ = n q), filters and integrals empty."""
@@ -310,15 +324,16 @@ class ClosedLoop:
             accel = zeros
         else:
             mass = p.robot.mass_matrix(q)
-            if rigid is not None:
-                mass = mass + np.einsum("bj,jk->bjk", rigid.ratio**2 * rigid.inertia,
-                                        np.eye(p.n_joints))
+            if self._reflected is not None:
+                mass = mass + self._reflected
             accel = _solve(mass, force - p.robot.bias(q, v))
 
         if rigid is not None:
             # torque the rigid drive delivers to the link, net of its own rotor and friction
-            joint_torque = joint_torque + rigid.ratio * rigid_torque - rigid.ratio**2 * (
-                rigid.inertia * accel + rigid.damping * v
+            joint_torque = (
+                joint_torque
+                + rigid.ratio * rigid_torque
+                - rigid.ratio**2 * (rigid.inertia * accel + rigid.damping * v)
             )
         if elastic is not None:
             error = sea_demand - spring_torque
@@ -326,26 +341,25 @@ class ClosedLoop:
             if p.torque_derivative == "measured":
                 command = command - p.torque_kd * spring_rate
             else:
-                command = command + p.torque_kd * (self._demand_rate(t, v, accel, d_low) - spring_rate)
+                command = command + p.torque_kd * (
+                    self._demand_rate(t, v, accel, d_low) - spring_rate
+                )
             sea_torque = np.clip(command, -elastic.limit, elastic.limit)
-            sea_accel = (sea_torque - elastic.damping * omega - spring_torque / n) / elastic.inertia
+            sea_accel = (
+                sea_torque - elastic.damping * omega - spring_torque / n
+            ) / elastic.inertia
             joint_torque = joint_torque + spring_torque
 
-        torques, speeds, motors = [], [], []
+        torques, speeds = [], []
         if rigid is not None:
-            motors.append(rigid)
             torques.append(rigid_torque)
             speeds.append(rigid_speed)
         if elastic is not None:
-            motors.append(elastic)
             torques.append(sea_torque)
             speeds.append(omega)
-        tau_m = np.concatenate(torques, axis=1)
-        w_m = np.concatenate(speeds, axis=1)
-        kt = np.concatenate([m.kt for m in motors], axis=1)
-        res = np.concatenate([m.resistance for m in motors], axis=1)
-        damp = np.concatenate([m.damping for m in motors], axis=1)
-        current = tau_m / kt
+        tau_m = torques[0] if len(torques) == 1 else np.concatenate(torques, axis=1)
+        w_m = speeds[0] if len(speeds) == 1 else np.concatenate(speeds, axis=1)
+        current = tau_m / self._kt
 
         pos_err = ref - q
         torque_err = demand - joint_torque
@@ -357,7 +371,12 @@ class ClosedLoop:
         parts += [pos_err**2, torque_err**2]
         if elastic is not None:
             parts.append(error**2)
-        parts += [p.robot.joint_friction * v**2, current**2 * res, damp * w_m**2, tau_m * w_m]
+        parts += [
+            p.robot.joint_friction * v**2,
+            current**2 * self._resistance,
+            self._damping * w_m**2,
+            tau_m * w_m,
+        ]
         dx = np.concatenate(parts, axis=1)
         if not signals:
             return dx
@@ -403,4 +422,3 @@ class ClosedLoop:
             defl = theta / p.elastic.ratio - q
             potential = potential + 0.5 * (p.stiffness * defl**2).sum(axis=1)
         return kinetic + potential
-

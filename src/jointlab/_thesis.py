@@ -67,22 +67,25 @@ def thesis_reference() -> Sinusoid:
 
 def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> AbstractActuator:
     """The actuator of Table 5.1 for `kind` in {"dd", "qdd", "sea", "redundant"}."""
+    kinds = ("dd", "qdd", "sea", "redundant")
+    if kind not in kinds:
+        raise ValueError(f"actuator kind must be one of {', '.join(kinds)}, got {kind!r}")
     c = catalog or thesis_catalog()
-    qdd = QuasiDirectDrive(c.motor(QDD_MOTOR), c.gearhead(QDD_GEARHEAD))
-    sea = SeriesElastic(c.motor(SEA_MOTOR), c.gearhead(SEA_GEARHEAD), c.spring(SEA_SPRING))
-    actuators = {
-        "dd": DirectDrive(c.motor(DD_MOTOR)),
-        "qdd": qdd,
-        "sea": sea,
-        "redundant": Redundant(qdd, sea),
-    }
-    if kind not in actuators:
-        raise ValueError(f"actuator kind must be one of {', '.join(actuators)}, got {kind!r}")
-    return actuators[kind]
+    if kind == "dd":
+        return DirectDrive(c.motor(DD_MOTOR))
+
+    def qdd():
+        return QuasiDirectDrive(c.motor(QDD_MOTOR), c.gearhead(QDD_GEARHEAD))
+
+    def sea():
+        return SeriesElastic(c.motor(SEA_MOTOR), c.gearhead(SEA_GEARHEAD), c.spring(SEA_SPRING))
+
+    return {"qdd": qdd, "sea": sea, "redundant": lambda: Redundant(qdd(), sea())}[kind]()
 
 
-def thesis_position_pd(arm: Arm | None = None, catalog: Catalog | None = None,
-                       alpha: float = POSITION_ALPHA) -> PositionPD:
+def thesis_position_pd(
+    arm: Arm | None = None, catalog: Catalog | None = None, alpha: float = POSITION_ALPHA
+) -> PositionPD:
     """Position gains of Sec. 3.1: pole placement on the DD arm (I = I_l + J_r, d = B_r).
 
     The same gains drive every actuator in the 1-DOF comparison (Table 5.1).
@@ -90,8 +93,10 @@ def thesis_position_pd(arm: Arm | None = None, catalog: Catalog | None = None,
     arm = arm or Arm()
     dd = thesis_actuator("dd", catalog).rigid
     return PositionPD.from_alpha(
-        arm.link_inertia + dd.inertia, arm.link_mass * arm.com_distance * arm.gravity,
-        arm.joint_friction + dd.damping, alpha,
+        arm.link_inertia + dd.inertia,
+        arm.link_mass * arm.com_distance * arm.gravity,
+        arm.joint_friction + dd.damping,
+        alpha,
     )
 
 
@@ -127,5 +132,6 @@ def thesis_case(
     **joint_options,
 ) -> Case:
     """A ready-to-simulate 1-DOF case; keyword options go to :func:`thesis_joint`."""
-    return Case(arm or Arm(), (thesis_joint(kind, **joint_options),),
-                reference or thesis_reference())
+    return Case(
+        arm or Arm(), (thesis_joint(kind, **joint_options),), reference or thesis_reference()
+    )

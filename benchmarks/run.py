@@ -1,0 +1,165 @@
+"""Benchmark jointlab's batched simulator against a scipy ``solve_ivp`` loop.
+
+    python benchmarks/run.py [--quick] [--json] [--baseline-subset N]
+
+Each workload simulates its candidates once as one jointlab batch and once as a Python
+loop of ``scipy.integrate.solve_ivp`` calls on the *same* closed-loop model (batch of one),
+in the same run.  The loop is slow, so it is timed on an evenly spaced subset of the
+candidates and extrapolated linearly to all of them (printed as such).  Energies are
+compared on that subset: the largest relative difference of steady-window heat and
+friction per candidate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import platform
+import resource
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import jointlab as jl
+
+BASELINE = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
+
+
+def qdd_candidates(n: int) -> list[jl.Case]:
+    """QDD designs on the 1-DOF arm: Table 4.1 motor × gearhead pairs × position-loop α."""
+    cat = jl.thesis_catalog().from_table("4.1")
+    arm, dd = jl.Arm(), jl.thesis_actuator("dd").rigid
+    k = arm.link_mass * arm.com_distance * arm.gravity
+    alphas = np.linspace(8.0, 24.0, 16)
+    cases = []
+    for (m, g), alpha in itertools.product(itertools.product(cat.motors, cat.gearheads), alphas):
+        pd = jl.PositionPD.from_alpha(arm.link_inertia + dd.inertia, k, dd.damping, alpha)
+        joint = jl.Joint(jl.QuasiDirectDrive(m, g), jl.JointController(pd))
+        cases.append(jl.Case(arm, (joint,), jl.thesis_reference()))
+    return cases[:n]
+
+
+def redundant_candidates(n: int) -> list[jl.Case]:
+    """Redundant joints: Table 4.4 gearhead × spring for the thesis's SEA motor × cutoff."""
+    cat = jl.thesis_catalog()
+    base = jl.thesis_case("redundant")
+    red = base.joints[0].actuator
+    cases = []
+    for g, s, cut in itertools.product(
+        cat.from_table("4.4").gearheads, cat.from_table("4.4").springs, (1.0, 3.0, 5.0, 8.0)
+    ):
+        sea = jl.SeriesElastic(red.sea.motor, g, s)
+        ctrl = replace(
+            base.joints[0].controller,
+            torque=jl.TorqueLoop.from_alpha(sea.elastic, s.stiffness, 5.1),
+            split=jl.LowPassSplit(cut),
+        )
+        cases.append(replace(base, joints=(jl.Joint(jl.Redundant(red.qdd, sea), ctrl),)))
+    return cases[:n]
+
+
+def solve_ivp_energies(case: jl.Case, options: jl.SimOptions) -> np.ndarray:
+    """Steady-window heat and friction of one case by solve_ivp on the same model."""
+    system = jl.ClosedLoop(jl.pack([case]), options.demand, options.locked_link)
+    x0 = system.initial_state(options.initial_angle)[0]
+
+    def rhs(t, x):
+        return system.evaluate(t, x[None])[0]
+
+    sol = solve_ivp(
+        rhs,
+        (0.0, options.duration),
+        x0,
+        t_eval=[options.steady_from, options.duration],
+        **BASELINE,
+    )
+    if not sol.success:
+        raise RuntimeError(sol.message)
+    delta = sol.y[:, 1] - sol.y[:, 0]
+    s = system.slices
+    return np.array([delta[s["heat"]].sum(), delta[s["friction"]].sum()])
+
+
+def run_workload(name: str, cases: list[jl.Case], subset: int) -> dict:
+    options = jl.SimOptions(record=False)
+    start = time.perf_counter()
+    batch = jl.simulate(cases, options)
+    seconds = time.perf_counter() - start
+    ours = np.stack([batch.heat().sum(axis=1), batch.friction().sum(axis=1)], axis=1)
+
+    picks = np.unique(np.linspace(0, len(cases) - 1, subset).round().astype(int))
+    start = time.perf_counter()
+    theirs = np.stack([solve_ivp_energies(cases[i], options) for i in picks])
+    loop_seconds = time.perf_counter() - start
+    per_case = loop_seconds / len(picks)
+    rel = np.abs(ours[picks] - theirs) / np.abs(theirs)
+    return {
+        "name": name,
+        "candidates": len(cases),
+        "seconds": seconds,
+        "candidates_per_second": len(cases) / seconds,
+        "diverged": int((batch.status != "ok").sum()),
+        "substeps_per_sample": sorted({int(n) for n in batch.substeps}),
+        "baseline": {
+            "name": f"solve_ivp loop ({BASELINE['method']}, rtol {BASELINE['rtol']:g}, "
+            f"atol {BASELINE['atol']:g})",
+            "timed_candidates": len(picks),
+            "seconds_per_candidate": per_case,
+            "extrapolated_seconds": per_case * len(cases),
+        },
+        "speedup_vs_solve_ivp": per_case * len(cases) / seconds,
+        "max_rel_energy_error": float(rel.max()),
+        "peak_memory_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="100 candidates, small subset")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--baseline-subset",
+        type=int,
+        default=None,
+        help="candidates the solve_ivp loop is timed on (default 12, quick 3)",
+    )
+    args = parser.parse_args(argv)
+    n = 100 if args.quick else 1000
+    subset = args.baseline_subset or (3 if args.quick else 12)
+    workloads = [
+        run_workload("arm-qdd", qdd_candidates(n), subset),
+        run_workload("arm-redundant", redundant_candidates(min(n, 484)), subset),
+    ]
+    report = {
+        "python": sys.version.split()[0],
+        "numpy": np.__version__,
+        "machine": platform.machine(),
+        "cpus": __import__("os").cpu_count(),
+        "workloads": workloads,
+    }
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    for w in workloads:
+        b = w["baseline"]
+        print(
+            f"{w['name']}: {w['candidates']} candidates in {w['seconds']:.2f} s "
+            f"({w['candidates_per_second']:.0f}/s), substeps {w['substeps_per_sample']}"
+        )
+        print(
+            f"  baseline {b['name']}: {b['seconds_per_candidate']:.2f} s/candidate on "
+            f"{b['timed_candidates']} candidates, extrapolated {b['extrapolated_seconds']:.0f} s"
+        )
+        print(
+            f"  speed-up {w['speedup_vs_solve_ivp']:.0f}x, max relative energy difference "
+            f"{w['max_rel_energy_error']:.2e}, peak RSS {w['peak_memory_MB']:.0f} MB"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
