@@ -255,3 +255,26 @@ def test_series_table_and_power_curves(thesis_results):
     assert heat == pytest.approx(res.batch.heat()[0, 1], rel=1e-4)
     smooth = res.power(window_s=0.25)
     assert smooth["sea_heat_W"].std() < power["sea_heat_W"].std()
+
+
+def test_consistent_across_frequency_amplitude_and_cutoff(catalog):
+    opts = jl.SimOptions(duration=2.0, record=False)
+    # SEA friction is viscous at a motor speed proportional to the amplitude
+    sea = jl.simulate(
+        [jl.thesis_case("sea", catalog=catalog, reference=jl.Sinusoid(a, 2.0)) for a in (0.5, 1)],
+        opts,
+    )
+    assert sea.friction()[1, 0] / sea.friction()[0, 0] == pytest.approx(4.0, rel=1e-3)
+    # a higher cutoff moves torque from the QDD to the SEA
+    red = jl.simulate(
+        [jl.thesis_case("redundant", catalog=catalog, cutoff_hz=f) for f in (1, 2, 5, 8)], opts
+    )
+    qdd_heat, sea_heat = red.heat()[:, 0], red.heat()[:, 1]
+    assert np.all(np.diff(qdd_heat) < 0) and np.all(np.diff(sea_heat) > 0)
+    assert np.all(np.diff(red.total_loss()) < 0)
+    # faster references are tracked worse
+    qdd = jl.simulate(
+        [jl.thesis_case("qdd", catalog=catalog, reference=jl.Sinusoid(1, f)) for f in (1, 2, 3)],
+        opts,
+    )
+    assert np.all(np.diff(qdd.rms_error()[:, 0]) > 0)

@@ -78,24 +78,32 @@ class Drive:
 
 
 class AbstractActuator(ABC):
-    """What every joint actuator declares: its drives, its spring and its mass."""
+    """What every joint actuator declares: its drives, its spring and its mass.
+
+    A concrete actuator overrides the drives it has; the others stay None.
+    """
 
     kind: ActuatorKind
 
     @property
-    @abstractmethod
     def rigid(self) -> Drive | None:
         """The drive geared rigidly to the link, if any."""
+        return None
 
     @property
-    @abstractmethod
     def elastic(self) -> Drive | None:
         """The drive coupled to the link through the spring, if any."""
+        return None
+
+    @property
+    def spring(self) -> Spring | None:
+        """The series spring, if any."""
+        return None
 
     @property
     @abstractmethod
-    def spring(self) -> Spring | None:
-        """The series spring, if any."""
+    def drives_summary(self) -> str:
+        """One line naming the parts, e.g. 'EC 45 flat 120 W 24 V + GP 42 C 6:1'."""
 
     @property
     def drives(self) -> tuple[tuple[str, Drive], ...]:
@@ -131,12 +139,8 @@ class DirectDrive(AbstractActuator):
         return Drive(self.motor, None)
 
     @property
-    def elastic(self) -> None:
-        return None
-
-    @property
-    def spring(self) -> None:
-        return None
+    def drives_summary(self) -> str:
+        return self.motor.name
 
 
 @dataclass(frozen=True)
@@ -152,12 +156,8 @@ class QuasiDirectDrive(AbstractActuator):
         return Drive(self.motor, self.gearhead)
 
     @property
-    def elastic(self) -> None:
-        return None
-
-    @property
-    def spring(self) -> None:
-        return None
+    def drives_summary(self) -> str:
+        return f"{self.motor.name} + {self.gearhead.name}"
 
 
 @dataclass(frozen=True)
@@ -170,12 +170,12 @@ class SeriesElastic(AbstractActuator):
     kind: ActuatorKind = "sea"
 
     @property
-    def rigid(self) -> None:
-        return None
-
-    @property
     def elastic(self) -> Drive:
         return Drive(self.motor, self.gearhead)
+
+    @property
+    def drives_summary(self) -> str:
+        return f"{self.motor.name} + {self.gearhead.name} + {self.series_spring.name}"
 
     @property
     def spring(self) -> Spring:
@@ -201,6 +201,10 @@ class Redundant(AbstractActuator):
     @property
     def spring(self) -> Spring:
         return self.sea.series_spring
+
+    @property
+    def drives_summary(self) -> str:
+        return f"QDD {self.qdd.drives_summary}; SEA {self.sea.drives_summary}"
 
 
 Actuator = DirectDrive | QuasiDirectDrive | SeriesElastic | Redundant
