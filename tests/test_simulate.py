@@ -8,14 +8,16 @@ from scipy.linalg import expm
 import jointlab as jl
 
 
-def test_linear_case_matches_exact_solution(catalog):
+@pytest.mark.parametrize("method", ["rk4", "etdrk4"])
+def test_linear_case_matches_exact_solution(catalog, method):
     """A DD arm without gravity is linear: compare with the closed-form forced response."""
     arm = jl.Arm(com_distance=0.0)
     ref = jl.Sinusoid(1.0, 1.5)
     pd = jl.PositionPD(40.0, 2.0)
     joint = jl.Joint(jl.thesis_actuator("dd", catalog), jl.JointController(pd))
     case = jl.Case(arm, (joint,), ref)
-    res = jl.simulate(case, jl.SimOptions(duration=2.0, steady_from=0.0))[0]
+    res = jl.simulate(case, jl.SimOptions(duration=2.0, steady_from=0.0, method=method))[0]
+    assert res.batch.method[0] == method
     drive = joint.actuator.rigid
     inertia, damping = arm.link_inertia + drive.inertia, drive.damping
     a = np.array([[0, 1], [-pd.kp / inertia, -(damping + pd.kd) / inertia]])
@@ -32,7 +34,7 @@ def test_linear_case_matches_exact_solution(catalog):
 def test_integrator_is_fourth_order(catalog):
     """Halving the step divides the error by ~16 (steps below the stability bound)."""
     case = jl.thesis_case("redundant", catalog=catalog)
-    base = dict(duration=0.4, steady_from=0.0, output_step=0.008, record=False)
+    base = dict(duration=0.4, steady_from=0.0, output_step=0.008, record=False, method="rk4")
 
     def heat(step):
         res = jl.simulate(case, jl.SimOptions(**base, max_step=step))
@@ -45,11 +47,17 @@ def test_integrator_is_fourth_order(catalog):
     assert np.all((orders > 3.6) & (orders < 4.4)), orders
 
 
+@pytest.mark.parametrize(("method", "step", "tol"), [("rk4", 5e-5, 1e-8), ("etdrk4", None, 1e-4)])
 @pytest.mark.parametrize("kind", ["dd", "qdd", "sea", "redundant"])
-def test_energy_balance(catalog, kind):
-    """Σ motor work = stored-energy change + friction (to 1e-8), and V·I = heat + work."""
+def test_energy_balance(catalog, kind, method, step, tol):
+    """Σ motor work = stored-energy change + friction, and V·I = heat + work.
+
+    RK4 carries the loss integrals as states (4th order); ETDRK4 integrates them by the
+    trapezoidal rule on its 1-ms steps (2nd order), hence the looser tolerance.
+    """
     case = jl.thesis_case(kind, catalog=catalog)
-    res = jl.simulate(case, jl.SimOptions(duration=1.0, steady_from=0.5, max_step=5e-5))[0]
+    opts = jl.SimOptions(duration=1.0, steady_from=0.5, max_step=step, method=method)
+    res = jl.simulate(case, opts)[0]
     b = res.batch
     system = jl.ClosedLoop(jl.pack([res.case]))
     stored = (
@@ -58,7 +66,7 @@ def test_energy_balance(catalog, kind):
     work = b.integral("work", "full")[0].sum()
     friction = b.friction("full")[0].sum() + b.integral("joint_friction", "full")[0].sum()
     assert abs(stored) > 1.0 and friction > 0.01  # the balance is not trivially 0 = 0
-    assert work == pytest.approx(stored + friction, rel=1e-8)
+    assert work == pytest.approx(stored + friction, rel=tol)
     # electrical input from the recorded torque and speed: V I = (R I + Kt ω) I
     s, t = b.series, b.time
     start = b.options.steady_index
@@ -90,8 +98,14 @@ def test_qdd_with_unit_ratio_and_no_gearbox_equals_dd(catalog):
 
 
 def test_sea_tends_to_the_rigid_joint_as_stiffness_grows(catalog):
-    """With feed-forward only (τ_s = τ*/n) and k → ∞, the SEA becomes the QDD of the same
-    motor and gearhead: θ = n q, so the link sees n²J and n²B."""
+    """As k → ∞ the SEA becomes the QDD of the same motor and gearhead (θ = n q).
+
+    Feed-forward alone (τ_s = τ*/n) under the link PD is unstable: the spring mode has a
+    real part of +18 1/s at every k.  A damper on the deflection rate, Kd = c / (n k)
+    with c = 1 N·m·s/rad at the link, keeps it stable and vanishes with the deflection.
+    """
+    from jointlab._integrate import jacobian
+
     motor, gear = catalog.motor("M4.3-1"), catalog.gearhead("G4.4-1")
     pd = jl.PositionPD(60.0, 2.0)
     ref = jl.Sinusoid(0.5, 1.0)
@@ -103,10 +117,13 @@ def test_sea_tends_to_the_rigid_joint_as_stiffness_grows(catalog):
     gaps = []
     for k in (1e3, 1e4, 1e5):
         sea = jl.SeriesElastic(motor, gear, jl.Spring("k", "k", k))
-        ctrl = jl.JointController(pd, jl.TorqueLoop(0.0, 0.0))
-        q = jl.simulate(jl.Case(jl.Arm(), (jl.Joint(sea, ctrl),), ref), opts).series["q"][0, :, 0]
+        ctrl = jl.JointController(pd, jl.TorqueLoop(0.0, 1.0 / (gear.ratio * k)))
+        case = jl.Case(jl.Arm(), (jl.Joint(sea, ctrl),), ref)
+        system = jl.ClosedLoop(jl.pack([case]))
+        assert np.linalg.eigvals(jacobian(system, system.initial_state())[0]).real.max() < 0
+        q = jl.simulate(case, opts).series["q"][0, :, 0]
         gaps.append(np.abs(q - q_rigid).max())
-    assert gaps[0] > gaps[1] > gaps[2]
+    assert gaps[0] > 5 * gaps[1] > 25 * gaps[2]  # the gap shrinks like 1/k
     assert gaps[2] < 1e-3 * np.abs(q_rigid).max()
 
 
@@ -278,3 +295,39 @@ def test_consistent_across_frequency_amplitude_and_cutoff(catalog):
         opts,
     )
     assert np.all(np.diff(qdd.rms_error()[:, 0]) > 0)
+
+
+def test_exponential_integrator_on_the_stiff_selection_loop(catalog):
+    """α = 100 (|λ| ≈ 3.5e4 1/s): ETDRK4 at one step per ms against Radau at rtol 1e-9."""
+    from scipy.integrate import solve_ivp
+
+    case = jl.thesis_case("sea", catalog=catalog, torque_alpha=100.0)
+    opts = jl.SimOptions(duration=1.0, steady_from=0.5, record=False)
+    res = jl.simulate(case, opts)
+    assert res.method[0] == "etdrk4" and res.substeps[0] == 1
+    system = jl.ClosedLoop(jl.pack([case]))
+    with np.errstate(over="ignore"):  # scipy's numerical Jacobian probes huge steps
+        sol = solve_ivp(
+            lambda t, x: system.evaluate(t, x[None])[0],
+            (0, 1.0),
+            system.initial_state()[0],
+            method="Radau",
+            rtol=1e-9,
+            atol=1e-9,
+            t_eval=[0.5, 1.0],
+        )
+    delta = sol.y[:, 1] - sol.y[:, 0]
+    for name in ("heat", "friction"):
+        assert res.integral(name)[0].sum() == pytest.approx(
+            delta[system.slices[name]].sum(), rel=2e-3
+        )
+    rms = np.sqrt(delta[system.slices["torque_err2"]][0] / 0.5)
+    assert res.rms_torque_error("steady")[0, 0] == pytest.approx(rms, rel=2e-3)
+
+
+def test_exponential_integrator_refuses_saturation(catalog):
+    case = jl.thesis_case("qdd", catalog=catalog, saturate=True)
+    with pytest.raises(ValueError, match="cases\\[0\\] saturates"):
+        jl.simulate(case, jl.SimOptions(duration=0.1, steady_from=0.0, method="etdrk4"))
+    res = jl.simulate(case, jl.SimOptions(duration=0.1, steady_from=0.0, method="auto"))
+    assert res.method[0] == "rk4"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import expm
 
 from ._system import ClosedLoop
 
@@ -55,3 +56,92 @@ def substeps(fastest: np.ndarray, output_step: float, factor: float, max_step: f
         h = np.minimum(h, max_step)
     n = np.ceil(output_step / h - 1e-9).astype(np.int64)
     return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64)
+
+
+def phi_functions(matrix: np.ndarray) -> tuple[np.ndarray, ...]:
+    """e^Z, φ1(Z), φ2(Z), φ3(Z) of a batch of matrices Z, shape (batch, n, n).
+
+    φ_k(Z) = Σ_j Z^j / (j + k)!, read off one matrix exponential of the block matrix
+    [[Z, I, 0, 0], [0, 0, I, 0], [0, 0, 0, I], [0, 0, 0, 0]] (Saad 1992), which is
+    well defined for singular Z.
+    """
+    batch, n, _ = matrix.shape
+    block = np.zeros((batch, 4 * n, 4 * n))
+    block[:, :n, :n] = matrix
+    eye = np.eye(n)
+    for k in range(3):
+        block[:, k * n : (k + 1) * n, (k + 1) * n : (k + 2) * n] = eye
+    top = expm(block)[:, :n, :]
+    return tuple(top[:, :, k * n : (k + 1) * n] for k in range(4))
+
+
+class ExponentialRK4:
+    """Cox–Matthews ETDRK4 for ẋ = L x + N(t, x), batched, fixed step h.
+
+    L is the Jacobian of the dynamic states at the initial state: the stiff linear part
+    (torque loop, spring, motor).  N = f − L x holds what is left (gravity, the
+    reference input).  The linear part is integrated exactly, so the step is set by the
+    accuracy of the slow remainder, not by the fastest pole.
+
+    The scheme's internal stages are accurate only in the slow components: in a stiff,
+    slaved component (the torque-loop error) a stage is off by about hλ times the true
+    value, and a high loop gain multiplies that into the motor torque.  Accumulators
+    (loss integrals) are therefore integrated by the trapezoidal rule on the step's end
+    points, never on stage values; f at the end point is reused as the next step's
+    first stage, so this costs no extra evaluation.
+
+    Not for saturating motors: a saturated loop makes N cancel a stiff part of L, which
+    an explicit treatment of N cannot follow.
+    """
+
+    def __init__(self, system: ClosedLoop, x0: np.ndarray, h: float) -> None:
+        self.system = system
+        self.h = h
+        n = system.n_dynamic
+        self.n = n
+        self.linear = jacobian(system, x0)
+        e_half, p1_half, _, _ = phi_functions(0.5 * h * self.linear)
+        e, p1, p2, p3 = phi_functions(h * self.linear)
+        self.e_half = e_half
+        self.q_half = 0.5 * h * p1_half
+        self.e = e
+        self.f1 = h * (p1 - 3 * p2 + 4 * p3)
+        self.f2 = h * (p2 - 2 * p3)
+        self.f3 = h * (4 * p3 - p2)
+        self._cache: tuple[float, np.ndarray, np.ndarray] | None = None
+
+    @staticmethod
+    def _mv(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+        return np.matmul(matrix, vector[:, :, None])[:, :, 0]
+
+    def _field(self, t: float, x: np.ndarray) -> np.ndarray:
+        cache = self._cache
+        if cache is not None and cache[0] == t and cache[1] is x:
+            return cache[2]
+        return self.system.evaluate(t, x)
+
+    def _remainder(self, f: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return f[:, : self.n] - self._mv(self.linear, x[:, : self.n])
+
+    def step(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Advance the batch from t to t + h."""
+        n, h, mv, f = self.n, self.h, self._mv, self.system.evaluate
+        fu = self._field(t, x)
+        nu = self._remainder(fu, x)
+        a = x.copy()
+        a[:, :n] = mv(self.e_half, x[:, :n]) + mv(self.q_half, nu)
+        na = self._remainder(f(t + 0.5 * h, a), a)
+        b = x.copy()
+        b[:, :n] = mv(self.e_half, x[:, :n]) + mv(self.q_half, na)
+        nb = self._remainder(f(t + 0.5 * h, b), b)
+        c = x.copy()
+        c[:, :n] = mv(self.e_half, a[:, :n]) + mv(self.q_half, 2 * nb - nu)
+        nc = self._remainder(f(t + h, c), c)
+        out = x.copy()
+        out[:, :n] = (
+            mv(self.e, x[:, :n]) + mv(self.f1, nu) + 2 * mv(self.f2, na + nb) + mv(self.f3, nc)
+        )
+        f_out = f(t + h, out)
+        out[:, n:] = x[:, n:] + (0.5 * h) * (fu[:, n:] + f_out[:, n:])
+        self._cache = (t + h, out, f_out)
+        return out

@@ -37,6 +37,7 @@ class BatchResult:
     status: np.ndarray
     message: np.ndarray
     substeps: np.ndarray
+    method: np.ndarray
     integrals_full: dict[str, np.ndarray]
     integrals_steady: dict[str, np.ndarray]
     peak_torque: np.ndarray
@@ -47,7 +48,7 @@ class BatchResult:
     final_state: np.ndarray
 
     @classmethod
-    def collect(cls, collector, cases, nsub) -> BatchResult:
+    def collect(cls, collector, cases, nsub, methods) -> BatchResult:
         offset = collector.n_dynamic
         ok = (collector.status == "ok")[:, None]
         full, steady = {}, {}
@@ -66,6 +67,7 @@ class BatchResult:
             status=collector.status,
             message=collector.message,
             substeps=np.asarray(nsub),
+            method=np.asarray(methods),
             integrals_full=full,
             integrals_steady=steady,
             peak_torque=np.where(ok, collector.peak_torque, np.nan),
@@ -250,6 +252,7 @@ class SimulationResult:
             },
             "motors": self.motors(),
             "feasible": bool(b.feasible[self.index]),
+            "integrator": str(b.method[self.index]),
             "substeps_per_sample": int(b.substeps[self.index]),
         }
 

@@ -4,12 +4,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
-from ._integrate import fastest_pole, rk4_step, substeps
+from ._integrate import ExponentialRK4, fastest_pole, rk4_step, substeps
 from ._results import BatchResult
 from ._system import Case, ClosedLoop, Demand, pack
+
+Method = Literal["auto", "rk4", "etdrk4"]
+"""Integrator: classical RK4 with a step from the fastest pole, the exponential ETDRK4
+(stiff linear part exact), or "auto": ETDRK4 where RK4 would need 4 or more substeps per
+output sample and no motor saturates, RK4 elsewhere."""
+
+ETD_THRESHOLD = 4
+"""RK4 substeps per output sample from which "auto" switches to ETDRK4."""
 
 DIVERGENCE_LIMIT = 1e8
 """A dynamic state beyond this magnitude (rad, rad/s, N·m) counts as diverged."""
@@ -37,7 +46,9 @@ class SimOptions:
     stability_factor : float
         RK4 step h = factor / |λ|max of the linearised closed loop (stability limit 2.785).
     max_step : float or None
-        Upper bound on the RK4 step. [s]
+        Upper bound on the integrator step (ETDRK4 otherwise steps once per sample). [s]
+    method : {"auto", "rk4", "etdrk4"}
+        Integrator (see :data:`Method`); ETDRK4 refuses saturating motors.
     record : bool
         Keep the time series (else only streamed metrics: memory independent of duration).
     """
@@ -51,6 +62,7 @@ class SimOptions:
     stability_factor: float = 1.0
     max_step: float | None = None
     record: bool = True
+    method: Method = "auto"
 
     def __post_init__(self) -> None:
         checks = [
@@ -107,27 +119,56 @@ def simulate(cases: Case | Sequence[Case], options: SimOptions | None = None) ->
     params = pack(cases)
     system = ClosedLoop(params, options.demand, options.locked_link)
     x0 = system.initial_state(options.initial_angle)
-    nsub = substeps(
+    rk4_substeps = substeps(
         fastest_pole(system, x0), options.output_step, options.stability_factor, options.max_step
     )
+    saturating = np.array([any(j.controller.saturate for j in c.joints) for c in cases])
+    if options.method == "etdrk4" and saturating.any():
+        first = int(np.flatnonzero(saturating)[0])
+        raise ValueError(
+            f"cases[{first}] saturates its motors; ETDRK4 cannot follow a saturated stiff "
+            "loop: use method='rk4' or 'auto'"
+        )
+    exponential = ~saturating & (
+        (options.method == "etdrk4")
+        | ((options.method == "auto") & (rk4_substeps >= ETD_THRESHOLD))
+    )
+    etd_substeps = 1
+    if options.max_step is not None:
+        etd_substeps = int(substeps(np.zeros(1), options.output_step, 1.0, options.max_step)[0])
+    nsub = np.where(exponential, etd_substeps, rk4_substeps)
     collector = _Collector(system, options, len(cases))
-    for n in np.unique(nsub):
-        index = np.flatnonzero(nsub == n)
-        group = ClosedLoop(pack([cases[i] for i in index]), options.demand, options.locked_link)
-        _run(group, x0[index], int(n), options, collector, index)
-    return collector.result(cases, nsub)
+    for etd in (False, True):
+        for n in np.unique(nsub[exponential == etd]):
+            index = np.flatnonzero((nsub == n) & (exponential == etd))
+            group = ClosedLoop(
+                pack([cases[i] for i in index]), options.demand, options.locked_link
+            )
+            _run(group, x0[index], int(n), etd, options, collector, index)
+    methods = np.where(exponential, "etdrk4", "rk4")
+    return collector.result(cases, nsub, methods)
 
 
-def _run(system, x, nsub, options, collector, index) -> None:
+def _run(system, x, nsub, exponential, options, collector, index) -> None:
     dt = options.output_step
     h = dt / nsub
     dead = np.zeros(x.shape[0], dtype=bool)
+    if exponential:
+        etd = ExponentialRK4(system, x, h)
+
+        def step(t, x):
+            return etd.step(t, x)
+    else:
+
+        def step(t, x):
+            return rk4_step(system, t, x, h)
+
     with np.errstate(all="ignore"):
         for i in range(options.n_samples):
             t = i * dt
             if i > 0:
                 for j in range(nsub):
-                    x = rk4_step(system, t - dt + j * h, x, h)
+                    x = step(t - dt + j * h, x)
                 bad = ~np.isfinite(x).all(axis=1)
                 bad |= (np.abs(x[:, : system.n_dynamic]) > DIVERGENCE_LIMIT).any(axis=1)
                 new = bad & ~dead
@@ -185,5 +226,5 @@ class _Collector:
                     self.series[name] = np.zeros(shape)
                 self.series[name][index, i] = value
 
-    def result(self, cases, nsub) -> BatchResult:
-        return BatchResult.collect(self, cases, nsub)
+    def result(self, cases, nsub, methods) -> BatchResult:
+        return BatchResult.collect(self, cases, nsub, methods)
