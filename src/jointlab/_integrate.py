@@ -34,15 +34,20 @@ def jacobian(system: ClosedLoop, x: np.ndarray, t: float = 0.0) -> np.ndarray:
     return out
 
 
-def fastest_pole(system: ClosedLoop, x: np.ndarray) -> np.ndarray:
-    """Largest |λ| of the linearised, unsaturated closed loop at state x, per candidate. [1/s]
+def linearise(system: ClosedLoop, x: np.ndarray) -> np.ndarray:
+    """Jacobian of the unsaturated closed loop at state x, shape (batch, n, n).
 
     Saturation is switched off first: a saturated motor hides the (stiffest) loop it cuts.
     """
     free = ClosedLoop(system.params.unsaturated(), system.demand, system.locked_link)
     with np.errstate(all="ignore"):
-        eig = np.linalg.eigvals(jacobian(free, x))
-    fastest = np.abs(eig).max(axis=1)
+        return jacobian(free, x)
+
+
+def fastest_pole(linear: np.ndarray) -> np.ndarray:
+    """Largest |λ| of a batch of Jacobians, per candidate. [1/s]"""
+    with np.errstate(all="ignore"):
+        fastest = np.abs(np.linalg.eigvals(linear)).max(axis=1)
     return np.where(np.isfinite(fastest), fastest, np.inf)
 
 
@@ -94,25 +99,25 @@ class ExponentialRK4:
     an explicit treatment of N cannot follow.
     """
 
-    def __init__(self, system: ClosedLoop, x0: np.ndarray, h: float) -> None:
+    def __init__(
+        self, system: ClosedLoop, x0: np.ndarray, h: float, linear: np.ndarray | None = None
+    ) -> None:
         self.system = system
         self.h = h
         n = system.n_dynamic
         self.n = n
-        self.linear = jacobian(system, x0)
+        self.linear = jacobian(system, x0) if linear is None else linear
         e_half, p1_half, _, _ = phi_functions(0.5 * h * self.linear)
         e, p1, p2, p3 = phi_functions(h * self.linear)
-        self.e_half = e_half
-        self.q_half = 0.5 * h * p1_half
-        self.e = e
-        self.f1 = h * (p1 - 3 * p2 + 4 * p3)
-        self.f2 = h * (p2 - 2 * p3)
-        self.f3 = h * (4 * p3 - p2)
+        q_half = 0.5 * h * p1_half
+        # stacked so that each stage is one batched mat-vec:
+        #   a = [E½ Q][x; N(x)],  b = [E½ Q][x; N(a)],  c = [E½ Q][a; 2N(b) − N(x)]
+        #   x⁺ = [E f1 2f2 f3][x; N(x); N(a) + N(b); N(c)]
+        self.half = np.concatenate([e_half, q_half], axis=2)
+        self.full = np.concatenate(
+            [e, h * (p1 - 3 * p2 + 4 * p3), 2 * h * (p2 - 2 * p3), h * (4 * p3 - p2)], axis=2
+        )
         self._cache: tuple[float, np.ndarray, np.ndarray] | None = None
-
-    @staticmethod
-    def _mv(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
-        return np.matmul(matrix, vector[:, :, None])[:, :, 0]
 
     def _field(self, t: float, x: np.ndarray) -> np.ndarray:
         cache = self._cache
@@ -120,28 +125,32 @@ class ExponentialRK4:
             return cache[2]
         return self.system.evaluate(t, x)
 
-    def _remainder(self, f: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return f[:, : self.n] - self._mv(self.linear, x[:, : self.n])
+    @staticmethod
+    def _stage(matrix: np.ndarray, *parts: np.ndarray) -> np.ndarray:
+        return np.einsum("bij,bj->bi", matrix, np.concatenate(parts, axis=1))
+
+    def _remainder(self, t: float, x: np.ndarray) -> np.ndarray:
+        f = self.system.evaluate(t, x, dynamics_only=True)
+        return f - np.einsum("bij,bj->bi", self.linear, x[:, : self.n])
 
     def step(self, t: float, x: np.ndarray) -> np.ndarray:
         """Advance the batch from t to t + h."""
-        n, h, mv, f = self.n, self.h, self._mv, self.system.evaluate
+        n, h = self.n, self.h
+        xd = x[:, :n]
         fu = self._field(t, x)
-        nu = self._remainder(fu, x)
+        nu = fu[:, :n] - np.einsum("bij,bj->bi", self.linear, xd)
         a = x.copy()
-        a[:, :n] = mv(self.e_half, x[:, :n]) + mv(self.q_half, nu)
-        na = self._remainder(f(t + 0.5 * h, a), a)
+        a[:, :n] = self._stage(self.half, xd, nu)
+        na = self._remainder(t + 0.5 * h, a)
         b = x.copy()
-        b[:, :n] = mv(self.e_half, x[:, :n]) + mv(self.q_half, na)
-        nb = self._remainder(f(t + 0.5 * h, b), b)
+        b[:, :n] = self._stage(self.half, xd, na)
+        nb = self._remainder(t + 0.5 * h, b)
         c = x.copy()
-        c[:, :n] = mv(self.e_half, a[:, :n]) + mv(self.q_half, 2 * nb - nu)
-        nc = self._remainder(f(t + h, c), c)
+        c[:, :n] = self._stage(self.half, a[:, :n], 2 * nb - nu)
+        nc = self._remainder(t + h, c)
         out = x.copy()
-        out[:, :n] = (
-            mv(self.e, x[:, :n]) + mv(self.f1, nu) + 2 * mv(self.f2, na + nb) + mv(self.f3, nc)
-        )
-        f_out = f(t + h, out)
+        out[:, :n] = self._stage(self.full, xd, nu, na + nb, nc)
+        f_out = self.system.evaluate(t + h, out)
         out[:, n:] = x[:, n:] + (0.5 * h) * (fu[:, n:] + f_out[:, n:])
         self._cache = (t + h, out, f_out)
         return out

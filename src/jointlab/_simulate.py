@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
-from ._integrate import ExponentialRK4, fastest_pole, rk4_step, substeps
+from ._integrate import ExponentialRK4, fastest_pole, linearise, rk4_step, substeps
 from ._results import BatchResult
 from ._system import Case, ClosedLoop, Demand, pack
 
@@ -92,7 +92,11 @@ class SimOptions:
         return int(round(self.steady_from / self.output_step))
 
 
-def simulate(cases: Case | Sequence[Case], options: SimOptions | None = None) -> BatchResult:
+def simulate(
+    cases: Case | Sequence[Case],
+    options: SimOptions | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> BatchResult:
     """Simulate a batch of cases of one structure at once.
 
     Candidates are grouped by stiffness (the RK4 step follows each one's fastest
@@ -106,6 +110,8 @@ def simulate(cases: Case | Sequence[Case], options: SimOptions | None = None) ->
         Same actuator kind, robot type and torque-loop form throughout.
     options : SimOptions, optional
         Timing and scenario; the thesis's 1-DOF settings by default.
+    progress : callable, optional
+        Called with the fraction of work done, in [0, 1], about a hundred times.
 
     Returns
     -------
@@ -119,8 +125,9 @@ def simulate(cases: Case | Sequence[Case], options: SimOptions | None = None) ->
     params = pack(cases)
     system = ClosedLoop(params, options.demand, options.locked_link)
     x0 = system.initial_state(options.initial_angle)
+    linear = linearise(system, x0)
     rk4_substeps = substeps(
-        fastest_pole(system, x0), options.output_step, options.stability_factor, options.max_step
+        fastest_pole(linear), options.output_step, options.stability_factor, options.max_step
     )
     saturating = np.array([any(j.controller.saturate for j in c.joints) for c in cases])
     if options.method == "etdrk4" and saturating.any():
@@ -138,23 +145,35 @@ def simulate(cases: Case | Sequence[Case], options: SimOptions | None = None) ->
         etd_substeps = int(substeps(np.zeros(1), options.output_step, 1.0, options.max_step)[0])
     nsub = np.where(exponential, etd_substeps, rk4_substeps)
     collector = _Collector(system, options, len(cases))
-    for etd in (False, True):
-        for n in np.unique(nsub[exponential == etd]):
-            index = np.flatnonzero((nsub == n) & (exponential == etd))
-            group = ClosedLoop(
-                pack([cases[i] for i in index]), options.demand, options.locked_link
-            )
-            _run(group, x0[index], int(n), etd, options, collector, index)
+    groups = [
+        (etd, int(n), np.flatnonzero((nsub == n) & (exponential == etd)))
+        for etd in (False, True)
+        for n in np.unique(nsub[exponential == etd])
+    ]
+    work = np.array([len(index) * (4 * n + 1) for _, n, index in groups], dtype=float)
+    done = np.concatenate([[0.0], np.cumsum(work)]) / work.sum()
+    for g, (etd, n, index) in enumerate(groups):
+        report = None
+        if progress is not None:
+
+            def report(f, g=g):
+                progress(done[g] + f * (done[g + 1] - done[g]))
+
+        group = ClosedLoop(pack([cases[i] for i in index]), options.demand, options.locked_link)
+        _run(group, x0[index], linear[index], n, etd, options, collector, index, report)
+    if progress is not None:
+        progress(1.0)
     methods = np.where(exponential, "etdrk4", "rk4")
     return collector.result(cases, nsub, methods)
 
 
-def _run(system, x, nsub, exponential, options, collector, index) -> None:
+def _run(system, x, linear, nsub, exponential, options, collector, index, report=None):
     dt = options.output_step
     h = dt / nsub
     dead = np.zeros(x.shape[0], dtype=bool)
+    every = max(1, options.n_samples // 100)
     if exponential:
-        etd = ExponentialRK4(system, x, h)
+        etd = ExponentialRK4(system, x, h, linear)
 
         def step(t, x):
             return etd.step(t, x)
@@ -177,6 +196,8 @@ def _run(system, x, nsub, exponential, options, collector, index) -> None:
                     dead |= new
                 x[dead] = 0.0
             collector.sample(system, index, i, t, x)
+            if report is not None and i % every == 0:
+                report(i / options.n_samples)
 
 
 class _Collector:

@@ -269,6 +269,9 @@ class ClosedLoop:
         self._kt = np.concatenate([m.kt for m in motors], axis=1)
         self._resistance = np.concatenate([m.resistance for m in motors], axis=1)
         self._damping = np.concatenate([m.damping for m in motors], axis=1)
+        self._saturating = any(
+            np.isfinite(m.limit).any() for m in (params.rigid, params.elastic) if m is not None
+        )
         self._reflected = None
         if params.rigid is not None:
             r = params.rigid
@@ -283,8 +286,11 @@ class ClosedLoop:
             x[:, self.slices["theta"]] = p.elastic.ratio * x[:, self.slices["q"]]
         return x
 
-    def evaluate(self, t: float, x: np.ndarray, signals: bool = False):
-        """Time derivative of the state; with ``signals`` also a dict of named signals."""
+    def evaluate(self, t: float, x: np.ndarray, signals: bool = False, dynamics_only=False):
+        """Time derivative of the state; with ``signals`` also a dict of named signals.
+
+        ``dynamics_only`` returns just the first ``n_dynamic`` columns (no accumulators).
+        """
         p = self.params
         s = self.slices
         q, v = x[:, s["q"]], x[:, s["v"]]
@@ -310,7 +316,9 @@ class ClosedLoop:
         force = -p.robot.joint_friction * v
         joint_torque = zeros
         if rigid is not None:
-            rigid_torque = np.clip(rigid_demand / rigid.ratio, -rigid.limit, rigid.limit)
+            rigid_torque = rigid_demand / rigid.ratio
+            if self._saturating:
+                rigid_torque = np.clip(rigid_torque, -rigid.limit, rigid.limit)
             rigid_speed = rigid.ratio * v
             force = force + rigid.ratio * rigid_torque - rigid.ratio**2 * rigid.damping * v
         if elastic is not None:
@@ -328,13 +336,6 @@ class ClosedLoop:
                 mass = mass + self._reflected
             accel = _solve(mass, force - p.robot.bias(q, v))
 
-        if rigid is not None:
-            # torque the rigid drive delivers to the link, net of its own rotor and friction
-            joint_torque = (
-                joint_torque
-                + rigid.ratio * rigid_torque
-                - rigid.ratio**2 * (rigid.inertia * accel + rigid.damping * v)
-            )
         if elastic is not None:
             error = sea_demand - spring_torque
             command = sea_demand / n + p.torque_kp * error
@@ -344,10 +345,29 @@ class ClosedLoop:
                 command = command + p.torque_kd * (
                     self._demand_rate(t, v, accel, d_low) - spring_rate
                 )
-            sea_torque = np.clip(command, -elastic.limit, elastic.limit)
+            sea_torque = command
+            if self._saturating:
+                sea_torque = np.clip(command, -elastic.limit, elastic.limit)
             sea_accel = (
                 sea_torque - elastic.damping * omega - spring_torque / n
             ) / elastic.inertia
+
+        if dynamics_only:
+            dyn = [v, accel]
+            if elastic is not None:
+                dyn += [omega, sea_accel]
+            if d_low is not None:
+                dyn.append(d_low)
+            return np.concatenate(dyn, axis=1)
+
+        if rigid is not None:
+            # torque the rigid drive delivers to the link, net of its own rotor and friction
+            joint_torque = (
+                joint_torque
+                + rigid.ratio * rigid_torque
+                - rigid.ratio**2 * (rigid.inertia * accel + rigid.damping * v)
+            )
+        if elastic is not None:
             joint_torque = joint_torque + spring_torque
 
         torques, speeds = [], []

@@ -1,0 +1,411 @@
+"""Parameter selection by weighted, normalised costs (thesis Ch. 4).
+
+Every candidate is simulated in one batch per test scenario; costs are normalised by
+their minimum over all candidates (Sec. 4.1.1), weighted, summed and ranked; the best
+*feasible* candidate is chosen, and the infeasible ones ranked above it are reported with
+the limit they break (Fig. 4.2–4.3).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from ._actuators import QuasiDirectDrive, SeriesElastic
+from ._components import Gearhead, Motor, Spring
+from ._control import JointController, PositionPD, TorqueLoop
+from ._references import Sinusoid
+from ._results import BatchResult, Window
+from ._robots import Arm
+from ._simulate import SimOptions, simulate
+from ._system import Case, Joint
+from ._thesis import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+Normalisation = Literal["min", "max", "none"]
+"""Divide each cost by its minimum over the candidates (the thesis), by its maximum, or
+leave it raw."""
+
+QDD_WEIGHTS = (0.3, 0.2, 0.5)
+"""w1..w3 of Sec. 4.1.1: reflected inertia, friction loss, heat loss."""
+SEA_WEIGHTS = (0.3, 0.3, 0.3, 0.1)
+"""w1..w4 of Sec. 4.2.2: torque tracking, transparency, friction, heat (SPEC-NOTES)."""
+
+QDD_COSTS = (
+    ("E1", "reflected inertia n²(J_m + J_g)", "kg·m²"),
+    ("E2", "friction loss ∫(B_m + B_g) ω_m² dt", "J"),
+    ("E3", "heat loss ∫(τ_m / K_t)² R dt", "J"),
+)
+SEA_COSTS = (
+    ("E1", "torque tracking RMS(τ* − τ_e), link locked", "N·m"),
+    ("E2", "transparency RMS(τ_e), zero demand, link free", "N·m"),
+    ("E3", "friction loss ∫(B_m + B_g) ω_m² dt", "J"),
+    ("E4", "heat loss ∫(τ_m / K_t)² R dt", "J"),
+)
+
+Progress = Callable[[float], None]
+
+
+def validate_weights(weights: Sequence[float], count: int, name: str = "weights") -> np.ndarray:
+    """Weights as an array, or a ValueError naming what is wrong with them."""
+    w = np.asarray(list(weights), dtype=float)
+    if w.ndim != 1 or w.size != count:
+        raise ValueError(f"{name} needs {count} values, got {w.size}")
+    if not np.isfinite(w).all():
+        raise ValueError(f"{name} must be finite numbers, got {list(weights)}")
+    if (w < 0).any():
+        raise ValueError(f"{name} must not be negative, got {list(weights)}")
+    if w.sum() == 0:
+        raise ValueError(f"{name} are all zero; at least one cost must count")
+    return w
+
+
+def normalise(costs: np.ndarray, how: Normalisation = "min") -> np.ndarray:
+    """Scale each column of `costs` (candidates × costs), over the finite entries.
+
+    ``"min"`` gives W_i E_i with W_i = 1 / min(E_i) (Sec. 4.1.1): 1 for the best candidate.
+    """
+    costs = np.asarray(costs, dtype=float)
+    if how == "none":
+        return costs.copy()
+    if how not in ("min", "max"):
+        raise ValueError(f"normalisation must be 'min', 'max' or 'none', got {how!r}")
+    finite = np.where(np.isfinite(costs), costs, np.nan)
+    with np.errstate(all="ignore"):
+        scale = np.nanmin(finite, axis=0) if how == "min" else np.nanmax(finite, axis=0)
+    for column, value in enumerate(scale):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(
+                f"cost E{column + 1} has {how} {value!r} over the candidates; normalising by "
+                f"it is undefined (use normalisation='none')"
+            )
+    return costs / scale
+
+
+def weighted_total(scaled: np.ndarray, weights: Sequence[float]) -> np.ndarray:
+    """E = Σ w_i · (scaled E_i) per candidate (Eq. 4.1, 4.2)."""
+    w = validate_weights(weights, np.asarray(scaled).shape[1])
+    return np.asarray(scaled) @ w
+
+
+@dataclass(frozen=True)
+class SelectionResult:
+    """A ranked selection.
+
+    Attributes
+    ----------
+    kind : {"qdd", "sea"}
+    cost_names : tuple of (symbol, meaning, unit)
+    weights : tuple of float
+    table : pandas.DataFrame
+        One row per candidate, best total first: ids, names, ratio, stiffness, mass, raw
+        and scaled costs, total, feasibility and the violated limits.
+    chosen : dict or None
+        The best feasible row; None when no candidate is feasible.
+    reason : str
+        Why nothing was chosen (empty when something was).
+    cases : tuple of Case
+        The motion-scenario case of each candidate, in table order.
+    """
+
+    kind: str
+    cost_names: tuple
+    weights: tuple[float, ...]
+    table: Any
+    chosen: dict | None
+    reason: str
+    cases: tuple = field(repr=False)
+    options: SimOptions = field(repr=False)
+
+    @property
+    def passed_over(self) -> list[dict]:
+        """Infeasible candidates ranked above the chosen one, with the limits they break."""
+        rows = self.table.to_dict("records")
+        out = []
+        for row in rows:
+            if self.chosen is not None and row["rank"] >= self.chosen["rank"]:
+                break
+            out.append(row)
+        return out
+
+    def per_motor(self) -> pd.DataFrame:
+        """The best candidate of each motor (Table 4.7), best total first."""
+        best = self.table.sort_values("total").groupby("motor_id", sort=False).head(1)
+        return best.reset_index(drop=True)
+
+    def simulate_candidate(self, rank: int) -> Any:
+        """Re-simulate the candidate of this rank (1 = best) with its time series."""
+        case = self.cases[rank - 1]
+        return simulate(case, replace(self.options, record=True))[0]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of ``jointlab select ... --json``."""
+
+        def clean(row):
+            out = {}
+            for key, value in row.items():
+                if isinstance(value, float | np.floating):
+                    value = float(value) if math.isfinite(value) else None
+                elif isinstance(value, np.integer):
+                    value = int(value)
+                elif isinstance(value, np.bool_):
+                    value = bool(value)
+                out[key] = value
+            return out
+
+        rows = [clean(r) for r in self.table.to_dict("records")]
+        return {
+            "kind": self.kind,
+            "costs": [{"name": n, "meaning": m, "unit": u} for n, m, u in self.cost_names],
+            "weights": list(self.weights),
+            "outcome": "chosen" if self.chosen is not None else "none_feasible",
+            "reason": self.reason,
+            "ranking": rows,
+            "chosen": clean(self.chosen) if self.chosen is not None else None,
+            "passed_over": [r["rank"] for r in self.passed_over],
+        }
+
+
+def _violations(batch: BatchResult, i: int, mass: float, mass_limit: float | None) -> list[str]:
+    out = []
+    if batch.status[i] != "ok":
+        return [f"diverged: {batch.message[i]}"]
+    for m, name in enumerate(batch.motor_names):
+        tau, stall = batch.peak_torque[i, m], batch.stall_torque[i, m]
+        if not batch.torque_ok[i, m]:
+            out.append(f"{name} torque: peak {tau:.3f} N·m > stall {stall:.3f} N·m")
+        w, nl = batch.peak_speed[i, m], batch.no_load_speed[i, m]
+        if not batch.speed_ok[i, m]:
+            out.append(f"{name} speed: peak {w:.1f} rad/s > no-load {nl:.1f} rad/s")
+    if mass_limit is not None and mass > mass_limit * (1 + 1e-12):
+        out.append(f"mass: {mass:.4f} kg > limit {mass_limit:.4f} kg")
+    return out
+
+
+def _rank(kind, rows, costs, cost_names, weights, normalisation, cases, options, feasible):
+    import pandas as pd
+
+    w = validate_weights(weights, len(cost_names))
+    finite = np.isfinite(costs).all(axis=1)
+    if not finite.any():
+        raise ValueError("every candidate diverged; nothing to rank")
+    scaled = np.full_like(costs, np.nan)
+    scaled[finite] = normalise(costs[finite], normalisation)
+    total = np.full(len(costs), np.nan)
+    total[finite] = scaled[finite] @ w
+    frame = pd.DataFrame(rows)
+    for j, (name, _, _) in enumerate(cost_names):
+        frame[name] = costs[:, j]
+    for j, (name, _, _) in enumerate(cost_names):
+        frame[f"W{name[1:]}{name}"] = scaled[:, j] * w[j]
+    frame["total"] = total
+    frame["feasible"] = feasible
+    # diverged candidates (no total) rank last; ties keep catalogue order
+    order = np.lexsort((np.arange(len(frame)), np.where(finite, total, np.inf)))
+    frame = frame.iloc[order].reset_index(drop=True)
+    numeric = [c for c in frame.columns if frame[c].dtype.kind == "f"]
+    frame = frame.astype({c: "Float64" for c in numeric})  # missing shows as <NA>
+    frame.insert(0, "rank", np.arange(1, len(frame) + 1))
+    ok = frame[frame["feasible"]]
+    chosen = ok.to_dict("records")[0] if len(ok) else None
+    reason = ""
+    if chosen is None:
+        counts: dict[str, int] = {}
+        for v in frame["violated"]:
+            for item in v:
+                key = item.split(":")[0]
+                counts[key] = counts.get(key, 0) + 1
+        broken = ", ".join(f"{k} ({n} of {len(frame)})" for k, n in sorted(counts.items()))
+        reason = f"no candidate is feasible; limits broken: {broken}"
+    return SelectionResult(
+        kind=kind,
+        cost_names=tuple(cost_names),
+        weights=tuple(float(x) for x in w),
+        table=frame,
+        chosen=chosen,
+        reason=reason,
+        cases=tuple(cases[i] for i in order),
+        options=options,
+    )
+
+
+def _setup(arm, reference, position, options):
+    arm = arm or Arm()
+    reference = reference or thesis_reference()
+    position = position or thesis_position_pd()
+    options = replace(options or SimOptions(), record=False)
+    return arm, reference, position, options
+
+
+def select_qdd(
+    motors: Sequence[Motor],
+    gearheads: Sequence[Gearhead],
+    *,
+    weights: Sequence[float] = QDD_WEIGHTS,
+    arm: Arm | None = None,
+    reference: Sinusoid | None = None,
+    position: PositionPD | None = None,
+    options: SimOptions | None = None,
+    window: Window = "steady",
+    normalisation: Normalisation = "min",
+    mass_limit: float | None = None,
+    progress: Progress | None = None,
+) -> SelectionResult:
+    """Rank every motor × gearhead pair as a QDD on the arm (Sec. 4.1).
+
+    Costs: E1 reflected inertia n²(J_m + J_g) [kg·m²], E2 friction loss [J], E3 heat
+    loss [J], the losses over `window` of the thesis's motion (q* = π/2 sin 4πt, the
+    position gains of Table 5.1).  Feasible: peak motor torque ≤ stall and speed ≤
+    no-load over the steady window, and mass ≤ `mass_limit` if given.
+    """
+    if not motors or not gearheads:
+        raise ValueError("select_qdd needs at least one motor and one gearhead")
+    arm, reference, position, options = _setup(arm, reference, position, options)
+    pairs = list(itertools.product(motors, gearheads))
+    actuators = [QuasiDirectDrive(m, g) for m, g in pairs]
+    cases = [Case(arm, (Joint(a, JointController(position)),), reference) for a in actuators]
+    batch = simulate(cases, options, progress=progress)
+    costs = np.column_stack(
+        [
+            [a.rigid.reflected_inertia for a in actuators],
+            batch.friction(window).sum(axis=1),
+            batch.heat(window).sum(axis=1),
+        ]
+    )
+    rows, feasible = [], []
+    for i, (a, (m, g)) in enumerate(zip(actuators, pairs, strict=True)):
+        violated = _violations(batch, i, a.mass, mass_limit)
+        feasible.append(not violated)
+        rows.append(
+            {
+                "motor_id": m.id,
+                "motor_name": m.name,
+                "gearhead_id": g.id,
+                "gearhead_name": g.name,
+                "gear_ratio": g.ratio,
+                "mass_kg": a.mass,
+                "peak_torque_Nm": batch.peak_torque[i, 0],
+                "stall_torque_Nm": m.stall_torque,
+                "peak_speed_rad_s": batch.peak_speed[i, 0],
+                "no_load_speed_rad_s": m.no_load_speed,
+                "violated": violated,
+            }
+        )
+    return _rank(
+        "qdd", rows, costs, QDD_COSTS, weights, normalisation, cases, options, np.array(feasible)
+    )
+
+
+def sea_cases(
+    motors: Sequence[Motor],
+    gearheads: Sequence[Gearhead],
+    springs: Sequence[Spring],
+    *,
+    alpha: float = SELECTION_TORQUE_ALPHA,
+    arm: Arm | None = None,
+    reference: Sinusoid | None = None,
+    position: PositionPD | None = None,
+) -> list[Case]:
+    """One motion-scenario case per motor × gearhead × spring, torque loop at α."""
+    arm = arm or Arm()
+    reference = reference or thesis_reference()
+    position = position or thesis_position_pd()
+    cases = []
+    for m, g, s in itertools.product(motors, gearheads, springs):
+        sea = SeriesElastic(m, g, s)
+        loop = TorqueLoop.from_alpha(sea.elastic, s.stiffness, alpha)
+        cases.append(Case(arm, (Joint(sea, JointController(position, loop)),), reference))
+    return cases
+
+
+def select_sea(
+    motors: Sequence[Motor],
+    gearheads: Sequence[Gearhead],
+    springs: Sequence[Spring],
+    *,
+    weights: Sequence[float] = SEA_WEIGHTS,
+    alpha: float = SELECTION_TORQUE_ALPHA,
+    arm: Arm | None = None,
+    reference: Sinusoid | None = None,
+    position: PositionPD | None = None,
+    options: SimOptions | None = None,
+    window: Window = "steady",
+    normalisation: Normalisation = "min",
+    mass_limit: float | None = None,
+    progress: Progress | None = None,
+) -> SelectionResult:
+    """Rank every motor × gearhead × spring as an SEA on the arm (Sec. 4.2, Fig. 4.4).
+
+    Three scenarios per candidate, each one batch: (1) torque tracking with the link
+    locked, demand from the position PD (τ* = Kp q*); (2) transparency, zero demand, link
+    free; (3) the normal motion, for losses and feasibility.  Costs E1, E2 are RMS over
+    `window`, E3 friction and E4 heat over `window`.  All candidates, over every motor,
+    are normalised jointly (SPEC-NOTES).
+    """
+    if not motors or not gearheads or not springs:
+        raise ValueError("select_sea needs at least one motor, gearhead and spring")
+    arm, reference, position, options = _setup(arm, reference, position, options)
+    cases = sea_cases(
+        motors, gearheads, springs, alpha=alpha, arm=arm, reference=reference, position=position
+    )
+    scenarios = [
+        replace(options, demand="position", locked_link=True),
+        replace(options, demand="zero", locked_link=False),
+        options,
+    ]
+    share = 1.0 / len(scenarios)
+    results = []
+    for k, opts in enumerate(scenarios):
+        report = None
+        if progress is not None:
+
+            def report(f, k=k):
+                progress((k + f) * share)
+
+        results.append(simulate(cases, opts, progress=report))
+    tracking, transparency, motion = results
+    costs = np.column_stack(
+        [
+            tracking.rms_torque_error(window)[:, 0],
+            transparency.rms_torque_error(window)[:, 0],
+            motion.friction(window).sum(axis=1),
+            motion.heat(window).sum(axis=1),
+        ]
+    )
+    rows, feasible = [], []
+    for i, case in enumerate(cases):
+        sea = case.joints[0].actuator
+        violated = []
+        for batch, label in ((tracking, "tracking"), (transparency, "transparency")):
+            if batch.status[i] != "ok":
+                violated.append(f"diverged in the {label} test: {batch.message[i]}")
+        violated += _violations(motion, i, sea.mass, mass_limit)
+        feasible.append(not violated)
+        rows.append(
+            {
+                "motor_id": sea.motor.id,
+                "motor_name": sea.motor.name,
+                "gearhead_id": sea.gearhead.id,
+                "gearhead_name": sea.gearhead.name,
+                "spring_id": sea.spring.id,
+                "spring_name": sea.spring.name,
+                "gear_ratio": sea.gearhead.ratio,
+                "stiffness_Nm_rad": sea.spring.stiffness,
+                "mass_kg": sea.mass,
+                "peak_torque_Nm": motion.peak_torque[i, 0],
+                "stall_torque_Nm": sea.motor.stall_torque,
+                "peak_speed_rad_s": motion.peak_speed[i, 0],
+                "no_load_speed_rad_s": sea.motor.no_load_speed,
+                "violated": violated,
+            }
+        )
+    return _rank(
+        "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, np.array(feasible)
+    )
