@@ -158,3 +158,101 @@ def test_steady_window_beyond_duration_is_rejected(capsys):
         capsys, "simulate", "arm", "--actuator", "dd", "--duration", "1", "--steady-from", "2"
     )
     assert code == 2 and "--steady-from (2.0) must be below --duration (1.0)" in err
+
+
+def test_select_qdd_json_schema(capsys):
+    code, out, err = run(capsys, "select", "qdd", "--duration", "1", "--json")
+    data = json.loads(out)
+    assert code == 0 and err == ""  # no progress bar under --json
+    assert data["outcome"] == "chosen" and len(data["ranking"]) == 64
+    row = data["ranking"][0]
+    for key in (
+        "rank",
+        "motor_id",
+        "motor_name",
+        "gearhead_id",
+        "gearhead_name",
+        "gear_ratio",
+        "mass_kg",
+        "E1",
+        "E2",
+        "E3",
+        "W1E1",
+        "W2E2",
+        "W3E3",
+        "total",
+        "feasible",
+        "violated",
+    ):
+        assert key in row
+    assert data["chosen"]["feasible"] and data["mass_budget"]["within"]
+
+
+@pytest.mark.parametrize(
+    ("weights", "words"),
+    [
+        ("0.3,0.2", "needs 3 values"),
+        ("0.3,-1,0.5", "negative"),
+        ("0,0,0", "all zero"),
+        ("a,b,c", "numbers"),
+    ],
+)
+def test_select_rejects_bad_weights(capsys, weights, words):
+    code, _, err = run(capsys, "select", "qdd", "--weights", weights)
+    assert code == 2 and "--weights" in err and words in err
+
+
+def test_select_with_no_feasible_candidate_is_an_outcome(capsys, tmp_path):
+    code, out, _ = run(
+        capsys,
+        "select",
+        "qdd",
+        "--duration",
+        "1",
+        "--mass-limit",
+        "0.1",
+        "--json",
+        "--out",
+        str(tmp_path),
+    )
+    data = json.loads(out)
+    assert code == 1 and data["outcome"] == "none_feasible" and data["chosen"] is None
+    assert "mass" in data["reason"]
+    assert (tmp_path / "ranking.csv").exists() and (tmp_path / "cost_maps.png").exists()
+
+
+def test_select_sea_user_catalogue(capsys, tmp_path):
+    (tmp_path / "gearheads.csv").write_text(
+        "id,mass_kg,inertia_kgm2,ratio,efficiency\nGa,0.36,9.1e-7,26,0.81\nGb,0.46,1.4e-6,126,0.72\n"
+    )
+    (tmp_path / "springs.csv").write_text("id,stiffness_Nm_rad\nSa,910\n")
+    code, out, _ = run(
+        capsys, "select", "sea", "--catalog", str(tmp_path), "--duration", "1", "--json"
+    )
+    data = json.loads(out)
+    assert code == 0 and len(data["ranking"]) == 2
+    assert {r["gearhead_id"] for r in data["ranking"]} == {"Ga", "Gb"}
+    assert data["per_motor"][0]["motor_id"] == "M4.3-1"
+
+
+def test_tune_commands(capsys, tmp_path):
+    code, out, _ = run(capsys, "tune", "position", "--alphas", "10.1,15.1,17.1,20.1", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["proposed_alpha"] == 15.1 and len(data["sweep"]) == 4
+    code, out, _ = run(
+        capsys,
+        "tune",
+        "torque",
+        "--sea",
+        "M4.3-1,G4.4-1,S4.4-10",
+        "--alphas",
+        "1.1:9.1:2",
+        "--json",
+        "--out",
+        str(tmp_path),
+    )
+    data = json.loads(out)
+    assert code == 0 and data["proposed"][0]["alpha"] == 5.1
+    assert (tmp_path / "torque_alpha_sweep.png").exists()
+    code, _, err = run(capsys, "tune", "torque", "--alphas", "0.5:3:1")
+    assert code == 2 and "--alphas" in err

@@ -83,7 +83,7 @@ def normalise(costs: np.ndarray, how: Normalisation = "min") -> np.ndarray:
     for column, value in enumerate(scale):
         if not (np.isfinite(value) and value > 0):
             raise ValueError(
-                f"cost E{column + 1} has {how} {value!r} over the candidates; normalising by "
+                f"cost E{column + 1} has {how} {value:g} over the candidates; normalising by "
                 f"it is undefined (use normalisation='none')"
             )
     return costs / scale
@@ -409,3 +409,16 @@ def select_sea(
     return _rank(
         "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, np.array(feasible)
     )
+
+
+def mass_budget(qdd, sea, limit: float) -> dict[str, float | bool]:
+    """Masses of a QDD + SEA pair against a limit, e.g. the DD's 0.988 kg (Sec. 2.1, 7.2)."""
+    pair = qdd.mass + sea.mass
+    return {
+        "qdd_kg": qdd.mass,
+        "sea_kg": sea.mass,
+        "pair_kg": pair,
+        "limit_kg": limit,
+        "margin_kg": limit - pair,
+        "within": bool(pair <= limit * (1 + 1e-12)),
+    }

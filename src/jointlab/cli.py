@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -10,14 +11,25 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
+from ._actuators import QuasiDirectDrive, SeriesElastic
 from ._catalog import Catalog, load_catalog, thesis_catalog
 from ._errors import JointlabError
 from ._experiments import compare_arm
 from ._io import atomic_write_text
 from ._references import Sinusoid
 from ._robots import Arm
+from ._selection import validate_weights
 from ._simulate import SimOptions, simulate
-from ._thesis import CUTOFF_HZ, POSITION_ALPHA, TORQUE_ALPHA, thesis_case, thesis_position_pd
+from ._thesis import (
+    CUTOFF_HZ,
+    POSITION_ALPHA,
+    SELECTION_TORQUE_ALPHA,
+    TORQUE_ALPHA,
+    thesis_case,
+    thesis_position_pd,
+)
 
 ACTUATORS = ("dd", "qdd", "sea", "redundant")
 
@@ -227,6 +239,399 @@ def _format_arm(s: dict) -> str:
     return "\n".join(lines)
 
 
+@contextlib.contextmanager
+def _progress(args, label: str):
+    """A progress bar on stderr for sweeps over a second; none under --json or off a tty."""
+    if args.json or not sys.stderr.isatty():
+        yield None
+        return
+    from tqdm import tqdm
+
+    with tqdm(
+        total=100,
+        desc=label,
+        delay=1.0,
+        leave=False,
+        unit="%",
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}",
+    ) as bar:
+
+        def update(fraction: float) -> None:
+            bar.n = round(100 * fraction, 1)
+            bar.refresh()
+
+        yield update
+
+
+def _user_parts(args):
+    """The user's catalogue files (--catalog DIR and/or --motors/--gearheads/--springs)."""
+    paths = {}
+    if args.catalog:
+        if not args.catalog.is_dir():
+            raise ValueError(f"--catalog {args.catalog}: not a folder")
+        for part in ("motors", "gearheads", "springs"):
+            if (args.catalog / f"{part}.csv").exists():
+                paths[part] = args.catalog / f"{part}.csv"
+    for part in ("motors", "gearheads", "springs"):
+        if getattr(args, part):
+            paths[part] = getattr(args, part)
+    return load_catalog(paths.get("motors"), paths.get("gearheads"), paths.get("springs"))
+
+
+def _add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
+    p.add_argument(
+        "--catalog",
+        type=Path,
+        metavar="DIR",
+        help="folder with motors.csv, gearheads.csv, springs.csv",
+    )
+    p.add_argument("--motors", type=Path, help="motor catalogue CSV")
+    p.add_argument("--gearheads", type=Path, help="gearhead catalogue CSV")
+    p.add_argument("--springs", type=Path, help="spring catalogue CSV")
+    p.add_argument("--weights", default=weights, help=f"cost weights (default {weights})")
+    p.add_argument("--freq", type=_non_negative, default=2.0, help="reference frequency [Hz]")
+    p.add_argument("--amplitude", type=_finite, default=math.pi / 2, help="amplitude [rad]")
+    p.add_argument("--duration", type=_positive, default=5.0, help="simulated time [s]")
+    p.add_argument(
+        "--steady-from", type=_non_negative, default=0.5, help="start of the steady window [s]"
+    )
+    p.add_argument(
+        "--window",
+        choices=("steady", "full"),
+        default="steady",
+        help="window of the loss and RMS costs",
+    )
+    p.add_argument(
+        "--normalisation",
+        choices=("min", "max", "none"),
+        default="min",
+        help="divide each cost by its minimum (thesis), maximum, or not at all",
+    )
+    p.add_argument(
+        "--mass-limit",
+        type=_positive,
+        metavar="KG",
+        help="candidates heavier than this are infeasible [kg]",
+    )
+    p.add_argument("--out", type=Path, metavar="DIR", help="write tables and figures")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _parse_weights(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--weights must be comma-separated numbers, got {text!r}") from None
+
+
+def _selection_options(args):
+    if args.steady_from >= args.duration:
+        raise ValueError(
+            f"--steady-from ({args.steady_from}) must be below --duration ({args.duration})"
+        )
+    return dict(
+        reference=Sinusoid(args.amplitude, args.freq),
+        options=SimOptions(duration=args.duration, steady_from=args.steady_from),
+        window=args.window,
+        normalisation=args.normalisation,
+        mass_limit=args.mass_limit,
+    )
+
+
+def _write_selection(args, result, figures) -> None:
+    from .plotting import save_figure
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(args.out / "ranking.csv", result.table.to_csv(index=False))
+    atomic_write_text(args.out / "selection.json", json.dumps(result.to_dict(), indent=2))
+    for name, make in figures:
+        save_figure(make(), args.out / name)
+
+
+def _print_selection(result, extra: dict) -> None:
+    table = result.table
+    names = [n for n, _, _ in result.cost_names]
+    cols = ["rank", "motor_id", "gearhead_id"]
+    cols += ["spring_id"] if "spring_id" in table else []
+    cols += ["gear_ratio", "mass_kg", *names, "total", "feasible"]
+    print(
+        f"{result.kind.upper()} selection: {len(table)} candidates, weights "
+        f"{', '.join(f'{w:g}' for w in result.weights)}"
+    )
+    for n, meaning, unit in result.cost_names:
+        print(f"  {n}: {meaning} [{unit}]")
+    print(table[cols].head(10).to_string(index=False, float_format=lambda v: f"{v:.5g}"))
+    if result.chosen is None:
+        print(f"\nnothing chosen: {result.reason}")
+    else:
+        c = result.chosen
+        what = f"{c['motor_name']} + {c['gearhead_name']}"
+        if "spring_name" in c:
+            what += f" + {c['spring_name']}"
+        print(f"\nchosen (rank {c['rank']}): {what}")
+    for row in result.passed_over:
+        print(
+            f"  passed over rank {row['rank']} ({row['motor_id']} + {row['gearhead_id']}): "
+            + "; ".join(row["violated"])
+        )
+    for key, value in extra.items():
+        print(f"{key}: {value}")
+
+
+def _select_qdd(args) -> int:
+    from ._selection import QDD_WEIGHTS, mass_budget, select_qdd
+    from ._thesis import thesis_actuator
+
+    user = _user_parts(args)
+    base = thesis_catalog().from_table("4.1")
+    motors, gearheads = user.motors or base.motors, user.gearheads or base.gearheads
+    weights = _parse_weights(args.weights)
+    validate_weights(weights, len(QDD_WEIGHTS), "--weights")
+    with _progress(args, "QDD selection") as progress:
+        result = select_qdd(
+            motors, gearheads, weights=weights, progress=progress, **_selection_options(args)
+        )
+    extra = {}
+    if result.chosen is not None:
+        chosen = QuasiDirectDrive(
+            next(m for m in motors if m.id == result.chosen["motor_id"]),
+            next(g for g in gearheads if g.id == result.chosen["gearhead_id"]),
+        )
+        extra["mass_budget"] = mass_budget(
+            chosen, thesis_actuator("sea"), thesis_actuator("dd").mass
+        )
+    if args.out:
+        from .plotting import plot_cost_maps, plot_feasibility
+
+        figures = [
+            ("cost_maps.png", lambda: plot_cost_maps(result)),
+            (
+                "feasibility_rank1.png",
+                lambda: plot_feasibility(result.simulate_candidate(1), title="rank 1"),
+            ),
+        ]
+        if result.chosen is not None and result.chosen["rank"] != 1:
+            rank = result.chosen["rank"]
+            figures.append(
+                (
+                    "feasibility_chosen.png",
+                    lambda: plot_feasibility(
+                        result.simulate_candidate(rank), title=f"chosen, rank {rank}"
+                    ),
+                )
+            )
+        _write_selection(args, result, figures)
+    if args.json:
+        print(json.dumps(result.to_dict() | extra, indent=2))
+    else:
+        _print_selection(result, extra)
+    return 0 if result.chosen is not None else 1
+
+
+def _select_sea(args) -> int:
+    from ._selection import SEA_WEIGHTS, mass_budget, select_sea
+    from ._thesis import SEA_MOTOR, thesis_actuator
+
+    user = _user_parts(args)
+    full = thesis_catalog()
+    t44 = full.from_table("4.4")
+    pool = user.motors or full.motors
+    if args.motor:
+        source = Catalog(pool)
+        motors = tuple(source.motor(mid) for mid in args.motor)
+    elif args.all_motors:
+        motors = user.motors or full.from_table("4.6").motors
+    else:
+        motors = user.motors or (full.motor(SEA_MOTOR),)
+    gearheads, springs = user.gearheads or t44.gearheads, user.springs or t44.springs
+    weights = _parse_weights(args.weights)
+    validate_weights(weights, len(SEA_WEIGHTS), "--weights")
+    with _progress(args, "SEA selection") as progress:
+        result = select_sea(
+            motors,
+            gearheads,
+            springs,
+            weights=weights,
+            alpha=args.alpha,
+            progress=progress,
+            **_selection_options(args),
+        )
+    extra = {}
+    if result.chosen is not None:
+        c = result.chosen
+        chosen = SeriesElastic(
+            next(m for m in motors if m.id == c["motor_id"]),
+            next(g for g in gearheads if g.id == c["gearhead_id"]),
+            next(k for k in springs if k.id == c["spring_id"]),
+        )
+        extra["mass_budget"] = mass_budget(
+            thesis_actuator("qdd"), chosen, thesis_actuator("dd").mass
+        )
+    per_motor = result.per_motor()
+    if args.out:
+        from .plotting import plot_cost_maps, plot_feasibility, plot_total_by_motor
+
+        figures = [("cost_maps.png", lambda: plot_cost_maps(result))]
+        if len(motors) > 1:
+            figures.append(("total_by_motor.png", lambda: plot_total_by_motor(result)))
+        if result.chosen is not None:
+            rank = result.chosen["rank"]
+            figures.append(
+                (
+                    "feasibility_chosen.png",
+                    lambda: plot_feasibility(
+                        result.simulate_candidate(rank), title=f"chosen, rank {rank}"
+                    ),
+                )
+            )
+        _write_selection(args, result, figures)
+        atomic_write_text(args.out / "per_motor.csv", per_motor.to_csv(index=False))
+    if args.json:
+        extra["per_motor"] = [
+            {
+                k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                for k, v in row.items()
+                if k != "violated"
+            }
+            for row in json.loads(per_motor.drop(columns="violated").to_json(orient="records"))
+        ]
+        print(json.dumps(result.to_dict() | extra, indent=2))
+    else:
+        _print_selection(result, extra)
+        if len(motors) > 1:
+            names = ["motor_id", "gear_ratio", "stiffness_Nm_rad", "E1", "E2", "E3", "E4", "total"]
+            print("\nbest per motor (Table 4.7):")
+            print(per_motor[names].to_string(index=False, float_format=lambda v: f"{v:.5g}"))
+    return 0 if result.chosen is not None else 1
+
+
+def _parse_alphas(text: str) -> list[float]:
+    try:
+        if ":" in text:
+            start, stop, step = (float(x) for x in text.split(":"))
+            if not step > 0 or stop < start:
+                raise ValueError
+            values = [round(v, 10) for v in np.arange(start, stop + step / 2, step)]
+        else:
+            values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ValueError(
+            f"--alphas must be START:STOP:STEP or a comma list, got {text!r}"
+        ) from None
+    if not all(math.isfinite(v) and v > 1 for v in values):
+        raise ValueError(f"--alphas must all be finite and > 1 (α = ω_cl / ω_n), got {text!r}")
+    return values
+
+
+def _tune_position(args) -> int:
+    from ._tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
+
+    alphas = _parse_alphas(args.alphas) if args.alphas else list(POSITION_ALPHAS)
+    with _progress(args, "position α sweep") as progress:
+        sweep = sweep_position_alpha(alphas, progress=progress)
+    if args.rule == "lag":
+        rule = f"smallest α with phase lag <= {args.bound:g} s"
+        alpha = propose_alpha(sweep["alpha"], sweep["phase_lag_s"], rule="below", bound=args.bound)
+    else:
+        rule = f"smallest α with RMS error within {args.tolerance:.0%} of the best"
+        alpha = propose_alpha(sweep["alpha"], sweep["rms_error_rad"], tolerance=args.tolerance)
+    row = sweep[sweep["alpha"] == alpha].iloc[0]
+    out = {
+        "rule": rule,
+        "proposed_alpha": alpha,
+        "kp": float(row["kp"]),
+        "kd": float(row["kd"]),
+        "sweep": json.loads(sweep.to_json(orient="records")),
+    }
+    if args.out:
+        from .plotting import plot_position_sweep, save_figure
+
+        args.out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(args.out / "position_alpha_sweep.csv", sweep.to_csv(index=False))
+        save_figure(plot_position_sweep(sweep, alpha), args.out / "position_alpha_sweep.png")
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(sweep.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        print(f"\nproposed α = {alpha:g} ({rule}): Kp = {row['kp']:.2f}, Kd = {row['kd']:.3f}")
+    return 0
+
+
+def _tune_torque(args) -> int:
+    from ._tuning import TORQUE_ALPHAS, propose_alpha, sweep_torque_alpha, thesis_tuning_seas
+
+    catalog = _user_parts(args)
+    full = thesis_catalog()
+    merged = Catalog(
+        catalog.motors or full.motors,
+        catalog.gearheads or full.gearheads,
+        catalog.springs or full.springs,
+    )
+    if args.sea:
+        seas = []
+        for text in args.sea:
+            parts = text.split(",")
+            if len(parts) != 3:
+                raise ValueError(f"--sea takes MOTOR,GEARHEAD,SPRING ids, got {text!r}")
+            seas.append(
+                SeriesElastic(
+                    merged.motor(parts[0]), merged.gearhead(parts[1]), merged.spring(parts[2])
+                )
+            )
+    else:
+        seas = thesis_tuning_seas()
+    alphas = _parse_alphas(args.alphas) if args.alphas else list(TORQUE_ALPHAS)
+    with _progress(args, "torque α sweep") as progress:
+        sweep = sweep_torque_alpha(seas, alphas, progress=progress)
+    proposals = []
+    keys = ["motor_id", "gearhead_id", "spring_id"]
+    for ids, part in sweep.groupby(keys, sort=False):
+        if args.rule == "relative":
+            rule = f"smallest α with RMS error <= {args.bound:.1%} of the RMS demand"
+            alpha = propose_alpha(
+                part["alpha"], part["relative_error"], rule="below", bound=args.bound
+            )
+        else:
+            rule = f"smallest α with RMS error within {args.tolerance:.0%} of the best"
+            alpha = propose_alpha(
+                part["alpha"], part["rms_torque_error_Nm"], tolerance=args.tolerance
+            )
+        row = part[part["alpha"] == alpha].iloc[0]
+        proposals.append(
+            dict(zip(keys, ids, strict=True))
+            | {
+                "gear_ratio": float(row["gear_ratio"]),
+                "stiffness_Nm_rad": float(row["stiffness_Nm_rad"]),
+                "alpha": alpha,
+                "kp": float(row["kp"]),
+                "kd": float(row["kd"]),
+                "relative_error": float(row["relative_error"]),
+            }
+        )
+    out = {
+        "rule": rule,
+        "proposed": proposals,
+        "sweep": json.loads(sweep.to_json(orient="records")),
+    }
+    if args.out:
+        from .plotting import plot_torque_sweep, save_figure
+
+        args.out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(args.out / "torque_alpha_sweep.csv", sweep.to_csv(index=False))
+        chosen = proposals[0]["alpha"] if len(proposals) == 1 else None
+        save_figure(plot_torque_sweep(sweep, chosen), args.out / "torque_alpha_sweep.png")
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"proposed α ({rule}):")
+        for p in proposals:
+            print(
+                f"  n = {p['gear_ratio']:g}, k = {p['stiffness_Nm_rad']:g}: α = {p['alpha']:g}"
+                f" (Kp {p['kp']:.3g}, Kd {p['kd']:.3g}, error {p['relative_error']:.2%})"
+            )
+    return 0
+
+
 def _catalog_command(args) -> int:
     catalog = _catalog(args)
     if args.table:
@@ -275,6 +680,71 @@ def build_parser() -> argparse.ArgumentParser:
     _add_arm_options(carm)
     carm.add_argument("--out", type=Path, metavar="DIR", help="write the table as CSV and JSON")
     carm.set_defaults(handler=_compare_arm)
+
+    select = commands.add_parser("select", help="choose components by weighted costs (Ch. 4)")
+    kinds = select.add_subparsers(dest="kind", required=True)
+    qdd = kinds.add_parser("qdd", help="motor × gearhead for the QDD (Sec. 4.1)")
+    _add_selection_options(qdd, "0.3,0.2,0.5")
+    qdd.set_defaults(handler=_select_qdd)
+    sea = kinds.add_parser("sea", help="gearhead × spring (× motor) for the SEA (Sec. 4.2)")
+    _add_selection_options(sea, "0.3,0.3,0.3,0.1")
+    sea.add_argument(
+        "--motor",
+        action="append",
+        metavar="ID",
+        help="SEA motor id (repeatable; default Table 4.3's)",
+    )
+    sea.add_argument(
+        "--all-motors", action="store_true", help="every motor (Table 4.6, or all of --motors)"
+    )
+    sea.add_argument(
+        "--alpha",
+        type=_positive,
+        default=SELECTION_TORQUE_ALPHA,
+        help="α of the torque loop during selection",
+    )
+    sea.set_defaults(handler=_select_sea)
+
+    tune = commands.add_parser("tune", help="α sweeps for gain tuning (Sec. 3.1, 3.2)")
+    loops = tune.add_subparsers(dest="loop", required=True)
+    pos = loops.add_parser("position", help="position loop of the DD arm (Fig. 3.2)")
+    pos.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:49.1:1)")
+    pos.add_argument(
+        "--rule",
+        choices=("lag", "within"),
+        default="lag",
+        help="propose by phase lag below --bound, or error within --tolerance",
+    )
+    pos.add_argument("--bound", type=_positive, default=0.020, help="phase-lag bound [s]")
+    pos.add_argument(
+        "--tolerance", type=_non_negative, default=0.05, help="relative slack over the best error"
+    )
+    pos.add_argument("--out", type=Path, metavar="DIR")
+    pos.add_argument("--json", action="store_true")
+    pos.set_defaults(handler=_tune_position)
+    tq = loops.add_parser("torque", help="SEA torque loop, link locked (Fig. 3.4, 4.7)")
+    tq.add_argument(
+        "--sea",
+        action="append",
+        metavar="MOTOR,GEARHEAD,SPRING",
+        help="an SEA by ids (repeatable; default: Table 4.4 min/median/max pairs)",
+    )
+    tq.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:149.1:2)")
+    tq.add_argument(
+        "--rule",
+        choices=("relative", "within"),
+        default="relative",
+        help="propose by error below --bound × RMS demand, or within --tolerance",
+    )
+    tq.add_argument("--bound", type=_positive, default=0.02, help="relative RMS error bound [-]")
+    tq.add_argument("--tolerance", type=_non_negative, default=0.05)
+    tq.add_argument("--catalog", type=Path, metavar="DIR")
+    tq.add_argument("--motors", type=Path)
+    tq.add_argument("--gearheads", type=Path)
+    tq.add_argument("--springs", type=Path)
+    tq.add_argument("--out", type=Path, metavar="DIR")
+    tq.add_argument("--json", action="store_true")
+    tq.set_defaults(handler=_tune_torque)
 
     cat = commands.add_parser("catalog", help="list a component catalogue")
     cat.add_argument("--table", help="only the components of one thesis table, e.g. 4.1")

@@ -1,0 +1,183 @@
+"""Gain tuning by α sweeps (thesis Sec. 3.1, 3.2, 4.2.4) and a rule that proposes α."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import replace
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from ._actuators import AbstractActuator, DirectDrive, SeriesElastic
+from ._catalog import thesis_catalog
+from ._control import JointController, PositionPD, TorqueLoop
+from ._references import Sinusoid
+from ._robots import Arm
+from ._simulate import SimOptions, simulate
+from ._system import Case, Joint
+from ._thesis import DD_MOTOR, thesis_position_pd, thesis_reference
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+POSITION_ALPHAS = tuple(np.round(np.arange(1.1, 49.15, 1.0), 1))
+"""α grid of Fig. 3.2: 1.1 to 49.1."""
+TORQUE_ALPHAS = tuple(np.round(np.arange(1.1, 150.2, 2.0), 1))
+"""α grid of the SEA torque sweeps (Fig. 3.4, 4.7): 1.1 to 149.1 in steps of 2 (holds 5.1)."""
+
+Rule = Literal["within_best", "below"]
+
+
+def propose_alpha(
+    alphas: Sequence[float],
+    values: Sequence[float],
+    *,
+    rule: Rule = "within_best",
+    tolerance: float = 0.05,
+    bound: float | None = None,
+) -> float:
+    """The smallest α that meets a stated rule, so that nobody needs to read the plot.
+
+    Parameters
+    ----------
+    alphas : sequence of float
+        Swept α, any order.
+    values : sequence of float
+        The figure of merit at each α (an error or a lag); smaller is better.
+    rule : {"within_best", "below"}
+        ``"within_best"``: value ≤ (1 + tolerance) × the sweep's best.
+        ``"below"``: value ≤ `bound`.
+    tolerance : float
+        Relative slack for ``"within_best"``. [-]
+    bound : float
+        Threshold for ``"below"``, in the values' unit.
+    """
+    a = np.asarray(alphas, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if a.shape != v.shape or a.ndim != 1 or a.size == 0:
+        raise ValueError("alphas and values must be 1-D sequences of the same, non-zero length")
+    ok = np.isfinite(v)
+    if not ok.any():
+        raise ValueError("no finite value in the sweep")
+    if rule == "within_best":
+        if tolerance < 0:
+            raise ValueError(f"tolerance must be >= 0, got {tolerance}")
+        limit = (1 + tolerance) * v[ok].min()
+    elif rule == "below":
+        if bound is None:
+            raise ValueError("rule 'below' needs a bound")
+        limit = bound
+    else:
+        raise ValueError(f"rule must be 'within_best' or 'below', got {rule!r}")
+    meets = ok & (v <= limit)
+    if not meets.any():
+        raise ValueError(f"no α in the sweep has a value <= {limit:g} (best {v[ok].min():g})")
+    return float(a[meets].min())
+
+
+def _progress(progress, k, total):
+    if progress is None:
+        return None
+    return lambda f: progress((k + f) / total)
+
+
+def sweep_position_alpha(
+    alphas: Sequence[float] = POSITION_ALPHAS,
+    *,
+    actuator: AbstractActuator | None = None,
+    arm: Arm | None = None,
+    reference: Sinusoid | None = None,
+    options: SimOptions | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> pd.DataFrame:
+    """RMS error and phase lag against α of the position loop (Sec. 3.1, Fig. 3.2).
+
+    Gains by pole placement on the joint's own linearisation: I = I_l + n²(J_m + J_g),
+    d = f_v + n²(B_m + B_g), k = the arm's gravity stiffness.  Default: the DD arm.
+    """
+    import pandas as pd
+
+    arm = arm or Arm()
+    actuator = actuator or DirectDrive(thesis_catalog().motor(DD_MOTOR))
+    if actuator.elastic is not None:
+        raise ValueError("sweep_position_alpha takes a rigid actuator (DD or QDD)")
+    reference = reference or thesis_reference()
+    options = replace(options or SimOptions(), record=True)
+    drive = actuator.rigid
+    inertia = arm.inertia + drive.reflected_inertia
+    damping = arm.joint_friction + drive.reflected_damping
+    gains = [PositionPD.from_alpha(inertia, arm.gravity_stiffness, damping, a) for a in alphas]
+    cases = [Case(arm, (Joint(actuator, JointController(g)),), reference) for g in gains]
+    batch = simulate(cases, options, progress=progress)
+    return pd.DataFrame(
+        {
+            "alpha": np.asarray(alphas, dtype=float),
+            "kp": [g.kp for g in gains],
+            "kd": [g.kd for g in gains],
+            "rms_error_rad": batch.rms_error("full")[:, 0],
+            "rms_error_steady_rad": batch.rms_error("steady")[:, 0],
+            "phase_lag_s": [batch[i].phase_lag for i in range(len(batch))],
+            "status": batch.status,
+        }
+    )
+
+
+def sweep_torque_alpha(
+    seas: Sequence[SeriesElastic],
+    alphas: Sequence[float] = TORQUE_ALPHAS,
+    *,
+    arm: Arm | None = None,
+    reference: Sinusoid | None = None,
+    position: PositionPD | None = None,
+    options: SimOptions | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> pd.DataFrame:
+    """RMS torque-tracking error against α for each SEA (Sec. 3.2, Fig. 3.4, 4.7).
+
+    The test of cost E1: link locked at q = 0, demand from the position PD (τ* = Kp q*).
+    """
+    import pandas as pd
+
+    arm = arm or Arm()
+    reference = reference or thesis_reference()
+    position = position or thesis_position_pd()
+    options = replace(options or SimOptions(), record=False, demand="position", locked_link=True)
+    rows, cases = [], []
+    for sea in seas:
+        for a in alphas:
+            loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, a)
+            cases.append(Case(arm, (Joint(sea, JointController(position, loop)),), reference))
+            rows.append(
+                {
+                    "motor_id": sea.motor.id,
+                    "gearhead_id": sea.gearhead.id,
+                    "spring_id": sea.spring.id,
+                    "gear_ratio": sea.gearhead.ratio,
+                    "stiffness_Nm_rad": sea.spring.stiffness,
+                    "alpha": float(a),
+                    "kp": loop.kp,
+                    "kd": loop.kd,
+                }
+            )
+    batch = simulate(cases, options, progress=progress)
+    frame = pd.DataFrame(rows)
+    # with the link locked the demand is Kp q*(t): its RMS over the run, on the output grid
+    t = batch.time
+    demand_rms = position.kp * np.sqrt(np.mean(np.asarray(reference.value(t)) ** 2))
+    frame["rms_demand_Nm"] = demand_rms
+    frame["rms_torque_error_Nm"] = batch.rms_torque_error("full")[:, 0]
+    frame["relative_error"] = frame["rms_torque_error_Nm"] / demand_rms
+    frame["rms_torque_error_steady_Nm"] = batch.rms_torque_error("steady")[:, 0]
+    frame["status"] = batch.status
+    return frame
+
+
+def thesis_tuning_seas() -> list[SeriesElastic]:
+    """Minimum, median and maximum gearhead × spring of Table 4.4 (Fig. 3.4)."""
+    cat = thesis_catalog()
+    t44 = cat.from_table("4.4")
+    gears = sorted(t44.gearheads, key=lambda g: g.ratio)
+    springs = sorted(t44.springs, key=lambda s: s.stiffness)
+    motor = cat.motor("M4.3-1")
+    picks = lambda items: (items[0], items[len(items) // 2], items[-1])  # noqa: E731
+    return [SeriesElastic(motor, g, s) for g in picks(gears) for s in picks(springs)]
