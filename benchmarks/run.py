@@ -2,12 +2,12 @@
 
     python benchmarks/run.py [--quick] [--json] [--baseline-subset N]
 
-Each workload simulates its candidates once as one jointlab batch and once as a Python
-loop of ``scipy.integrate.solve_ivp`` calls on the *same* closed-loop model (batch of one),
-in the same run.  The loop is slow, so it is timed on an evenly spaced subset of the
-candidates and extrapolated linearly to all of them (printed as such).  Energies are
-compared on that subset: the largest relative difference of steady-window heat and
-friction per candidate.
+Each workload simulates its candidates as jointlab batches (one per test scenario) and
+as a Python loop of ``scipy.integrate.solve_ivp`` calls on the *same* closed-loop model
+(batch of one), in the same run.  The loop is slow, so it is timed on an evenly spaced
+subset of the candidates and extrapolated linearly to all of them (printed as such).
+Energies are compared on that subset: the largest relative difference of steady-window
+heat and friction, over every scenario.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import os
 import platform
 import resource
 import sys
@@ -27,6 +28,15 @@ from scipy.integrate import solve_ivp
 import jointlab as jl
 
 BASELINE = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
+STIFF_BASELINE = {"method": "Radau", "rtol": 1e-8, "atol": 1e-10}
+"""The SEA selection loop at α = 100 (|λ| ≈ 3.5e4 1/s) is stiff: RK45 would crawl."""
+
+MOTION = (jl.SimOptions(record=False),)
+SEA_SCENARIOS = (
+    jl.SimOptions(record=False, demand="position", locked_link=True),  # E1 torque tracking
+    jl.SimOptions(record=False, demand="zero"),  # E2 transparency
+    jl.SimOptions(record=False),  # E3, E4 losses
+)
 
 
 def qdd_candidates(n: int) -> list[jl.Case]:
@@ -48,10 +58,9 @@ def redundant_candidates(n: int) -> list[jl.Case]:
     cat = jl.thesis_catalog()
     base = jl.thesis_case("redundant")
     red = base.joints[0].actuator
+    t44 = cat.from_table("4.4")
     cases = []
-    for g, s, cut in itertools.product(
-        cat.from_table("4.4").gearheads, cat.from_table("4.4").springs, (1.0, 3.0, 5.0, 8.0)
-    ):
+    for g, s, cut in itertools.product(t44.gearheads, t44.springs, (1.0, 3.0, 5.0, 8.0)):
         sea = jl.SeriesElastic(red.sea.motor, g, s)
         ctrl = replace(
             base.joints[0].controller,
@@ -62,7 +71,13 @@ def redundant_candidates(n: int) -> list[jl.Case]:
     return cases[:n]
 
 
-def solve_ivp_energies(case: jl.Case, options: jl.SimOptions) -> np.ndarray:
+def sea_selection_cases(n_motors: int) -> list[jl.Case]:
+    """The SEA selection of Sec. 4.2.5: Table 4.6 motors × Table 4.4 gearheads × springs."""
+    t46 = jl.thesis_catalog().from_table("4.6")
+    return jl.sea_cases(t46.motors[:n_motors], t46.gearheads, t46.springs)
+
+
+def solve_ivp_energies(case: jl.Case, options: jl.SimOptions, baseline: dict) -> np.ndarray:
     """Steady-window heat and friction of one case by solve_ivp on the same model."""
     system = jl.ClosedLoop(jl.pack([case]), options.demand, options.locked_link)
     x0 = system.initial_state(options.initial_angle)[0]
@@ -70,13 +85,14 @@ def solve_ivp_energies(case: jl.Case, options: jl.SimOptions) -> np.ndarray:
     def rhs(t, x):
         return system.evaluate(t, x[None])[0]
 
-    sol = solve_ivp(
-        rhs,
-        (0.0, options.duration),
-        x0,
-        t_eval=[options.steady_from, options.duration],
-        **BASELINE,
-    )
+    with np.errstate(over="ignore"):  # Radau's numerical Jacobian probes huge steps
+        sol = solve_ivp(
+            rhs,
+            (0.0, options.duration),
+            x0,
+            t_eval=[options.steady_from, options.duration],
+            **baseline,
+        )
     if not sol.success:
         raise RuntimeError(sol.message)
     delta = sol.y[:, 1] - sol.y[:, 0]
@@ -84,29 +100,36 @@ def solve_ivp_energies(case: jl.Case, options: jl.SimOptions) -> np.ndarray:
     return np.array([delta[s["heat"]].sum(), delta[s["friction"]].sum()])
 
 
-def run_workload(name: str, cases: list[jl.Case], subset: int) -> dict:
-    options = jl.SimOptions(record=False)
+def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> dict:
+    """Time `cases` under each scenario as jointlab batches and as a solve_ivp loop."""
     start = time.perf_counter()
-    batch = jl.simulate(cases, options)
+    batches = [jl.simulate(cases, options) for options in scenarios]
     seconds = time.perf_counter() - start
-    ours = np.stack([batch.heat().sum(axis=1), batch.friction().sum(axis=1)], axis=1)
-
     picks = np.unique(np.linspace(0, len(cases) - 1, subset).round().astype(int))
     start = time.perf_counter()
-    theirs = np.stack([solve_ivp_energies(cases[i], options) for i in picks])
+    theirs = np.array(
+        [[solve_ivp_energies(cases[i], o, baseline) for o in scenarios] for i in picks]
+    )  # (picks, scenarios, 2)
     loop_seconds = time.perf_counter() - start
+    ours = np.stack(
+        [np.stack([b.heat().sum(axis=1), b.friction().sum(axis=1)], axis=1) for b in batches],
+        axis=1,
+    )[picks]
     per_case = loop_seconds / len(picks)
-    rel = np.abs(ours[picks] - theirs) / np.abs(theirs)
+    big = np.abs(theirs) > 1e-6  # the locked-link test has (almost) no friction
+    rel = np.abs(ours - theirs)[big] / np.abs(theirs)[big]
     return {
         "name": name,
         "candidates": len(cases),
+        "simulations": len(cases) * len(scenarios),
         "seconds": seconds,
         "candidates_per_second": len(cases) / seconds,
-        "diverged": int((batch.status != "ok").sum()),
-        "substeps_per_sample": sorted({int(n) for n in batch.substeps}),
+        "diverged": int(sum((b.status != "ok").sum() for b in batches)),
+        "integrators": sorted({str(m) for b in batches for m in b.method}),
+        "substeps_per_sample": sorted({int(n) for b in batches for n in b.substeps}),
         "baseline": {
-            "name": f"solve_ivp loop ({BASELINE['method']}, rtol {BASELINE['rtol']:g}, "
-            f"atol {BASELINE['atol']:g})",
+            "name": f"solve_ivp loop ({baseline['method']}, rtol {baseline['rtol']:g}, "
+            f"atol {baseline['atol']:g})",
             "timed_candidates": len(picks),
             "seconds_per_candidate": per_case,
             "extrapolated_seconds": per_case * len(cases),
@@ -119,7 +142,7 @@ def run_workload(name: str, cases: list[jl.Case], subset: int) -> dict:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="100 candidates, small subset")
+    parser.add_argument("--quick", action="store_true", help="small batches and subsets")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
         "--baseline-subset",
@@ -133,12 +156,19 @@ def main(argv=None) -> int:
     workloads = [
         run_workload("arm-qdd", qdd_candidates(n), subset),
         run_workload("arm-redundant", redundant_candidates(min(n, 484)), subset),
+        run_workload(
+            "sea-selection",
+            sea_selection_cases(1 if args.quick else 8),
+            max(2, subset // 4),
+            SEA_SCENARIOS,
+            STIFF_BASELINE,
+        ),
     ]
     report = {
         "python": sys.version.split()[0],
         "numpy": np.__version__,
         "machine": platform.machine(),
-        "cpus": __import__("os").cpu_count(),
+        "cpus": os.cpu_count(),
         "workloads": workloads,
     }
     if args.json:
@@ -147,11 +177,12 @@ def main(argv=None) -> int:
     for w in workloads:
         b = w["baseline"]
         print(
-            f"{w['name']}: {w['candidates']} candidates in {w['seconds']:.2f} s "
-            f"({w['candidates_per_second']:.0f}/s), substeps {w['substeps_per_sample']}"
+            f"{w['name']}: {w['simulations']} simulations of {w['candidates']} candidates in "
+            f"{w['seconds']:.2f} s, {'/'.join(w['integrators'])}, "
+            f"substeps {w['substeps_per_sample']}"
         )
         print(
-            f"  baseline {b['name']}: {b['seconds_per_candidate']:.2f} s/candidate on "
+            f"  baseline {b['name']}: {b['seconds_per_candidate']:.2f} s per candidate on "
             f"{b['timed_candidates']} candidates, extrapolated {b['extrapolated_seconds']:.0f} s"
         )
         print(

@@ -30,7 +30,8 @@ def test_position_loop_poles_are_where_placed(catalog):
     case = jl.thesis_case("dd", catalog=catalog)
     system = jl.ClosedLoop(jl.pack([case]))
     x = system.initial_state(angle=-math.pi / 2)
-    jac = jacobian(system, x)[0]
+    loop = system.loop_states
+    jac = jacobian(system, x)[0][np.ix_(loop, loop)]
     arm, drive = case.robot, case.joints[0].actuator.rigid
     inertia = arm.link_inertia + drive.inertia
     w_cl = 17.1 * math.sqrt(arm.gravity_stiffness / inertia)

@@ -120,7 +120,9 @@ def test_sea_tends_to_the_rigid_joint_as_stiffness_grows(catalog):
         ctrl = jl.JointController(pd, jl.TorqueLoop(0.0, 1.0 / (gear.ratio * k)))
         case = jl.Case(jl.Arm(), (jl.Joint(sea, ctrl),), ref)
         system = jl.ClosedLoop(jl.pack([case]))
-        assert np.linalg.eigvals(jacobian(system, system.initial_state())[0]).real.max() < 0
+        loop = system.loop_states
+        jac = jacobian(system, system.initial_state())[0][np.ix_(loop, loop)]
+        assert np.linalg.eigvals(jac).real.max() < 0
         q = jl.simulate(case, opts).series["q"][0, :, 0]
         gaps.append(np.abs(q - q_rigid).max())
     assert gaps[0] > 5 * gaps[1] > 25 * gaps[2]  # the gap shrinks like 1/k
@@ -298,7 +300,11 @@ def test_consistent_across_frequency_amplitude_and_cutoff(catalog):
 
 
 def test_exponential_integrator_on_the_stiff_selection_loop(catalog):
-    """α = 100 (|λ| ≈ 3.5e4 1/s): ETDRK4 at one step per ms against Radau at rtol 1e-9."""
+    """α = 100 (|λ| ≈ 3.5e4 1/s): ETDRK4 at one step per ms against Radau at rtol 1e-9.
+
+    The reference runs as a linear exosystem inside the exactly integrated part; without
+    it (the reference as a frozen input) the heat was off by up to 0.6 %.
+    """
     from scipy.integrate import solve_ivp
 
     case = jl.thesis_case("sea", catalog=catalog, torque_alpha=100.0)
@@ -319,10 +325,10 @@ def test_exponential_integrator_on_the_stiff_selection_loop(catalog):
     delta = sol.y[:, 1] - sol.y[:, 0]
     for name in ("heat", "friction"):
         assert res.integral(name)[0].sum() == pytest.approx(
-            delta[system.slices[name]].sum(), rel=2e-3
+            delta[system.slices[name]].sum(), rel=1e-5
         )
     rms = np.sqrt(delta[system.slices["torque_err2"]][0] / 0.5)
-    assert res.rms_torque_error("steady")[0, 0] == pytest.approx(rms, rel=2e-3)
+    assert res.rms_torque_error("steady")[0, 0] == pytest.approx(rms, rel=1e-5)
 
 
 def test_exponential_integrator_refuses_saturation(catalog):

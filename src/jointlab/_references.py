@@ -53,6 +53,14 @@ class Sinusoid:
 
 @dataclass(frozen=True)
 class _SinusoidArrays:
+    """Batched sinusoids, also as a linear exosystem.
+
+    The generator states z = (s, c) with s = A sin ωt, c = A ω cos ωt obey ṡ = c,
+    ċ = −ω² s.  Carried in the closed-loop state, the reference becomes part of its
+    linear dynamics, which an exponential integrator then treats exactly instead of as
+    a frozen input.
+    """
+
     amplitude: np.ndarray
     omega: np.ndarray
     offset: np.ndarray
@@ -62,3 +70,23 @@ class _SinusoidArrays:
 
     def derivative(self, t: float) -> np.ndarray:
         return self.amplitude * self.omega * np.cos(self.omega * t)
+
+    @property
+    def n_states(self) -> int:
+        """Generator states per candidate (2 per joint)."""
+        return 2 * self.amplitude.shape[1]
+
+    def initial_states(self) -> np.ndarray:
+        """z(0) = (s, c) = (0, A ω), shape (batch, 2 n_joints)."""
+        return np.concatenate([np.zeros_like(self.amplitude), self.amplitude * self.omega], 1)
+
+    def state_derivative(self, z: np.ndarray) -> np.ndarray:
+        """ż = (c, −ω² s)."""
+        nj = self.amplitude.shape[1]
+        return np.concatenate([z[:, nj:], -(self.omega**2) * z[:, :nj]], axis=1)
+
+    def value_from_states(self, z: np.ndarray) -> np.ndarray:
+        return self.offset + z[:, : self.amplitude.shape[1]]
+
+    def derivative_from_states(self, z: np.ndarray) -> np.ndarray:
+        return z[:, self.amplitude.shape[1] :]

@@ -246,6 +246,7 @@ class ClosedLoop:
             ("theta", nj if params.elastic is not None else 0),
             ("omega", nj if params.elastic is not None else 0),
             ("split", nj if params.cutoff is not None else 0),
+            ("generator", params.reference.n_states),
             # accumulators: integrals over time
             ("pos_err2", nj),
             ("torque_err2", nj),
@@ -261,7 +262,10 @@ class ClosedLoop:
             self.slices[name] = slice(start, start + size)
             start += size
         self.n_state = start
-        self.n_dynamic = self.slices["split"].stop
+        self.n_dynamic = self.slices["generator"].stop
+        # the closed loop's own states (link, motors, filter), without the reference
+        # generator, whose ±iω would otherwise show among the loop's poles
+        self.loop_states = np.arange(self.slices["generator"].start)
         self.n_motors = n_motors
         # constants of the batch, assembled once: motor arrays in motor order, and the
         # rigid drives' reflected inertia as a diagonal matrix on the link coordinates
@@ -284,6 +288,7 @@ class ClosedLoop:
         x[:, self.slices["q"]] = 0.0 if self.locked_link else angle
         if p.elastic is not None:
             x[:, self.slices["theta"]] = p.elastic.ratio * x[:, self.slices["q"]]
+        x[:, self.slices["generator"]] = p.reference.initial_states()
         return x
 
     def evaluate(self, t: float, x: np.ndarray, signals: bool = False, dynamics_only=False):
@@ -296,7 +301,8 @@ class ClosedLoop:
         q, v = x[:, s["q"]], x[:, s["v"]]
         zeros = np.zeros_like(q)
 
-        ref = p.reference.value(t)
+        generator = x[:, s["generator"]]
+        ref = p.reference.value_from_states(generator)
         if self.demand == "position":
             demand = p.kp * (ref - q) - p.kd * v
         elif self.demand == "torque":
@@ -343,7 +349,7 @@ class ClosedLoop:
                 command = command - p.torque_kd * spring_rate
             else:
                 command = command + p.torque_kd * (
-                    self._demand_rate(t, v, accel, d_low) - spring_rate
+                    self._demand_rate(generator, v, accel, d_low) - spring_rate
                 )
             sea_torque = command
             if self._saturating:
@@ -352,12 +358,14 @@ class ClosedLoop:
                 sea_torque - elastic.damping * omega - spring_torque / n
             ) / elastic.inertia
 
+        d_generator = p.reference.state_derivative(generator)
         if dynamics_only:
             dyn = [v, accel]
             if elastic is not None:
                 dyn += [omega, sea_accel]
             if d_low is not None:
                 dyn.append(d_low)
+            dyn.append(d_generator)
             return np.concatenate(dyn, axis=1)
 
         if rigid is not None:
@@ -388,6 +396,7 @@ class ClosedLoop:
             parts += [omega, sea_accel]
         if p.cutoff is not None:
             parts.append(d_low)
+        parts.append(d_generator)
         parts += [pos_err**2, torque_err**2]
         if elastic is not None:
             parts.append(error**2)
@@ -415,15 +424,16 @@ class ClosedLoop:
             out["spring_torque"] = spring_torque
         return dx, out
 
-    def _demand_rate(self, t, v, accel, d_low):
+    def _demand_rate(self, generator, v, accel, d_low):
         """dτ*_s/dt for the error-derivative form of the SEA loop."""
         p = self.params
         if d_low is not None:
             return d_low
+        rate = p.reference.derivative_from_states(generator)
         if self.demand == "position":
-            return p.kp * (p.reference.derivative(t) - v) - p.kd * accel
+            return p.kp * (rate - v) - p.kd * accel
         if self.demand == "torque":
-            return p.reference.derivative(t) + np.zeros_like(v)
+            return rate + np.zeros_like(v)
         return np.zeros_like(v)
 
     def stored_energy(self, x: np.ndarray) -> np.ndarray:
