@@ -46,9 +46,23 @@ from ._control import (
 from ._errors import CatalogError, InfeasibleDesignError, JointlabError, UnknownComponentError
 from ._experiments import compare_arm
 from ._metrics import moving_average, phase_lag
-from ._references import Sinusoid
+from ._periodic import PeriodicResult, simulate_periods
+from ._redundant import (
+    MAP_CUTOFFS,
+    MAP_LEVELS,
+    ChirpResult,
+    TorqueMap,
+    bandwidth_3db,
+    chirp_tracking,
+    cutoff_sweep,
+    frequency_response,
+    redundant_joint,
+    sea_torque_loop_tf,
+    torque_map,
+)
+from ._references import Chirp, Sinusoid
 from ._results import BatchResult, SimulationResult, Window
-from ._robots import GRAVITY, Arm
+from ._robots import GRAVITY, Arm, LoadModel
 from ._selection import (
     QDD_COSTS,
     QDD_WEIGHTS,
@@ -95,17 +109,23 @@ __all__ = [
     "Actuator",
     "ActuatorKind",
     "Arm",
+    "bandwidth_3db",
     "BatchResult",
     "Case",
     "Catalog",
     "CatalogError",
+    "Chirp",
+    "chirp_tracking",
+    "ChirpResult",
     "ClosedLoop",
     "compare_arm",
     "copper_loss_power",
     "CUTOFF_HZ",
+    "cutoff_sweep",
     "Demand",
     "DirectDrive",
     "Drive",
+    "frequency_response",
     "gearbox_viscous_friction",
     "Gearhead",
     "GRAVITY",
@@ -117,7 +137,10 @@ __all__ = [
     "load_gearheads",
     "load_motors",
     "load_springs",
+    "LoadModel",
     "LowPassSplit",
+    "MAP_CUTOFFS",
+    "MAP_LEVELS",
     "mass_budget",
     "Method",
     "Motor",
@@ -126,6 +149,7 @@ __all__ = [
     "Normalisation",
     "normalise",
     "pack",
+    "PeriodicResult",
     "phase_lag",
     "POSITION_ALPHA",
     "POSITION_ALPHAS",
@@ -136,8 +160,10 @@ __all__ = [
     "QDD_WEIGHTS",
     "QuasiDirectDrive",
     "Redundant",
+    "redundant_joint",
     "sea_cases",
     "SEA_COSTS",
+    "sea_torque_loop_tf",
     "SEA_WEIGHTS",
     "select_qdd",
     "select_sea",
@@ -146,6 +172,7 @@ __all__ = [
     "SeriesElastic",
     "SimOptions",
     "simulate",
+    "simulate_periods",
     "SimulationResult",
     "Sinusoid",
     "Spring",
@@ -164,8 +191,10 @@ __all__ = [
     "TORQUE_ALPHAS",
     "torque_constant",
     "torque_gains",
+    "torque_map",
     "TorqueDerivative",
     "TorqueLoop",
+    "TorqueMap",
     "UnknownComponentError",
     "validate_weights",
     "viscous_loss_power",

@@ -85,8 +85,92 @@ class _SinusoidArrays:
         nj = self.amplitude.shape[1]
         return np.concatenate([z[:, nj:], -(self.omega**2) * z[:, :nj]], axis=1)
 
-    def value_from_states(self, z: np.ndarray) -> np.ndarray:
+    def signal(self, t, z: np.ndarray) -> np.ndarray:
+        """r from the generator states (t is not needed)."""
         return self.offset + z[:, : self.amplitude.shape[1]]
 
-    def derivative_from_states(self, z: np.ndarray) -> np.ndarray:
+    def rate(self, t, z: np.ndarray) -> np.ndarray:
+        """dr/dt from the generator states."""
         return z[:, self.amplitude.shape[1] :]
+
+
+@dataclass(frozen=True)
+class Chirp:
+    """A swept sine r(t) = A sin φ(t) from f0 to f1 over `sweep_time` (Sec. 5.3.1, Fig. 5.4).
+
+    Linear: f(t) = f0 + (f1 − f0) t / T.  Logarithmic: f(t) = f0 (f1 / f0)^(t / T).  The
+    value equals ``A * scipy.signal.chirp(t, f0, T, f1, method, phi=-90)``.
+
+    Parameters
+    ----------
+    amplitude : float
+        A, [N·m] as a torque demand, [rad] as a trajectory.
+    f0, f1 : float
+        Start and end frequency. [Hz]
+    sweep_time : float
+        T, the time to go from f0 to f1. [s]
+    method : {"linear", "logarithmic"}
+    """
+
+    amplitude: float = 1.0
+    f0: float = 0.01
+    f1: float = 100.0
+    sweep_time: float = 100.0
+    method: str = "linear"
+
+    def __post_init__(self) -> None:
+        if not (self.f0 > 0 and self.f1 > 0 and self.sweep_time > 0):
+            raise ValueError("Chirp needs f0 > 0, f1 > 0 and sweep_time > 0")
+        if self.method not in ("linear", "logarithmic"):
+            raise ValueError(f"Chirp.method must be linear or logarithmic, got {self.method!r}")
+
+    def frequency(self, t):
+        """Instantaneous frequency f(t) = φ'(t) / 2π. [Hz]"""
+        f0, f1, big_t = self.f0, self.f1, self.sweep_time
+        if self.method == "linear":
+            return f0 + (f1 - f0) * np.asarray(t) / big_t
+        return f0 * (f1 / f0) ** (np.asarray(t) / big_t)
+
+    def phase(self, t):
+        """φ(t) = 2π ∫ f dt. [rad]"""
+        f0, f1, big_t = self.f0, self.f1, self.sweep_time
+        t = np.asarray(t)
+        if self.method == "linear":
+            return 2 * np.pi * (f0 * t + 0.5 * (f1 - f0) * t**2 / big_t)
+        k = np.log(f1 / f0)
+        return 2 * np.pi * f0 * big_t / k * ((f1 / f0) ** (t / big_t) - 1)
+
+    def value(self, t):
+        return self.amplitude * np.sin(self.phase(t))
+
+    def derivative(self, t):
+        return self.amplitude * 2 * np.pi * self.frequency(t) * np.cos(self.phase(t))
+
+    @staticmethod
+    def pack(references, n_joints: int) -> _TimeArrays:
+        return _TimeArrays(tuple(references), n_joints)
+
+
+@dataclass(frozen=True)
+class _TimeArrays:
+    """Batched references evaluated from time (no generator states)."""
+
+    references: tuple
+    n_joints: int
+
+    n_states = 0
+
+    def initial_states(self) -> np.ndarray:
+        return np.zeros((len(self.references), 0))
+
+    def state_derivative(self, z: np.ndarray) -> np.ndarray:
+        return z
+
+    def _column(self, values) -> np.ndarray:
+        return np.asarray(values, dtype=float)[:, None] * np.ones((1, self.n_joints))
+
+    def signal(self, t, z: np.ndarray) -> np.ndarray:
+        return self._column([r.value(t) for r in self.references])
+
+    def rate(self, t, z: np.ndarray) -> np.ndarray:
+        return self._column([r.derivative(t) for r in self.references])

@@ -192,9 +192,13 @@ class SimulationResult:
 
         NaN without recorded series, a non-sinusoidal reference or a non-position demand.
         """
+        from ._references import Sinusoid
+
         b = self.batch
         ref = self.case.reference
-        if not b.series or b.options.demand != "position" or ref.frequency_hz <= 0:
+        if not isinstance(ref, Sinusoid) or ref.frequency_hz <= 0:
+            return math.nan
+        if not b.series or b.options.demand != "position":
             return math.nan
         start = b.options.steady_index
         t = b.time[start:]

@@ -8,12 +8,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
 
 GRAVITY = 9.81
 """Gravitational acceleration used by the thesis. [m/s²]"""
+
+LoadModel = Literal["gravity", "point_mass"]
+"""How a tip load enters the arm: its weight only (the thesis's reading, as Appendix A
+treats point masses), or as a point mass with weight and inertia m L²."""
 
 
 @dataclass(frozen=True)
@@ -33,9 +37,15 @@ class Arm:
     joint_friction : float
         Viscous joint friction f_v. [N·m·s/rad]
     load_mass : float
-        Point mass at the link tip. [kg]
+        Mass at the link tip. [kg]
     gravity : float
         Gravitational acceleration. [m/s²]
+    load_model : {"gravity", "point_mass"}
+        ``"gravity"`` (default): the load adds its weight m g L cos q and no inertia.
+        This reading reproduces Sec. 5.3.1 (a single QDD beyond its stall torque, the
+        redundant joint within both limits, under half the loss); with the load's
+        inertia, the 2-Hz ±90° reference needs about 100 N·m and no actuator of the
+        thesis can follow it (docs/thesis.md).  ``"point_mass"`` adds m L² as well.
     """
 
     link_mass: float = 1.0
@@ -45,6 +55,7 @@ class Arm:
     joint_friction: float = 0.0
     load_mass: float = 0.0
     gravity: float = GRAVITY
+    load_model: LoadModel = "gravity"
 
     n_joints: ClassVar[int] = 1
 
@@ -55,11 +66,16 @@ class Arm:
         for name in ("com_distance", "joint_friction", "load_mass"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"Arm.{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.load_model not in ("gravity", "point_mass"):
+            raise ValueError(
+                f"Arm.load_model must be gravity or point_mass, got {self.load_model!r}"
+            )
 
     @property
     def inertia(self) -> float:
-        """Inertia about the joint including the tip load, I_l + m_load L². [kg·m²]"""
-        return self.link_inertia + self.load_mass * self.length**2
+        """Inertia about the joint: I_l, plus m_load L² for a point-mass load. [kg·m²]"""
+        load = self.load_mass * self.length**2 if self.load_model == "point_mass" else 0.0
+        return self.link_inertia + load
 
     @property
     def gravity_stiffness(self) -> float:

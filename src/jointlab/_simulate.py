@@ -15,7 +15,8 @@ from ._system import Case, ClosedLoop, Demand, pack
 Method = Literal["auto", "rk4", "etdrk4"]
 """Integrator: classical RK4 with a step from the fastest pole, the exponential ETDRK4
 (stiff linear part exact), or "auto": ETDRK4 where RK4 would need 4 or more substeps per
-output sample and no motor saturates, RK4 elsewhere."""
+output sample, no motor saturates and the reference is a generator (a sinusoid), RK4
+elsewhere."""
 
 ETD_THRESHOLD = 4
 """RK4 substeps per output sample from which "auto" switches to ETDRK4."""
@@ -136,9 +137,11 @@ def simulate(
             f"cases[{first}] saturates its motors; ETDRK4 cannot follow a saturated stiff "
             "loop: use method='rk4' or 'auto'"
         )
+    # ETDRK4 wants every input inside its exact linear part: a reference generator
+    generated = params.reference.n_states > 0
     exponential = ~saturating & (
         (options.method == "etdrk4")
-        | ((options.method == "auto") & (rk4_substeps >= ETD_THRESHOLD))
+        | ((options.method == "auto") & generated & (rk4_substeps >= ETD_THRESHOLD))
     )
     etd_substeps = 1
     if options.max_step is not None:

@@ -24,7 +24,7 @@ import numpy as np
 
 from ._actuators import Actuator, Drive
 from ._control import JointController
-from ._references import Sinusoid
+from ._references import Chirp, Sinusoid
 from ._robots import Arm
 
 Demand = Literal["position", "torque", "zero"]
@@ -62,13 +62,13 @@ class Case:
         The robot.
     joints : tuple of Joint
         One per robot joint.
-    reference : Sinusoid
+    reference : Sinusoid or Chirp
         Joint-angle reference [rad] (or torque demand [N·m] under ``demand="torque"``).
     """
 
     robot: Arm
     joints: tuple[Joint, ...]
-    reference: Sinusoid = field(default_factory=Sinusoid)
+    reference: Sinusoid | Chirp = field(default_factory=Sinusoid)
 
     def __post_init__(self) -> None:
         if len(self.joints) != self.robot.n_joints:
@@ -302,7 +302,7 @@ class ClosedLoop:
         zeros = np.zeros_like(q)
 
         generator = x[:, s["generator"]]
-        ref = p.reference.value_from_states(generator)
+        ref = p.reference.signal(t, generator)
         if self.demand == "position":
             demand = p.kp * (ref - q) - p.kd * v
         elif self.demand == "torque":
@@ -349,7 +349,7 @@ class ClosedLoop:
                 command = command - p.torque_kd * spring_rate
             else:
                 command = command + p.torque_kd * (
-                    self._demand_rate(generator, v, accel, d_low) - spring_rate
+                    self._demand_rate(t, generator, v, accel, d_low) - spring_rate
                 )
             sea_torque = command
             if self._saturating:
@@ -424,12 +424,12 @@ class ClosedLoop:
             out["spring_torque"] = spring_torque
         return dx, out
 
-    def _demand_rate(self, generator, v, accel, d_low):
+    def _demand_rate(self, t, generator, v, accel, d_low):
         """dτ*_s/dt for the error-derivative form of the SEA loop."""
         p = self.params
         if d_low is not None:
             return d_low
-        rate = p.reference.derivative_from_states(generator)
+        rate = p.reference.rate(t, generator)
         if self.demand == "position":
             return p.kp * (rate - v) - p.kd * accel
         if self.demand == "torque":

@@ -15,6 +15,7 @@ import numpy as np
 
 from ._actuators import QuasiDirectDrive, SeriesElastic
 from ._catalog import Catalog, load_catalog, thesis_catalog
+from ._control import TorqueLoop
 from ._errors import JointlabError
 from ._experiments import compare_arm
 from ._io import atomic_write_text
@@ -69,8 +70,12 @@ def _add_arm_options(p: argparse.ArgumentParser) -> None:
         default=CUTOFF_HZ,
         help="low-pass cutoff of the redundant joint [Hz]",
     )
+    p.add_argument("--load", type=_non_negative, default=0.0, help="mass at the link tip [kg]")
     p.add_argument(
-        "--load", type=_non_negative, default=0.0, help="point mass at the link tip [kg]"
+        "--load-model",
+        choices=("gravity", "point-mass"),
+        default="gravity",
+        help="the load adds its weight only (thesis reading), or weight and inertia",
     )
     p.add_argument("--link-mass", type=_positive, default=d.link_mass, help="[kg]")
     p.add_argument(
@@ -125,7 +130,7 @@ def _arm_setup(args):
         com_distance=args.com,
         length=args.length,
     )
-    arm = Arm(**link, load_mass=args.load)
+    arm = Arm(**link, load_mass=args.load, load_model=args.load_model.replace("-", "_"))
     # position gains: pole placement on the DD arm without the load (Sec. 3.1, Table 5.1)
     position = thesis_position_pd(Arm(**link), catalog, alpha=args.position_alpha)
     options = SimOptions(duration=args.duration, steady_from=args.steady_from)
@@ -161,6 +166,7 @@ def _simulate_arm(args) -> int:
             "steady_from_s": args.steady_from,
             "cutoff_Hz": args.cutoff,
             "load_kg": args.load,
+            "load_model": args.load_model,
             "saturate": args.saturate,
             "position_kp": position.kp,
             "position_kd": position.kd,
@@ -632,6 +638,169 @@ def _tune_torque(args) -> int:
     return 0
 
 
+def _float_list(text: str, name: str) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise ValueError(f"{name} must be comma-separated numbers, got {text!r}") from None
+    if not all(math.isfinite(v) and v > 0 for v in values):
+        raise ValueError(f"{name} must all be finite and > 0, got {text!r}")
+    return values
+
+
+def _bandwidth(args) -> int:
+    from ._redundant import (
+        bandwidth_3db,
+        chirp_tracking,
+        cutoff_sweep,
+        frequency_response,
+        sea_torque_loop_tf,
+    )
+    from ._references import Chirp
+    from ._thesis import thesis_actuator
+
+    sea = thesis_actuator("sea")
+    loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, args.torque_alpha)
+    bw = bandwidth_3db(sea_torque_loop_tf(sea, loop))
+    response = frequency_response(sea, alpha=args.torque_alpha)
+    chirp = Chirp(1.0, args.f0, args.f1, args.sweep_time, args.chirp)
+    cutoffs = _float_list(args.cutoffs, "--cutoffs")
+    with _progress(args, "SEA chirp") as progress:
+        single = chirp_tracking(
+            [thesis_case("sea", torque_alpha=args.torque_alpha)], chirp, progress=progress
+        )
+    with _progress(args, "cutoff sweep") as progress:
+        sweep = cutoff_sweep(cutoffs, chirp, alpha=args.torque_alpha, progress=progress)
+    out = {
+        "torque_alpha": args.torque_alpha,
+        "bandwidth_3dB_Hz": bw,
+        "frequency_response": json.loads(response.to_json(orient="records")),
+        "chirp": {
+            "f0_Hz": args.f0,
+            "f1_Hz": args.f1,
+            "sweep_time_s": args.sweep_time,
+            "method": args.chirp,
+        },
+        "sea_chirp_rms_error": float(single.rms_error[0]),
+        "sea_chirp_error_by_frequency": json.loads(
+            single.table.rename(columns={"case0": "rms_error_per_amplitude"}).to_json(
+                orient="records"
+            )
+        ),
+        "cutoff_sweep": [
+            {"cutoff_Hz": c, "rms_error_per_amplitude": float(e)}
+            for c, e in zip(cutoffs, sweep.rms_error, strict=True)
+        ],
+    }
+    if args.out:
+        from .plotting import (
+            plot_chirp_tracking,
+            plot_cutoff_sweep,
+            plot_frequency_response,
+            save_figure,
+        )
+
+        args.out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(args.out / "frequency_response.csv", response.to_csv(index=False))
+        atomic_write_text(args.out / "sea_chirp_error.csv", single.table.to_csv(index=False))
+        atomic_write_text(
+            args.out / "cutoff_sweep.csv",
+            "cutoff_Hz,rms_error_per_amplitude\n"
+            + "".join(f"{c},{e}\n" for c, e in zip(cutoffs, sweep.rms_error, strict=True)),
+        )
+        save_figure(plot_frequency_response(response, bw), args.out / "frequency_response.png")
+        save_figure(plot_chirp_tracking(single, labels=["SEA"]), args.out / "sea_chirp.png")
+        save_figure(plot_cutoff_sweep(cutoffs, sweep.rms_error), args.out / "cutoff_sweep.png")
+        pick = int(np.argmin(np.abs(np.asarray(cutoffs) - 5.0)))
+        save_figure(
+            plot_chirp_tracking(sweep, index=pick, labels=[f"{c:g} Hz" for c in cutoffs]),
+            args.out / "redundant_chirp.png",
+        )
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(
+            f"SEA torque loop at α = {args.torque_alpha:g}: -3 dB bandwidth {bw:.1f} Hz "
+            "(analytic, link locked)"
+        )
+        print(response.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        print(
+            f"\nchirp {args.f0:g}-{args.f1:g} Hz over {args.sweep_time:g} s: SEA alone "
+            f"RMS error {single.rms_error[0]:.2%} of the amplitude"
+        )
+        for c, e in zip(cutoffs, sweep.rms_error, strict=True):
+            print(f"  redundant, cutoff {c:g} Hz: RMS error {e:.2%}")
+    return 0
+
+
+def _map(args) -> int:
+    from ._redundant import MAP_LEVELS, torque_map
+
+    if args.fmin >= args.fmax or args.amin >= args.amax:
+        raise ValueError("need --fmin < --fmax and --amin < --amax")
+    freqs = np.geomspace(args.fmin, args.fmax, args.freqs)
+    amps = np.linspace(args.amin, args.amax, args.amplitudes)
+    cutoffs = _float_list(args.cutoffs, "--cutoffs")
+    with _progress(args, "torque map") as progress:
+        result = torque_map(
+            freqs,
+            amps,
+            cutoffs,
+            saturate=not args.no_saturate,
+            alpha=args.torque_alpha,
+            progress=progress,
+        )
+    recommendation = None
+    if args.band:
+        band = _float_list(args.band, "--band")
+        amplitude = (
+            _float_list(args.amplitude, "--amplitude")
+            if args.amplitude
+            else [args.amin, args.amax]
+        )
+        if len(band) != 2 or len(amplitude) not in (1, 2):
+            raise ValueError("--band takes LOW,HIGH [Hz]; --amplitude takes A or LOW,HIGH")
+        recommendation = result.recommend(
+            (band[0], band[1]), amplitude[0] if len(amplitude) == 1 else tuple(amplitude)
+        )
+    out = {
+        "frequencies_Hz": freqs.tolist(),
+        "amplitudes_Nm": amps.tolist(),
+        "cutoffs_Hz": cutoffs,
+        "saturate": not args.no_saturate,
+        "error": result.error.tolist(),
+        "error_layout": "error[cutoff][amplitude][frequency] = RMS(τ* − τ) / A",
+        "area_below": {f"{lv:g}": result.area_below(lv).tolist() for lv in MAP_LEVELS},
+        "recommendation": recommendation,
+    }
+    if args.out:
+        from .plotting import plot_torque_map, save_figure
+
+        args.out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(args.out / "torque_map.csv", result.to_pandas().to_csv(index=False))
+        atomic_write_text(args.out / "torque_map.json", json.dumps(out))
+        save_figure(plot_torque_map(result, MAP_LEVELS), args.out / "torque_map.png")
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(
+            f"torque-tracking map: {len(freqs)} frequencies × {len(amps)} amplitudes × "
+            f"{len(cutoffs)} cutoffs, saturation {'off' if args.no_saturate else 'on'}"
+        )
+        for i, c in enumerate(cutoffs):
+            print(
+                f"  cutoff {c:g} Hz: {result.area_below(0.05)[i]:.0%} of the grid below 5 %,"
+                f" {result.area_below(0.11)[i]:.0%} below 11 %"
+            )
+        if recommendation:
+            print(
+                f"recommended cutoff for {args.band} Hz: {recommendation['cutoff_Hz']:g} Hz "
+                f"(mean error {recommendation['mean_error']:.2%}, "
+                f"max {recommendation['max_error']:.2%})"
+            )
+    return 0
+
+
 def _catalog_command(args) -> int:
     catalog = _catalog(args)
     if args.table:
@@ -745,6 +914,47 @@ def build_parser() -> argparse.ArgumentParser:
     tq.add_argument("--out", type=Path, metavar="DIR")
     tq.add_argument("--json", action="store_true")
     tq.set_defaults(handler=_tune_torque)
+
+    bw = commands.add_parser("bandwidth", help="SEA torque bandwidth and cutoff (Sec. 5.3.1)")
+    bw.add_argument("--torque-alpha", type=_positive, default=TORQUE_ALPHA)
+    bw.add_argument("--f0", type=_positive, default=0.01, help="chirp start [Hz]")
+    bw.add_argument("--f1", type=_positive, default=100.0, help="chirp end [Hz]")
+    bw.add_argument("--sweep-time", type=_positive, default=100.0, help="chirp length [s]")
+    bw.add_argument("--chirp", choices=("linear", "logarithmic"), default="linear")
+    bw.add_argument(
+        "--cutoffs",
+        default="0.5,1,2,3,5,8,12,20",
+        help="cutoffs of the redundant joint's chirp test [Hz]",
+    )
+    bw.add_argument("--out", type=Path, metavar="DIR")
+    bw.add_argument("--json", action="store_true")
+    bw.set_defaults(handler=_bandwidth)
+
+    tmap = commands.add_parser(
+        "map", help="torque-tracking map of the redundant joint (Fig. 5.12)"
+    )
+    tmap.add_argument("--freqs", type=int, default=17, help="log-spaced input frequencies")
+    tmap.add_argument("--fmin", type=_positive, default=0.01, help="[Hz]")
+    tmap.add_argument("--fmax", type=_positive, default=100.0, help="[Hz]")
+    tmap.add_argument("--amplitudes", type=int, default=18, help="linearly spaced amplitudes")
+    tmap.add_argument("--amin", type=_positive, default=1.0, help="[N·m]")
+    tmap.add_argument("--amax", type=_positive, default=35.0, help="[N·m]")
+    tmap.add_argument("--cutoffs", default="1,2,3,5,6,8", help="low-pass cutoffs [Hz]")
+    tmap.add_argument("--torque-alpha", type=_positive, default=TORQUE_ALPHA)
+    tmap.add_argument("--no-saturate", action="store_true", help="let the motors exceed stall")
+    tmap.add_argument(
+        "--band",
+        metavar="LOW,HIGH",
+        help="expected input band [Hz]: recommend the cutoff with the smallest mean error there",
+    )
+    tmap.add_argument(
+        "--amplitude",
+        metavar="A|LOW,HIGH",
+        help="expected amplitude [N·m] (default: the whole amplitude range)",
+    )
+    tmap.add_argument("--out", type=Path, metavar="DIR")
+    tmap.add_argument("--json", action="store_true")
+    tmap.set_defaults(handler=_map)
 
     cat = commands.add_parser("catalog", help="list a component catalogue")
     cat.add_argument("--table", help="only the components of one thesis table, e.g. 4.1")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 
 def _pyplot():
     import matplotlib
@@ -204,5 +206,123 @@ def plot_torque_sweep(sweep, chosen=None, ax=None):
     ax.set_xlabel("α")
     ax.set_ylabel("RMS torque error [N·m] (link locked)")
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_frequency_response(response, bandwidth_hz=None, ax=None):
+    """Analytic and simulated gain and phase of the SEA torque loop (beside Fig. 5.4)."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig = ax[0].figure
+    f = response["frequency_Hz"]
+    ax[0].semilogx(f, 20 * np.log10(response["analytic_gain"]), label="analytic (linear model)")
+    ax[0].semilogx(f, 20 * np.log10(response["simulated_gain"]), "o", ms=3, label="simulated")
+    ax[0].axhline(-3, color="0.6", ls=":")
+    if bandwidth_hz is not None:
+        ax[0].axvline(bandwidth_hz, color="k", ls=":", label=f"-3 dB at {bandwidth_hz:.1f} Hz")
+    ax[0].set_ylabel("|τ_e / τ*| [dB]")
+    ax[0].legend(fontsize=8)
+    ax[1].semilogx(f, np.degrees(response["analytic_phase_rad"]))
+    ax[1].semilogx(f, np.degrees(response["simulated_phase_rad"]), "o", ms=3)
+    ax[1].set_ylabel("phase [deg]")
+    ax[1].set_xlabel("frequency [Hz]")
+    fig.tight_layout()
+    return fig
+
+
+def plot_chirp_tracking(chirp_result, index=0, labels=None, ax=None):
+    """Demand and delivered torque over a chirp, and the error by frequency (Fig. 5.4-5.6)."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(2, 1, figsize=(9, 6))
+    fig = ax[0].figure
+    r = chirp_result.result
+    t = r.time
+    ax[0].plot(t, r.series["demand"][index, :, 0], "k", lw=0.5, label="demand τ*")
+    key = "spring_torque" if "spring_torque" in r.series else "joint_torque"
+    ax[0].plot(t, r.series[key][index, :, 0], lw=0.5, label=key.replace("_", " "))
+    if "sea_demand" in r.series and "spring_torque" in r.series and r.series["sea_demand"].size:
+        ax[0].plot(t, r.series["sea_demand"][index, :, 0], lw=0.5, label="SEA demand τ*_s")
+    ax[0].set_xlabel("time [s]")
+    ax[0].set_ylabel("torque [N·m]")
+    ax[0].legend(fontsize=8, loc="upper left")
+    table = chirp_result.table
+    mid = np.sqrt(table["f_low_Hz"] * table["f_high_Hz"])
+    cols = [c for c in table.columns if c.startswith("case")]
+    for i, col in enumerate(cols):
+        label = labels[i] if labels else col
+        ax[1].loglog(mid, table[col], label=label)
+    ax[1].set_xlabel("instantaneous frequency [Hz]")
+    ax[1].set_ylabel("RMS error / amplitude [-]")
+    ax[1].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_cutoff_sweep(cutoffs, errors, ax=None):
+    """RMS torque error of the redundant joint against the cutoff (Fig. 5.5, left)."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 4))
+    fig = ax.figure
+    ax.plot(cutoffs, 100 * np.asarray(errors), "o-")
+    ax.set_xlabel("cutoff frequency [Hz]")
+    ax.set_ylabel("RMS error [% of amplitude]")
+    fig.tight_layout()
+    return fig
+
+
+def plot_torque_map(torque_map, levels=(0.05, 0.11), ax=None):
+    """Normalised torque error over frequency × amplitude, one panel per cutoff (Fig. 5.12)."""
+    plt = _pyplot()
+    cutoffs = torque_map.cutoffs
+    cols = min(3, len(cutoffs))
+    rows = -(-len(cutoffs) // cols)
+    if ax is None:
+        fig, ax = plt.subplots(
+            rows, cols, figsize=(4.5 * cols, 3.8 * rows), squeeze=False, layout="constrained"
+        )
+        ax = ax.ravel()
+    fig = ax[0].figure
+    f, a = np.meshgrid(torque_map.frequencies, torque_map.amplitudes)
+    top = max(0.3, float(np.nanmax(torque_map.error)))
+    for axis, cutoff, err in zip(ax, cutoffs, torque_map.error, strict=False):
+        image = axis.contourf(
+            f, a, 100 * err, levels=np.linspace(0, 100 * top, 21), cmap="viridis"
+        )
+        lines = axis.contour(f, a, err, levels=list(levels), colors=["w", "y"])
+        axis.clabel(lines, fmt=lambda v: f"{100 * v:.0f} %", fontsize=7)
+        axis.set_xscale("log")
+        axis.set_title(f"cutoff {cutoff:g} Hz")
+        axis.set_xlabel("input frequency [Hz]")
+        axis.set_ylabel("amplitude [N·m]")
+    fig.colorbar(image, ax=list(ax), label="RMS error [% of amplitude]")
+    return fig
+
+
+def plot_load_comparison(results, ax=None):
+    """QDD motor torque alone and in the redundant joint under a load (Fig. 5.10, 5.11)."""
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    fig = ax[0].figure
+    for kind, res in results.items():
+        frame = res.to_pandas()
+        if "qdd_torque" in frame:
+            (line,) = ax[0].plot(frame["t"], frame["qdd_torque"], label=f"QDD in {kind}")
+        power = res.power(window_s=0.05)
+        total = sum(power[c] for c in power.columns[1:])
+        ax[1].plot(power["t"], total, label=kind)
+    stall = next(iter(results.values())).case.joints[0].actuator.rigid.motor.stall_torque
+    for sign in (1, -1):
+        ax[0].axhline(sign * stall, color="k", ls="--", lw=0.8)
+    ax[0].set_ylim(-3 * stall, 3 * stall)
+    ax[0].set_ylabel("QDD motor torque [N·m]")
+    ax[1].set_ylabel("loss power [W] (50-ms average)")
+    for axis in ax:
+        axis.set_xlabel("time [s]")
+        axis.legend(fontsize=8)
     fig.tight_layout()
     return fig
