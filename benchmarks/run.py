@@ -140,6 +140,70 @@ def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> di
     }
 
 
+def run_map(quick: bool) -> dict:
+    """The torque-tracking map (Fig. 5.12) against one-at-a-time simulations of a subset."""
+    from jointlab._redundant import _map_group
+
+    freqs = np.logspace(-2, 2, 9 if quick else 17)
+    amps = np.linspace(1, 35, 6 if quick else 18)
+    cutoffs = jl.MAP_CUTOFFS
+    start = time.perf_counter()
+    grid = jl.torque_map(freqs, amps, cutoffs)
+    seconds = time.perf_counter() - start
+    # baseline: the same runs one candidate at a time (one process), on a few points
+    rng = np.random.default_rng(0)
+    picks = [
+        (int(rng.integers(len(cutoffs))), int(rng.integers(len(amps))), int(fi))
+        for fi in rng.choice(np.arange(3, len(freqs)), 3, replace=False)
+    ]
+    start = time.perf_counter()
+    single = [
+        _map_group(
+            (
+                float(freqs[fi]),
+                [float(amps[ai])],
+                [cutoffs[ci]],
+                True,
+                None,
+                jl.TORQUE_ALPHA,
+                0.25,
+                0.5,
+            )
+        )[0]
+        for ci, ai, fi in picks
+    ]
+    loop_seconds = time.perf_counter() - start
+
+    # extrapolate by simulated time: each point costs its settling plus half a period
+    def sim_time(f):
+        return max(min(0.25 / f, 1.0), 8.0 / (2 * np.pi * min(cutoffs))) + 0.5 / f
+
+    per_sim_second = loop_seconds / sum(sim_time(freqs[fi]) for _, _, fi in picks)
+    total = per_sim_second * len(cutoffs) * len(amps) * sum(sim_time(f) for f in freqs)
+    rel = max(
+        abs(grid.error[ci, ai, fi] - v) / max(v, 1e-12)
+        for (ci, ai, fi), v in zip(picks, single, strict=True)
+    )
+    return {
+        "name": "torque-map",
+        "candidates": int(grid.error.size),
+        "simulations": int(grid.error.size),
+        "seconds": seconds,
+        "candidates_per_second": grid.error.size / seconds,
+        "workers": os.cpu_count(),
+        "baseline": {
+            "name": "the same RK4 runs one candidate at a time in one process",
+            "timed_candidates": len(picks),
+            "seconds_per_candidate": loop_seconds / len(picks),
+            "extrapolated_seconds": total,
+        },
+        "speedup_vs_solve_ivp": None,
+        "speedup_vs_one_at_a_time": total / seconds,
+        "max_rel_error_vs_one_at_a_time": float(rel),
+        "peak_memory_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small batches and subsets")
@@ -176,6 +240,14 @@ def main(argv=None) -> int:
         return 0
     for w in workloads:
         b = w["baseline"]
+        if w["name"] == "torque-map":
+            print(
+                f"{w['name']}: {w['candidates']} grid points in {w['seconds']:.1f} s on "
+                f"{w['workers']} workers; one-at-a-time baseline extrapolated "
+                f"{b['extrapolated_seconds']:.0f} s ({w['speedup_vs_one_at_a_time']:.0f}x); "
+                f"max relative difference {w['max_rel_error_vs_one_at_a_time']:.1e}"
+            )
+            continue
         print(
             f"{w['name']}: {w['simulations']} simulations of {w['candidates']} candidates in "
             f"{w['seconds']:.2f} s, {'/'.join(w['integrators'])}, "

@@ -134,12 +134,15 @@ def chirp_tracking(
     import pandas as pd
 
     cases = [replace(c, reference=chirp) for c in cases]
+    # RK4 (a chirp is no exosystem) at 2 / |λ|max: stable (limit 2.785), and at 100 Hz
+    # still over 20 steps per period
     opts = SimOptions(
         duration=chirp.sweep_time,
         steady_from=0.0,
         output_step=output_step,
         demand="torque",
         locked_link=True,
+        stability_factor=2.0,
     )
     result = simulate(cases, opts, progress=progress)
     t = result.time

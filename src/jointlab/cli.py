@@ -183,7 +183,7 @@ def _simulate_arm(args) -> int:
 
 def _compare_arm(args) -> int:
     catalog, arm, reference, position, options = _arm_setup(args)
-    table, _ = compare_arm(
+    table, results = compare_arm(
         arm=arm,
         reference=reference,
         cutoff_hz=args.cutoff,
@@ -198,6 +198,9 @@ def _compare_arm(args) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "arm_comparison.csv", table.to_csv(index=False))
         atomic_write_text(args.out / "arm_comparison.json", table.to_json(orient="records"))
+        from .plotting import plot_load_comparison, save_figure
+
+        save_figure(plot_load_comparison(results), args.out / "arm_comparison.png")
     if args.json:
         print(table.to_json(orient="records", indent=2))
     else:

@@ -19,7 +19,10 @@ def _pyplot():
 
 
 def plot_simulation(result, ax=None):
-    """Tracking, joint torque and loss power of one simulation (thesis Fig. 5.1, 5.2).
+    """Tracking, joint torque, loss power, and for an SEA the torque distribution.
+
+    Thesis Fig. 5.1, 5.2; with an SEA also Fig. 5.13 (the SEA's demand against its
+    spring torque, and for the redundant joint the QDD's share).
 
     Parameters
     ----------
@@ -33,11 +36,13 @@ def plot_simulation(result, ax=None):
     matplotlib.figure.Figure
     """
     plt = _pyplot()
+    frame = result.to_pandas()
+    distribution = "sea_demand" in frame
     if ax is None:
-        fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+        rows = 4 if distribution else 3
+        fig, ax = plt.subplots(rows, 1, figsize=(8, 2.7 * rows), sharex=True)
     else:
         fig = ax[0].figure
-    frame = result.to_pandas()
     t = frame["t"]
     ax[0].plot(t, frame["reference"], "k--", label="reference q*")
     ax[0].plot(t, frame["q"], label="q")
@@ -51,8 +56,16 @@ def plot_simulation(result, ax=None):
     for column in power.columns[1:]:
         ax[2].plot(power["t"], power[column], label=column.replace("_W", ""))
     ax[2].set_ylabel("power [W] (50-ms moving average)")
-    ax[2].set_xlabel("time [s]")
     ax[2].legend(loc="upper right")
+    if distribution and len(ax) > 3:
+        ax[3].plot(t, frame["sea_demand"], "k--", label="SEA demand τ*_s")
+        ax[3].plot(t, frame["spring_torque"], label="SEA spring torque τ_e")
+        if "qdd_torque" in frame:
+            ratio = result.case.joints[0].actuator.rigid.ratio
+            ax[3].plot(t, ratio * frame["qdd_torque"], label="QDD n τ_q")
+        ax[3].set_ylabel("torque [N·m]")
+        ax[3].legend(loc="upper right")
+    ax[-1].set_xlabel("time [s]")
     fig.tight_layout()
     return fig
 
