@@ -56,14 +56,28 @@ def _finite(text: str) -> float:
     return value
 
 
-def _add_arm_options(p: argparse.ArgumentParser) -> None:
-    d = Arm()
+def _add_motion_options(p: argparse.ArgumentParser) -> None:
+    """The thesis's motion test: q* = A sin 2πft over [0, duration], steady window."""
     p.add_argument("--freq", type=_non_negative, default=2.0, help="reference frequency [Hz]")
     p.add_argument("--amplitude", type=_finite, default=math.pi / 2, help="amplitude [rad]")
     p.add_argument("--duration", type=_positive, default=5.0, help="simulated time [s]")
     p.add_argument(
         "--steady-from", type=_non_negative, default=0.5, help="start of the steady window [s]"
     )
+
+
+def _motion(args) -> tuple[Sinusoid, SimOptions]:
+    if args.steady_from >= args.duration:
+        raise ValueError(
+            f"--steady-from ({args.steady_from}) must be below --duration ({args.duration})"
+        )
+    reference = Sinusoid(args.amplitude, args.freq)
+    return reference, SimOptions(duration=args.duration, steady_from=args.steady_from)
+
+
+def _add_arm_options(p: argparse.ArgumentParser) -> None:
+    d = Arm()
+    _add_motion_options(p)
     p.add_argument(
         "--cutoff",
         type=_positive,
@@ -119,10 +133,7 @@ def _catalog(args):
 
 def _arm_setup(args):
     """Catalogue, arm, reference, position gains and options from the shared options."""
-    if args.steady_from >= args.duration:
-        raise ValueError(
-            f"--steady-from ({args.steady_from}) must be below --duration ({args.duration})"
-        )
+    reference, options = _motion(args)
     catalog = _catalog(args)
     link = dict(
         link_mass=args.link_mass,
@@ -133,8 +144,7 @@ def _arm_setup(args):
     arm = Arm(**link, load_mass=args.load, load_model=args.load_model.replace("-", "_"))
     # position gains: pole placement on the DD arm without the load (Sec. 3.1, Table 5.1)
     position = thesis_position_pd(Arm(**link), catalog, alpha=args.position_alpha)
-    options = SimOptions(duration=args.duration, steady_from=args.steady_from)
-    return catalog, arm, Sinusoid(args.amplitude, args.freq), position, options
+    return catalog, arm, reference, position, options
 
 
 def _simulate_arm(args) -> int:
@@ -298,12 +308,7 @@ def _add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
     p.add_argument("--gearheads", type=Path, help="gearhead catalogue CSV")
     p.add_argument("--springs", type=Path, help="spring catalogue CSV")
     p.add_argument("--weights", default=weights, help=f"cost weights (default {weights})")
-    p.add_argument("--freq", type=_non_negative, default=2.0, help="reference frequency [Hz]")
-    p.add_argument("--amplitude", type=_finite, default=math.pi / 2, help="amplitude [rad]")
-    p.add_argument("--duration", type=_positive, default=5.0, help="simulated time [s]")
-    p.add_argument(
-        "--steady-from", type=_non_negative, default=0.5, help="start of the steady window [s]"
-    )
+    _add_motion_options(p)
     p.add_argument(
         "--window",
         choices=("steady", "full"),
@@ -334,13 +339,10 @@ def _parse_weights(text: str) -> list[float]:
 
 
 def _selection_options(args):
-    if args.steady_from >= args.duration:
-        raise ValueError(
-            f"--steady-from ({args.steady_from}) must be below --duration ({args.duration})"
-        )
+    reference, options = _motion(args)
     return dict(
-        reference=Sinusoid(args.amplitude, args.freq),
-        options=SimOptions(duration=args.duration, steady_from=args.steady_from),
+        reference=reference,
+        options=options,
         window=args.window,
         normalisation=args.normalisation,
         mass_limit=args.mass_limit,
@@ -348,8 +350,20 @@ def _selection_options(args):
 
 
 def _write_selection(args, result, figures) -> None:
-    from .plotting import save_figure
+    """Ranking, JSON and figures into --out; the chosen candidate's feasibility always."""
+    from .plotting import plot_feasibility, save_figure
 
+    if result.chosen is not None:
+        rank = result.chosen["rank"]
+        figures = [
+            *figures,
+            (
+                "feasibility_chosen.png",
+                lambda: plot_feasibility(
+                    result.simulate_candidate(rank), title=f"chosen, rank {rank}"
+                ),
+            ),
+        ]
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(args.out / "ranking.csv", result.table.to_csv(index=False))
     atomic_write_text(args.out / "selection.json", json.dumps(result.to_dict(), indent=2))
@@ -412,21 +426,12 @@ def _select_qdd(args) -> int:
     if args.out:
         from .plotting import plot_cost_maps, plot_feasibility
 
-        figures = [
-            ("cost_maps.png", lambda: plot_cost_maps(result)),
-            (
-                "feasibility_rank1.png",
-                lambda: plot_feasibility(result.simulate_candidate(1), title="rank 1"),
-            ),
-        ]
-        if result.chosen is not None and result.chosen["rank"] != 1:
-            rank = result.chosen["rank"]
+        figures = [("cost_maps.png", lambda: plot_cost_maps(result))]
+        if result.chosen is None or result.chosen["rank"] != 1:
             figures.append(
                 (
-                    "feasibility_chosen.png",
-                    lambda: plot_feasibility(
-                        result.simulate_candidate(rank), title=f"chosen, rank {rank}"
-                    ),
+                    "feasibility_rank1.png",
+                    lambda: plot_feasibility(result.simulate_candidate(1), title="rank 1"),
                 )
             )
         _write_selection(args, result, figures)
@@ -478,21 +483,11 @@ def _select_sea(args) -> int:
         )
     per_motor = result.per_motor()
     if args.out:
-        from .plotting import plot_cost_maps, plot_feasibility, plot_total_by_motor
+        from .plotting import plot_cost_maps, plot_total_by_motor
 
         figures = [("cost_maps.png", lambda: plot_cost_maps(result))]
         if len(motors) > 1:
             figures.append(("total_by_motor.png", lambda: plot_total_by_motor(result)))
-        if result.chosen is not None:
-            rank = result.chosen["rank"]
-            figures.append(
-                (
-                    "feasibility_chosen.png",
-                    lambda: plot_feasibility(
-                        result.simulate_candidate(rank), title=f"chosen, rank {rank}"
-                    ),
-                )
-            )
         _write_selection(args, result, figures)
         atomic_write_text(args.out / "per_motor.csv", per_motor.to_csv(index=False))
     if args.json:
