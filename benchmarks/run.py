@@ -227,6 +227,7 @@ def main(argv=None) -> int:
             SEA_SCENARIOS,
             STIFF_BASELINE,
         ),
+        run_map(args.quick),
     ]
     report = {
         "python": sys.version.split()[0],
