@@ -41,12 +41,11 @@ class _Column:
     check: _Check | None = None
 
 
-_TEXT = dict(number=False)
 _META = (
-    _Column("id", **_TEXT),
-    _Column("name", required=False, **_TEXT),
-    _Column("table", required=False, **_TEXT),
-    _Column("row", required=False, **_TEXT),
+    _Column("id", number=False),
+    _Column("name", required=False, number=False),
+    _Column("table", required=False, number=False),
+    _Column("row", required=False, number=False),
 )
 MOTOR_COLUMNS = _META + (
     _Column("power_W", required=False, check=_non_negative),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from ._actuators import ActuatorKind
 from ._catalog import Catalog
 from ._control import PositionPD, TorqueDerivative
 from ._references import Sinusoid
@@ -23,7 +24,7 @@ from ._thesis import (
 if TYPE_CHECKING:
     import pandas as pd
 
-KINDS = ("dd", "qdd", "sea", "redundant")
+KINDS: tuple[ActuatorKind, ...] = ("dd", "qdd", "sea", "redundant")
 
 
 def is_thesis_setting(
@@ -48,7 +49,7 @@ def compare_arm(
     saturate: bool = False,
     options: SimOptions | None = None,
     catalog: Catalog | None = None,
-    kinds: tuple[str, ...] = KINDS,
+    kinds: tuple[ActuatorKind, ...] = KINDS,
     position: PositionPD | None = None,
     torque_alpha: float = TORQUE_ALPHA,
     derivative: TorqueDerivative = "measured",
@@ -71,7 +72,7 @@ def compare_arm(
     reference = reference or thesis_reference()
     options = options or SimOptions()
     position = position or thesis_position_pd(catalog=catalog)
-    results = {
+    results: dict[str, SimulationResult] = {
         kind: simulate(
             thesis_case(
                 kind,

@@ -107,6 +107,7 @@ def simulate_periods(
         ROS2 steps per period (h = 1 / (N f)).
     """
     cases = list(cases)
+    sines: list[Sinusoid] = []
     for i, case in enumerate(cases):
         ref = case.reference
         if not isinstance(ref, Sinusoid) or not ref.frequency_hz > 0:
@@ -116,13 +117,14 @@ def simulate_periods(
                 f"cases[{i}] saturates its motors: a saturated SEA rings on its spring and "
                 "large implicit steps cannot follow it; use simulate()"
             )
+        sines.append(ref)
     if not (0 <= settle < periods):
         raise ValueError(f"need 0 <= settle < periods, got settle={settle}, periods={periods}")
     if steps_per_period < 8:
         raise ValueError(f"steps_per_period must be >= 8, got {steps_per_period}")
     system = ClosedLoop(pack(cases), demand, locked_link)
-    frequency = np.array([c.reference.frequency_hz for c in cases])
-    amplitude = np.array([c.reference.amplitude for c in cases])
+    frequency = np.array([r.frequency_hz for r in sines])
+    amplitude = np.array([r.amplitude for r in sines])
     h = 1.0 / (frequency * steps_per_period)
     steps = int(round(periods * steps_per_period))
     first = int(round(settle * steps_per_period))

@@ -10,6 +10,7 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import optimize, signal
 
 from ._actuators import Redundant, SeriesElastic
@@ -114,7 +115,7 @@ class ChirpResult:
 
     chirp: Chirp
     result: BatchResult
-    table: object  # DataFrame: frequency bins, RMS error / amplitude per case
+    table: pd.DataFrame  # frequency bins, RMS error / amplitude per case
 
     @property
     def rms_error(self) -> np.ndarray:
@@ -148,7 +149,7 @@ def chirp_tracking(
     t = result.time
     f_inst = chirp.frequency(t)
     error = result.series["demand"][:, :, 0] - result.series["joint_torque"][:, :, 0]
-    edges = np.geomspace(chirp.frequency(t[1]), chirp.f1, bins + 1) if chirp.f0 > 0 else None
+    edges = np.geomspace(chirp.frequency(t[1]), chirp.f1, bins + 1)
     rows = []
     for lo, hi in itertools.pairwise(edges):
         inside = (f_inst >= lo) & (f_inst < hi)
@@ -287,9 +288,9 @@ def _map_group(args) -> np.ndarray:
 
 
 def torque_map(
-    frequencies: Sequence[float] | None = None,
-    amplitudes: Sequence[float] | None = None,
-    cutoffs: Sequence[float] = MAP_CUTOFFS,
+    frequencies: ArrayLike | None = None,
+    amplitudes: ArrayLike | None = None,
+    cutoffs: ArrayLike = MAP_CUTOFFS,
     *,
     actuator: Redundant | None = None,
     alpha: float = TORQUE_ALPHA,

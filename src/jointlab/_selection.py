@@ -380,8 +380,8 @@ def select_sea(
         ]
     )
     rows, feasible = [], []
-    for i, case in enumerate(cases):
-        sea = case.joints[0].actuator
+    seas = [SeriesElastic(m, g, k) for m, g, k in itertools.product(motors, gearheads, springs)]
+    for i, sea in enumerate(seas):  # the order of sea_cases
         violated = []
         for batch, label in ((tracking, "tracking"), (transparency, "transparency")):
             if batch.status[i] != "ok":
@@ -394,10 +394,10 @@ def select_sea(
                 "motor_name": sea.motor.name,
                 "gearhead_id": sea.gearhead.id,
                 "gearhead_name": sea.gearhead.name,
-                "spring_id": sea.spring.id,
-                "spring_name": sea.spring.name,
+                "spring_id": sea.series_spring.id,
+                "spring_name": sea.series_spring.name,
                 "gear_ratio": sea.gearhead.ratio,
-                "stiffness_Nm_rad": sea.spring.stiffness,
+                "stiffness_Nm_rad": sea.series_spring.stiffness,
                 "mass_kg": sea.mass,
                 "peak_torque_Nm": motion.peak_torque[i, 0],
                 "stall_torque_Nm": sea.motor.stall_torque,

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Literal, Protocol, TypeVar
 
 import numpy as np
 
@@ -27,9 +27,40 @@ from ._control import JointController
 from ._references import Chirp, Sinusoid
 from ._robots import Arm
 
+_T = TypeVar("_T")
+
 Demand = Literal["position", "torque", "zero"]
 """Where the joint-torque demand τ* comes from: the position PD tracking the reference,
 the reference itself read as a torque [N·m], or zero (the transparency test)."""
+
+
+class RobotArrays(Protocol):
+    """What a packed robot gives the core, batched: arrays of shape (batch, joints)."""
+
+    @property
+    def joint_friction(self) -> np.ndarray: ...
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray: ...
+
+    def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
+
+    def potential_energy(self, q: np.ndarray) -> np.ndarray: ...
+
+
+class ReferenceArrays(Protocol):
+    """What a packed reference gives the core: its value and rate, from time and/or its
+    own generator states (an exosystem, integrated with the loop)."""
+
+    @property
+    def n_states(self) -> int: ...
+
+    def initial_states(self) -> np.ndarray: ...
+
+    def state_derivative(self, z: np.ndarray) -> np.ndarray: ...
+
+    def signal(self, t: float, z: np.ndarray) -> np.ndarray: ...
+
+    def rate(self, t: float, z: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -134,8 +165,8 @@ class _DriveArrays:
 class Params:
     """A packed batch: the arrays the core integrates.  Built by :func:`pack`."""
 
-    robot: object
-    reference: object
+    robot: RobotArrays
+    reference: ReferenceArrays
     kp: np.ndarray
     kd: np.ndarray
     rigid: _DriveArrays | None
@@ -187,32 +218,49 @@ def pack(cases: Sequence[Case]) -> Params:
             raise ValueError(f"cases[{i}].reference is not of the type of cases[0].reference")
     nj = first.robot.n_joints
     joints = [case.joints for case in cases]
-    saturate = _col([[j.controller.saturate for j in row] for row in joints]).astype(bool)
-    rigid = [[j.actuator.rigid for j in row] for row in joints]
-    elastic = [[j.actuator.elastic for j in row] for row in joints]
-    has_rigid = rigid[0][0] is not None
-    has_elastic = elastic[0][0] is not None
+
+    def table(get) -> np.ndarray:
+        return _col([[get(j) for j in row] for row in joints])
+
+    saturate = table(lambda j: j.controller.saturate).astype(bool)
+    has_rigid = first.joints[0].actuator.rigid is not None
+    has_elastic = first.joints[0].actuator.elastic is not None
+    rigid = elastic = None
+    stiffness = torque_kp = torque_kd = cutoff = None
+    if has_rigid:
+        rigid = _DriveArrays.pack(
+            [[_present(j.actuator.rigid) for j in row] for row in joints], saturate
+        )
+    if has_elastic:  # Joint guarantees a spring and a torque loop (and a split if both)
+        elastic = _DriveArrays.pack(
+            [[_present(j.actuator.elastic) for j in row] for row in joints], saturate
+        )
+        stiffness = table(lambda j: _present(j.actuator.spring).stiffness)
+        torque_kp = table(lambda j: _present(j.controller.torque).kp)
+        torque_kd = table(lambda j: _present(j.controller.torque).kd)
+    if has_rigid and has_elastic:
+        cutoff = table(lambda j: _present(j.controller.split).cutoff_rad_s)
+    references: list = [c.reference for c in cases]  # all of one type (checked above)
     return Params(
         robot=type(first.robot).pack([c.robot for c in cases]),
-        reference=type(first.reference).pack([c.reference for c in cases], nj),
-        kp=_col([[j.controller.position.kp for j in row] for row in joints]),
-        kd=_col([[j.controller.position.kd for j in row] for row in joints]),
-        rigid=_DriveArrays.pack(rigid, saturate) if has_rigid else None,
-        elastic=_DriveArrays.pack(elastic, saturate) if has_elastic else None,
-        stiffness=_col([[j.actuator.spring.stiffness for j in row] for row in joints])
-        if has_elastic
-        else None,
-        torque_kp=_col([[j.controller.torque.kp for j in row] for row in joints])
-        if has_elastic
-        else None,
-        torque_kd=_col([[j.controller.torque.kd for j in row] for row in joints])
-        if has_elastic
-        else None,
+        reference=type(first.reference).pack(references, nj),
+        kp=table(lambda j: j.controller.position.kp),
+        kd=table(lambda j: j.controller.position.kd),
+        rigid=rigid,
+        elastic=elastic,
+        stiffness=stiffness,
+        torque_kp=torque_kp,
+        torque_kd=torque_kd,
         torque_derivative=derivative.pop() if derivative else "measured",
-        cutoff=_col([[j.controller.split.cutoff_rad_s for j in row] for row in joints])
-        if has_rigid and has_elastic
-        else None,
+        cutoff=cutoff,
     )
+
+
+def _present(value: _T | None) -> _T:
+    """A part that Joint's checks guarantee (narrows the type)."""
+    if value is None:
+        raise ValueError("a joint lacks a part its actuator kind needs")
+    return value
 
 
 def _solve(mass: np.ndarray, force: np.ndarray) -> np.ndarray:
@@ -394,7 +442,7 @@ class ClosedLoop:
         parts = [v, accel]
         if elastic is not None:
             parts += [omega, sea_accel]
-        if p.cutoff is not None:
+        if d_low is not None:
             parts.append(d_low)
         parts.append(d_generator)
         parts += [pos_err**2, torque_err**2]

@@ -8,9 +8,10 @@ compare against.
 from __future__ import annotations
 
 import math
+from typing import Literal, overload
 
 from ._actuators import (
-    AbstractActuator,
+    Actuator,
     ActuatorKind,
     DirectDrive,
     QuasiDirectDrive,
@@ -65,7 +66,19 @@ def thesis_reference() -> Sinusoid:
     return Sinusoid(math.pi / 2, 2.0)
 
 
-def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> AbstractActuator:
+@overload
+def thesis_actuator(kind: Literal["dd"], catalog: Catalog | None = None) -> DirectDrive: ...
+@overload
+def thesis_actuator(kind: Literal["qdd"], catalog: Catalog | None = None) -> QuasiDirectDrive: ...
+@overload
+def thesis_actuator(kind: Literal["sea"], catalog: Catalog | None = None) -> SeriesElastic: ...
+@overload
+def thesis_actuator(kind: Literal["redundant"], catalog: Catalog | None = None) -> Redundant: ...
+@overload
+def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> Actuator: ...
+
+
+def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> Actuator:
     """The actuator of Table 5.1 for `kind` in {"dd", "qdd", "sea", "redundant"}."""
     kinds = ("dd", "qdd", "sea", "redundant")
     if kind not in kinds:
@@ -113,7 +126,7 @@ def thesis_joint(
     """Actuator and controller of the thesis's 1-DOF comparison for one kind."""
     actuator = thesis_actuator(kind, catalog)
     torque = None
-    if actuator.elastic is not None:
+    if actuator.elastic is not None and actuator.spring is not None:
         torque = TorqueLoop.from_alpha(
             actuator.elastic, actuator.spring.stiffness, torque_alpha, derivative
         )

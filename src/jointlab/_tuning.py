@@ -7,8 +7,9 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ._actuators import AbstractActuator, DirectDrive, SeriesElastic
+from ._actuators import DirectDrive, QuasiDirectDrive, SeriesElastic
 from ._catalog import thesis_catalog
 from ._control import JointController, PositionPD, TorqueLoop
 from ._references import Sinusoid
@@ -29,8 +30,8 @@ Rule = Literal["within_best", "below"]
 
 
 def propose_alpha(
-    alphas: Sequence[float],
-    values: Sequence[float],
+    alphas: ArrayLike,
+    values: ArrayLike,
     *,
     rule: Rule = "within_best",
     tolerance: float = 0.05,
@@ -84,7 +85,7 @@ def _progress(progress, k, total):
 def sweep_position_alpha(
     alphas: Sequence[float] = POSITION_ALPHAS,
     *,
-    actuator: AbstractActuator | None = None,
+    actuator: DirectDrive | QuasiDirectDrive | None = None,
     arm: Arm | None = None,
     reference: Sinusoid | None = None,
     options: SimOptions | None = None,
@@ -99,8 +100,6 @@ def sweep_position_alpha(
 
     arm = arm or Arm()
     actuator = actuator or DirectDrive(thesis_catalog().motor(DD_MOTOR))
-    if actuator.elastic is not None:
-        raise ValueError("sweep_position_alpha takes a rigid actuator (DD or QDD)")
     reference = reference or thesis_reference()
     options = replace(options or SimOptions(), record=True)
     drive = actuator.rigid

@@ -470,7 +470,7 @@ def _select_sea(args) -> int:
             progress=progress,
             **_selection_options(args),
         )
-    extra = {}
+    extra: dict[str, object] = {}
     if result.chosen is not None:
         c = result.chosen
         chosen = SeriesElastic(
@@ -758,9 +758,10 @@ def _map(args) -> int:
         )
         if len(band) != 2 or len(amplitude) not in (1, 2):
             raise ValueError("--band takes LOW,HIGH [Hz]; --amplitude takes A or LOW,HIGH")
-        recommendation = result.recommend(
-            (band[0], band[1]), amplitude[0] if len(amplitude) == 1 else tuple(amplitude)
+        wanted: float | tuple[float, float] = (
+            amplitude[0] if len(amplitude) == 1 else (amplitude[0], amplitude[1])
         )
+        recommendation = result.recommend((band[0], band[1]), wanted)
     out = {
         "frequencies_Hz": freqs.tolist(),
         "amplitudes_Nm": amps.tolist(),
