@@ -23,6 +23,7 @@ from ._catalog import (
     load_springs,
     thesis_catalog,
 )
+from ._chain import PlanarChain, leg_position_gains, thesis_leg
 from ._components import (
     Gearhead,
     Motor,
@@ -79,6 +80,7 @@ from ._selection import (
     weighted_total,
 )
 from ._simulate import Method, SimOptions, simulate
+from ._squat import SquatProfile
 from ._system import Case, ClosedLoop, Demand, Joint, pack
 from ._thesis import (
     CUTOFF_HZ,
@@ -133,6 +135,7 @@ __all__ = [
     "Joint",
     "JointController",
     "JointlabError",
+    "leg_position_gains",
     "load_catalog",
     "load_gearheads",
     "load_motors",
@@ -151,6 +154,7 @@ __all__ = [
     "pack",
     "PeriodicResult",
     "phase_lag",
+    "PlanarChain",
     "POSITION_ALPHA",
     "POSITION_ALPHAS",
     "position_gains",
@@ -176,6 +180,7 @@ __all__ = [
     "SimulationResult",
     "Sinusoid",
     "Spring",
+    "SquatProfile",
     "sweep_position_alpha",
     "sweep_torque_alpha",
     "thesis_actuator",
@@ -184,6 +189,7 @@ __all__ = [
     "THESIS_ENERGY_4_5_S",
     "THESIS_GAINS",
     "thesis_joint",
+    "thesis_leg",
     "thesis_position_pd",
     "thesis_reference",
     "thesis_tuning_seas",

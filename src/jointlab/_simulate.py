@@ -42,8 +42,8 @@ class SimOptions:
         Source of the joint-torque demand (see :data:`jointlab.Demand`).
     locked_link : bool
         Hold the link at q = 0 (torque-tracking test).
-    initial_angle : float
-        Initial link angle, at rest. [rad]
+    initial_angle : float or "reference"
+        Initial link angle, at rest [rad], or the reference's value at t = 0.
     stability_factor : float
         RK4 step h = factor / |λ|max of the linearised closed loop (stability limit 2.785).
     max_step : float or None
@@ -59,7 +59,7 @@ class SimOptions:
     output_step: float = 1e-3
     demand: Demand = "position"
     locked_link: bool = False
-    initial_angle: float = 0.0
+    initial_angle: float | Literal["reference"] = 0.0
     stability_factor: float = 1.0
     max_step: float | None = None
     record: bool = True

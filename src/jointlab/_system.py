@@ -23,9 +23,11 @@ from typing import Literal, Protocol, TypeVar
 import numpy as np
 
 from ._actuators import Actuator, Drive
+from ._chain import PlanarChain
 from ._control import JointController
 from ._references import Chirp, Sinusoid
 from ._robots import Arm
+from ._squat import SquatProfile
 
 _T = TypeVar("_T")
 
@@ -97,9 +99,9 @@ class Case:
         Joint-angle reference [rad] (or torque demand [N·m] under ``demand="torque"``).
     """
 
-    robot: Arm
+    robot: Arm | PlanarChain
     joints: tuple[Joint, ...]
-    reference: Sinusoid | Chirp = field(default_factory=Sinusoid)
+    reference: Sinusoid | Chirp | SquatProfile = field(default_factory=Sinusoid)
 
     def __post_init__(self) -> None:
         if len(self.joints) != self.robot.n_joints:
@@ -241,8 +243,9 @@ def pack(cases: Sequence[Case]) -> Params:
     if has_rigid and has_elastic:
         cutoff = table(lambda j: _present(j.controller.split).cutoff_rad_s)
     references: list = [c.reference for c in cases]  # all of one type (checked above)
+    robots: list = [c.robot for c in cases]
     return Params(
-        robot=type(first.robot).pack([c.robot for c in cases]),
+        robot=type(first.robot).pack(robots),
         reference=type(first.reference).pack(references, nj),
         kp=table(lambda j: j.controller.position.kp),
         kd=table(lambda j: j.controller.position.kd),
@@ -329,14 +332,22 @@ class ClosedLoop:
             r = params.rigid
             self._reflected = (r.ratio**2 * r.inertia)[:, :, None] * np.eye(nj)
 
-    def initial_state(self, angle: float = 0.0) -> np.ndarray:
-        """At rest at q = angle, springs relaxed (θ = n q), filters and integrals empty."""
+    def initial_state(self, angle: float | Literal["reference"] = 0.0) -> np.ndarray:
+        """At rest at q = angle (or at the reference's start), springs relaxed (θ = n q),
+        filters and integrals empty."""
         p = self.params
         x = np.zeros((p.batch, self.n_state))
-        x[:, self.slices["q"]] = 0.0 if self.locked_link else angle
+        z0 = p.reference.initial_states()
+        if self.locked_link:
+            start: float | np.ndarray = 0.0
+        elif angle == "reference":
+            start = p.reference.signal(0.0, z0)
+        else:
+            start = angle
+        x[:, self.slices["q"]] = start
         if p.elastic is not None:
             x[:, self.slices["theta"]] = p.elastic.ratio * x[:, self.slices["q"]]
-        x[:, self.slices["generator"]] = p.reference.initial_states()
+        x[:, self.slices["generator"]] = z0
         return x
 
     def evaluate(self, t: float, x: np.ndarray, signals: bool = False, dynamics_only=False):

@@ -1,0 +1,270 @@
+"""A planar serial chain of rigid links (thesis Sec. 2.4, Appendix A): the 3-DOF leg.
+
+Joint angles are relative (q_i turns link i against link i−1); link 1 turns against the
+ground from the horizontal, so the absolute angle of link k is φ_k = q_1 + … + q_k.  Each
+link has a mass, an inertia about its proximal joint, a centre-of-mass distance and a
+length; point masses (the actuators) may sit at the joints.  The 1-DOF arm is the
+one-link case.  Dynamics, batched over candidates:
+
+    M(q) q̈ + h(q, q̇) + G(q) = τ,   M = Σ_k m_k J_kᵀ J_k + I_c,k J_ω,kᵀ J_ω,k (+ point masses)
+
+with h = Σ_k m_k J_kᵀ (J̇_k q̇) — for planar chains the centripetal accelerations
+−Σ_j L_j φ̇_j² e(φ_j) − d_k φ̇_k² e(φ_k) — and G = ∂V/∂q.  SPEC-NOTES: this is the
+physically consistent leg (each link's inertia about its proximal joint, actuator masses
+as point masses in kinetic and potential energy), not Appendix A's mixed form.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._robots import GRAVITY
+
+
+@dataclass(frozen=True)
+class PlanarChain:
+    """A planar serial chain, e.g. the squatting leg (ankle, knee, hip).
+
+    Parameters
+    ----------
+    link_masses : tuple of float
+        m_k. [kg]
+    link_inertias : tuple of float
+        Inertia of link k about its proximal joint. [kg·m²]
+    com_distances : tuple of float
+        Proximal joint to centre of mass, d_k. [m]
+    lengths : tuple of float
+        Joint-to-joint length L_k. [m]
+    joint_masses : tuple of float
+        Point mass at joint k (joint 1 sits on the ground and carries none that moves).
+        [kg]
+    joint_friction : tuple of float
+        Viscous friction f_v at each joint. [N·m·s/rad]
+    gravity : float
+        [m/s²]
+    """
+
+    link_masses: tuple[float, ...]
+    link_inertias: tuple[float, ...]
+    com_distances: tuple[float, ...]
+    lengths: tuple[float, ...]
+    joint_masses: tuple[float, ...] | None = None
+    joint_friction: tuple[float, ...] | None = None
+    gravity: float = GRAVITY
+
+    def __post_init__(self) -> None:
+        n = len(self.link_masses)
+        for name in (
+            "link_inertias",
+            "com_distances",
+            "lengths",
+            "joint_masses",
+            "joint_friction",
+        ):
+            value = getattr(self, name)
+            if value is not None and len(value) != n:
+                raise ValueError(f"PlanarChain.{name} needs {n} values, got {len(value)}")
+        for k in range(n):
+            m, inertia, d = self.link_masses[k], self.link_inertias[k], self.com_distances[k]
+            if not (m > 0 and self.lengths[k] > 0 and d >= 0):
+                raise ValueError(
+                    f"PlanarChain link {k + 1}: need mass > 0, length > 0, com distance >= 0"
+                )
+            if inertia < m * d * d * (1 - 1e-12):
+                raise ValueError(
+                    f"PlanarChain link {k + 1}: inertia about the joint ({inertia:g}) is below "
+                    f"m d² ({m * d * d:g}); it must include the parallel-axis term"
+                )
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.link_masses)
+
+    @staticmethod
+    def pack(chains: Sequence[PlanarChain]) -> _ChainArrays:
+        """Batch chains of one length for the simulation core."""
+        n = chains[0].n_joints
+        if any(c.n_joints != n for c in chains):
+            raise ValueError("every chain in a batch needs the same number of links")
+
+        def col(get):
+            return np.array([get(c) for c in chains], dtype=float)
+
+        m = col(lambda c: c.link_masses)
+        d = col(lambda c: c.com_distances)
+        return _ChainArrays(
+            mass=m,
+            com_inertia=col(lambda c: c.link_inertias) - m * d**2,
+            com=d,
+            length=col(lambda c: c.lengths),
+            point_mass=col(lambda c: c.joint_masses or (0.0,) * n),
+            friction=col(lambda c: c.joint_friction or (0.0,) * n),
+            gravity=col(lambda c: c.gravity)[:, None],
+        )
+
+
+@dataclass(frozen=True)
+class _ChainArrays:
+    """Batched chain parameters, each (batch, links); gravity (batch, 1)."""
+
+    mass: np.ndarray
+    com_inertia: np.ndarray
+    com: np.ndarray
+    length: np.ndarray
+    point_mass: np.ndarray
+    friction: np.ndarray
+    gravity: np.ndarray
+
+    @property
+    def joint_friction(self) -> np.ndarray:
+        return self.friction
+
+    def _kinematics(self, q: np.ndarray):
+        """Absolute angles, unit vectors, and the prefix sums C_m = Σ_{j<m} L_j e⊥(φ_j)."""
+        phi = np.cumsum(q, axis=1)
+        e = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # (b, n, 2)
+        e_perp = np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
+        a = self.length[:, :, None] * e_perp
+        prefix = np.concatenate([np.zeros_like(a[:, :1]), np.cumsum(a, axis=1)], axis=1)
+        return phi, e, e_perp, prefix  # prefix: (b, n + 1, 2)
+
+    def _jacobians(self, q: np.ndarray):
+        """Linear Jacobians of the centres of mass and of the joints, (b, n, 2, n)."""
+        _, _, e_perp, prefix = self._kinematics(q)
+        b, n = q.shape
+        com = np.zeros((b, n, 2, n))
+        joint = np.zeros((b, n, 2, n))
+        for k in range(n):
+            for i in range(k + 1):
+                com[:, k, :, i] = prefix[:, k] - prefix[:, i] + self.com[:, k, None] * e_perp[:, k]
+            for i in range(k):
+                joint[:, k, :, i] = prefix[:, k] - prefix[:, i]
+        return com, joint
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q), shape (batch, n, n)."""
+        com, joint = self._jacobians(q)
+        n = q.shape[1]
+        rot = np.tril(np.ones((n, n)))  # J_ω of link k: ones for joints 1..k
+        m = np.einsum("bk,bkxi,bkxj->bij", self.mass, com, com)
+        m = m + np.einsum("bk,ki,kj->bij", self.com_inertia, rot, rot)
+        return m + np.einsum("bk,bkxi,bkxj->bij", self.point_mass, joint, joint)
+
+    def _centripetal(self, q: np.ndarray, v: np.ndarray):
+        """Accelerations of the centres of mass and joints at q̈ = 0, (b, n, 2)."""
+        phi, e, _, _ = self._kinematics(q)
+        w = np.cumsum(v, axis=1)
+        step = -(self.length * w**2)[:, :, None] * e  # −L_j φ̇_j² e(φ_j)
+        prefix = np.concatenate([np.zeros_like(step[:, :1]), np.cumsum(step, axis=1)], axis=1)
+        joint = prefix[:, :-1]
+        com = joint - (self.com * w**2)[:, :, None] * e
+        return com, joint
+
+    def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """h(q, q̇) + G(q), shape (batch, n)."""
+        com_j, joint_j = self._jacobians(q)
+        com_a, joint_a = self._centripetal(q, v)
+        h = np.einsum("bk,bkxi,bkx->bi", self.mass, com_j, com_a)
+        h = h + np.einsum("bk,bkxi,bkx->bi", self.point_mass, joint_j, joint_a)
+        weight = self.gravity  # V = Σ m g y
+        g = np.einsum("bk,bki->bi", self.mass * weight, com_j[:, :, 1, :])
+        g = g + np.einsum("bk,bki->bi", self.point_mass * weight, joint_j[:, :, 1, :])
+        return h + g
+
+    def positions(self, q: np.ndarray):
+        """Centres of mass and joints in the plane, (batch, n, 2) each."""
+        _, e, _, _ = self._kinematics(q)
+        step = self.length[:, :, None] * e
+        joints = np.concatenate([np.zeros_like(step[:, :1]), np.cumsum(step, axis=1)], axis=1)
+        return joints[:, :-1] + self.com[:, :, None] * e, joints
+
+    def potential_energy(self, q: np.ndarray) -> np.ndarray:
+        """Σ m g y over links and point masses, shape (batch,). [J]"""
+        com, joints = self.positions(q)
+        g = self.gravity[:, 0]
+        return g * (
+            (self.mass * com[:, :, 1]).sum(1) + (self.point_mass * joints[:, :-1, 1]).sum(1)
+        )
+
+
+def thesis_leg(joint_masses: tuple[float, float, float] = (0.0, 0.988, 0.988)) -> PlanarChain:
+    """The 3-DOF leg of Ch. 6 with the 1-DOF link for every segment (SPEC-NOTES).
+
+    Ankle, knee, hip; each link 1 kg, 0.03 kg·m² about its joint, d = 0.15 m, L = 0.3 m.
+    The default point masses are the DD motor's 0.988 kg at knee and hip; the ankle's
+    actuator sits on the ground.
+    """
+    return PlanarChain((1.0,) * 3, (0.03,) * 3, (0.15,) * 3, (0.3,) * 3, joint_masses)
+
+
+def leg_position_gains(
+    chain: PlanarChain,
+    drives: Sequence,
+    alphas: Sequence[float],
+    *,
+    inertia_model: str = "consistent",
+):
+    """Decoupled per-joint PD gains by pole placement (Sec. 3.3.1, Eq. 3.12, 3.13).
+
+    Joint i moves everything beyond it as one rigid body (the joints after it fixed),
+    linearised about the straight chain hanging down, like the arm (Eq. 3.1):
+
+    * stiffness k_i = g Σ m r over the links and point masses beyond joint i, r their
+      distance from joint i along the straight chain;
+    * inertia I_i: ``"consistent"`` — M_ii of the straight chain plus the joint's own
+      reflected rotor inertia n²J; ``"appendix"`` — the thesis's Appendix A energy: every
+      link from joint i on counts I_l + n²J, links 2 and 3 also m r² of their centre
+      (Appendix A's ½ m v², which counts m d² twice), and actuator masses carry no
+      kinetic energy.  The appendix form reproduces all of Table 6.1 (tested);
+    * damping d_i = f_v + n²B of the joint's rigid drive (a pure SEA adds none).
+
+    Parameters
+    ----------
+    chain : PlanarChain
+    drives : sequence of Drive
+        The drive acting rigidly on each joint (DD, or the QDD of a redundant joint).
+    alphas : sequence of float
+        α per joint.
+    inertia_model : {"consistent", "appendix"}
+
+    Returns
+    -------
+    list of PositionPD
+    """
+    from ._control import PositionPD
+
+    n = chain.n_joints
+    if len(drives) != n or len(alphas) != n:
+        raise ValueError(f"need {n} drives and {n} alphas")
+    if inertia_model not in ("consistent", "appendix"):
+        raise ValueError(f"inertia_model must be consistent or appendix, got {inertia_model!r}")
+    m, d, length = chain.link_masses, chain.com_distances, chain.lengths
+    point = chain.joint_masses or (0.0,) * n
+    friction = chain.joint_friction or (0.0,) * n
+    straight = PlanarChain.pack([chain]).mass_matrix(np.zeros((1, n)))[0]
+    gains = []
+    for i in range(n):
+        # distances from joint i along the straight chain
+        start = sum(length[:i])
+        moment = 0.0
+        inertia = 0.0
+        for k in range(i, n):
+            r_com = sum(length[:k]) + d[k] - start
+            moment += m[k] * r_com
+            if k > i:
+                r_joint = sum(length[:k]) - start
+                moment += point[k] * r_joint
+            if inertia_model == "appendix":
+                # Appendix A: K_1 = ½ I q̇_1², but K_k = ½ I φ̇_k² + ½ m v_k² for k ≥ 2
+                inertia += chain.link_inertias[k] + drives[k].reflected_inertia
+                if k > 0:
+                    inertia += m[k] * r_com**2
+        if inertia_model == "consistent":
+            inertia = straight[i, i] + drives[i].reflected_inertia
+        stiffness = chain.gravity * moment
+        damping = friction[i] + drives[i].reflected_damping
+        gains.append(PositionPD.from_alpha(inertia, stiffness, damping, alphas[i]))
+    return gains

@@ -1,0 +1,124 @@
+"""The squat profile of Fig. 3.5 (missing from the thesis; defined here, SPEC-NOTES).
+
+Per cycle the hip rests at `high`, moves straight down over the ankle to `low`, rests,
+and rises again; the trunk stays upright.  Moves use the minimum-jerk blend
+s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero speed and acceleration at both ends).  Three cycles of
+4.5 s at three speeds (moves of 1.5, 1.0 and 0.5 s) make the 13.5 s of Table 6.2.
+Joint angles follow by inverse kinematics, the knee in front of the shank–thigh line.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SquatProfile:
+    """Hip height over time and the joint angles (ankle, knee, hip) that realise it.
+
+    Parameters
+    ----------
+    shank, thigh : float
+        Link lengths L1, L2. [m]
+    high, low : float
+        Hip height above the ankle when standing and at the bottom. [m]
+    cycle : float
+        Length of one rest–descend–rest–rise cycle. [s]
+    moves : tuple of float
+        Duration of the descent (and of the rise) in each cycle, one cycle per entry. [s]
+    """
+
+    shank: float = 0.3
+    thigh: float = 0.3
+    high: float = 0.55
+    low: float = 0.35
+    cycle: float = 4.5
+    moves: tuple[float, ...] = (1.5, 1.0, 0.5)
+
+    def __post_init__(self) -> None:
+        reach = self.shank + self.thigh
+        if not (abs(self.shank - self.thigh) < self.low < self.high < reach):
+            raise ValueError(
+                f"SquatProfile needs |L1 - L2| < low < high < L1 + L2 = {reach:g} m, got "
+                f"low={self.low:g}, high={self.high:g}"
+            )
+        for move in self.moves:
+            if not 0 < 2 * move < self.cycle:
+                raise ValueError(f"each move must be > 0 and under cycle / 2, got {move:g} s")
+
+    @property
+    def duration(self) -> float:
+        """Total length of the profile. [s]"""
+        return self.cycle * len(self.moves)
+
+    def height(self, t) -> np.ndarray:
+        """Hip height y(t); after the last cycle it stays at `high`. [m]"""
+        t = np.asarray(t, dtype=float)
+        index = np.clip((t // self.cycle).astype(int), 0, len(self.moves) - 1)
+        move = np.asarray(self.moves)[index]
+        local = np.where(t >= self.duration, self.cycle, t - index * self.cycle)
+        rest = 0.5 * (self.cycle - 2 * move)
+
+        def blend(x):
+            x = np.clip(x, 0.0, 1.0)
+            return x**3 * (10 - 15 * x + 6 * x**2)
+
+        down = blend((local - rest) / move)
+        up = blend((local - 2 * rest - move) / move)
+        return self.high - (self.high - self.low) * (down - up)
+
+    def angles(self, height) -> np.ndarray:
+        """Joint angles (q1 ankle from horizontal, q2 knee, q3 hip) for a hip height. [rad]"""
+        y = np.asarray(height, dtype=float)
+        l1, l2 = self.shank, self.thigh
+        ky = (y**2 + l1**2 - l2**2) / (2 * y)
+        kx = np.sqrt(l1**2 - ky**2)
+        q1 = np.arctan2(ky, kx)
+        thigh = np.arctan2(y - ky, -kx)
+        return np.stack([q1, thigh - q1, math.pi / 2 - thigh], axis=-1)
+
+    def value(self, t) -> np.ndarray:
+        """q*(t), shape (..., 3). [rad]"""
+        return self.angles(self.height(t))
+
+    def derivative(self, t, dt: float = 1e-6) -> np.ndarray:
+        """dq*/dt by a central difference. [rad/s]"""
+        return (self.value(np.asarray(t) + dt) - self.value(np.asarray(t) - dt)) / (2 * dt)
+
+    @staticmethod
+    def pack(profiles: Sequence[SquatProfile], n_joints: int) -> _ProfileArrays:
+        if n_joints != 3:
+            raise ValueError(f"a SquatProfile drives 3 joints, the robot has {n_joints}")
+        return _ProfileArrays(tuple(profiles))
+
+
+@dataclass(frozen=True)
+class _ProfileArrays:
+    """Batched squat profiles, evaluated from time (no generator states)."""
+
+    profiles: tuple[SquatProfile, ...]
+
+    n_states = 0
+
+    def _each(self, method: str, t: float) -> np.ndarray:
+        first = self.profiles[0]
+        if all(p == first for p in self.profiles):
+            row = getattr(first, method)(t)
+            return np.broadcast_to(row, (len(self.profiles), 3)).copy()
+        return np.stack([getattr(p, method)(t) for p in self.profiles])
+
+    def initial_states(self) -> np.ndarray:
+        return np.zeros((len(self.profiles), 0))
+
+    def state_derivative(self, z: np.ndarray) -> np.ndarray:
+        return z
+
+    def signal(self, t: float, z: np.ndarray) -> np.ndarray:
+        return self._each("value", t)
+
+    def rate(self, t: float, z: np.ndarray) -> np.ndarray:
+        return self._each("derivative", t)

@@ -1,0 +1,215 @@
+"""The planar chain against an independent derivation (sympy, Euler–Lagrange)."""
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+import jointlab as jl
+from jointlab._chain import PlanarChain, thesis_leg
+
+RNG = np.random.default_rng(7)
+
+
+def _chain():
+    m = RNG.uniform(0.5, 2.0, 3)
+    d = RNG.uniform(0.05, 0.2, 3)
+    inertia = m * d**2 + RNG.uniform(0.005, 0.03, 3)
+    return PlanarChain(
+        tuple(m),
+        tuple(inertia),
+        tuple(d),
+        tuple(RNG.uniform(0.2, 0.4, 3)),
+        (0.0, *RNG.uniform(0.3, 1.0, 2)),
+    )
+
+
+def _sympy_model(chain: PlanarChain):
+    """M, h, G of the chain by Euler–Lagrange, written out from the geometry."""
+    n = chain.n_joints
+    q = sp.symbols(f"q1:{n + 1}")
+    dq = sp.symbols(f"dq1:{n + 1}")
+    phi = [sum(q[: k + 1]) for k in range(n)]
+    dphi = [sum(dq[: k + 1]) for k in range(n)]
+    g = chain.gravity
+    kinetic, potential = 0, 0
+    joint = sp.Matrix([0, 0])
+    for k in range(n):
+        m, d, L = chain.link_masses[k], chain.com_distances[k], chain.lengths[k]
+        ic = chain.link_inertias[k] - m * d**2
+        com = joint + d * sp.Matrix([sp.cos(phi[k]), sp.sin(phi[k])])
+        vcom = com.jacobian(q) * sp.Matrix(dq)
+        kinetic += (
+            sp.Rational(1, 2) * m * (vcom.T * vcom)[0] + sp.Rational(1, 2) * ic * dphi[k] ** 2
+        )
+        potential += m * g * com[1]
+        mp = chain.joint_masses[k]
+        vj = joint.jacobian(q) * sp.Matrix(dq)
+        kinetic += sp.Rational(1, 2) * mp * (vj.T * vj)[0]
+        potential += mp * g * joint[1]
+        joint = joint + L * sp.Matrix([sp.cos(phi[k]), sp.sin(phi[k])])
+    mass = sp.hessian(kinetic, dq)
+    grav = sp.Matrix([sp.diff(potential, qi) for qi in q])
+    h = sp.zeros(n, 1)
+    for i in range(n):
+        for j in range(n):
+            for k in range(n):
+                christoffel = (
+                    sp.diff(mass[i, j], q[k])
+                    + sp.diff(mass[i, k], q[j])
+                    - sp.diff(mass[j, k], q[i])
+                ) / 2
+                h[i] += christoffel * dq[j] * dq[k]
+    args = (*q, *dq)
+    return (
+        sp.lambdify(args, mass, "numpy"),
+        sp.lambdify(args, h, "numpy"),
+        sp.lambdify(args, grav, "numpy"),
+    )
+
+
+def test_mass_matrix_coriolis_and_gravity_match_euler_lagrange():
+    chain = _chain()
+    mass_f, h_f, g_f = _sympy_model(chain)
+    arrays = PlanarChain.pack([chain] * 5)
+    q = RNG.uniform(-np.pi, np.pi, (5, 3))
+    v = RNG.uniform(-5, 5, (5, 3))
+    mass = arrays.mass_matrix(q)
+    bias = arrays.bias(q, v)
+    for b in range(5):
+        args = (*q[b], *v[b])
+        np.testing.assert_allclose(
+            mass[b], np.asarray(mass_f(*args), float), rtol=1e-12, atol=1e-14
+        )
+        expected = (np.asarray(h_f(*args), float) + np.asarray(g_f(*args), float)).ravel()
+        np.testing.assert_allclose(bias[b], expected, rtol=1e-11, atol=1e-12)
+
+
+def test_one_link_chain_is_the_arm():
+    arm = jl.Arm()
+    chain = PlanarChain((arm.link_mass,), (arm.link_inertia,), (arm.com_distance,), (arm.length,))
+    q = RNG.uniform(-3, 3, (4, 1))
+    v = RNG.uniform(-3, 3, (4, 1))
+    a, c = jl.Arm.pack([arm] * 4), PlanarChain.pack([chain] * 4)
+    np.testing.assert_allclose(c.mass_matrix(q), a.mass_matrix(q), rtol=1e-14)
+    np.testing.assert_allclose(c.bias(q, v), a.bias(q, v), rtol=1e-13, atol=1e-14)
+    np.testing.assert_allclose(
+        c.potential_energy(q), a.potential_energy(q), rtol=1e-13, atol=1e-14
+    )
+
+
+def test_passive_leg_conserves_energy():
+    """No friction, no input: kinetic + potential energy stays put (to the tolerance)."""
+    arrays = PlanarChain.pack([thesis_leg()])
+
+    def rhs(t, x):
+        q, v = x[None, :3], x[None, 3:]
+        acc = np.linalg.solve(arrays.mass_matrix(q), -arrays.bias(q, v)[:, :, None])[0, :, 0]
+        return np.concatenate([v[0], acc])
+
+    def energy(x):
+        q, v = x[None, :3], x[None, 3:]
+        kinetic = 0.5 * np.einsum("bi,bij,bj->b", v, arrays.mass_matrix(q), v)[0]
+        return kinetic + arrays.potential_energy(q)[0]
+
+    x0 = np.array([1.2, -0.8, 0.9, 0.5, -1.0, 2.0])
+    sol = solve_ivp(
+        rhs, (0, 2.0), x0, method="DOP853", rtol=1e-11, atol=1e-11, t_eval=np.linspace(0, 2, 21)
+    )
+    energies = np.array([energy(x) for x in sol.y.T])
+    swing = np.ptp([0.5 * np.dot(x[3:], x[3:]) for x in sol.y.T])
+    assert swing > 1.0  # the leg really moves
+    np.testing.assert_allclose(energies, energies[0], atol=1e-8)
+
+
+def test_chain_validation():
+    with pytest.raises(ValueError, match="lengths needs 2 values"):
+        PlanarChain((1.0, 1.0), (0.03, 0.03), (0.15, 0.15), (0.3,))
+    with pytest.raises(ValueError, match="parallel-axis"):
+        PlanarChain((1.0,), (0.01,), (0.15,), (0.3,))
+
+
+def test_squat_profile_inverse_kinematics():
+    from jointlab._squat import SquatProfile
+
+    prof = SquatProfile()
+    t = np.linspace(0, prof.duration, 2701)
+    q = prof.value(t)
+    arrays = PlanarChain.pack([thesis_leg()] * len(t))
+    _, joints = arrays.positions(q)
+    hip, knee = joints[:, 2], joints[:, 1]
+    np.testing.assert_allclose(hip[:, 0], 0.0, atol=1e-12)  # hip straight above the ankle
+    np.testing.assert_allclose(hip[:, 1], prof.height(t), atol=1e-12)
+    np.testing.assert_allclose(q.sum(axis=1), np.pi / 2, atol=1e-12)  # trunk upright
+    assert (knee[:, 0] > 0).all()  # knee in front
+    assert prof.height(0) == pytest.approx(0.55) and prof.height(2.25) == pytest.approx(0.35)
+    np.testing.assert_allclose(
+        prof.derivative(t[1:-1])[:, 0], np.gradient(q[:, 0], t)[1:-1], atol=2e-3
+    )
+    with pytest.raises(ValueError, match="low < high"):
+        SquatProfile(high=0.7)
+
+
+@pytest.mark.parametrize("kind", ["dd", "redundant"])
+def test_leg_through_the_one_core_balances_energy(kind):
+    """The 3-joint leg runs through the same ClosedLoop as the arm: motor work equals
+    stored-energy change plus friction, to RK4 accuracy."""
+    from jointlab._squat import SquatProfile
+
+    gains = ((1085.40, 61.59), (499.13, 24.11), (44.67, 3.13))  # Table 6.1, DD, as inputs
+    joints = []
+    for (kp, kd), cutoff in zip(gains, (1.0, 1.0, 3.0), strict=True):
+        if kind == "dd":
+            joints.append(
+                jl.Joint(jl.thesis_actuator("dd"), jl.JointController(jl.PositionPD(kp, kd)))
+            )
+        else:
+            joints.append(
+                jl.thesis_joint("redundant", cutoff_hz=cutoff, position=jl.PositionPD(kp, kd))
+            )
+    red = jl.thesis_actuator("redundant").mass
+    leg = thesis_leg((0.0, 0.988, 0.988) if kind == "dd" else (0.0, red, red))
+    case = jl.Case(leg, tuple(joints), SquatProfile(moves=(0.5,), cycle=1.5))
+    opts = jl.SimOptions(
+        duration=1.5,
+        steady_from=0.0,
+        initial_angle="reference",
+        method="rk4",
+        max_step=2.5e-4,
+        record=False,
+    )
+    res = jl.simulate(case, opts)
+    assert res.status[0] == "ok" and res.rms_error()[0].max() < 0.1
+    system = jl.ClosedLoop(jl.pack([case]))
+    stored = (
+        system.stored_energy(res.final_state)
+        - system.stored_energy(system.initial_state("reference"))
+    )[0]
+    work = res.integral("work", "full")[0].sum()
+    friction = res.friction("full")[0].sum()
+    assert work == pytest.approx(stored + friction, rel=1e-6, abs=1e-6)
+    assert len(res.motor_names) == (3 if kind == "dd" else 6)
+
+
+@pytest.mark.parametrize(
+    ("kind", "alphas", "table"),
+    [
+        ("dd", (7.1, 7.6, 5.6), ((1085.40, 61.59), (499.13, 24.11), (44.67, 3.13))),
+        ("redundant", (7.1, 7.1, 7.1), ((1040.00, 60.28), (419.37, 22.115), (72.71, 3.96))),
+    ],
+)
+def test_leg_gains_reproduce_table_6_1(kind, alphas, table):
+    """Pole placement per joint, the joints after it fixed, the chain straight; with the
+    Appendix A inertia (no kinetic energy for actuator masses) every gain of Table 6.1."""
+    from jointlab._chain import leg_position_gains
+
+    actuator = jl.thesis_actuator(kind)
+    mass = actuator.mass
+    leg = thesis_leg((0.0, mass, mass))
+    gains = leg_position_gains(leg, [actuator.rigid] * 3, alphas, inertia_model="appendix")
+    for pd, (kp, kd) in zip(gains, table, strict=True):
+        assert pd.kp == pytest.approx(kp, rel=2e-3)
+        assert pd.kd == pytest.approx(kd, rel=5e-3)
+    consistent = leg_position_gains(leg, [actuator.rigid] * 3, alphas)
+    assert consistent[0].kp == pytest.approx(gains[0].kp)  # same stiffness,
+    assert consistent[0].kd > gains[0].kd  # more inertia: actuator masses move too
