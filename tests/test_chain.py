@@ -213,3 +213,77 @@ def test_leg_gains_reproduce_table_6_1(kind, alphas, table):
     consistent = leg_position_gains(leg, [actuator.rigid] * 3, alphas)
     assert consistent[0].kp == pytest.approx(gains[0].kp)  # same stiffness,
     assert consistent[0].kd > gains[0].kd  # more inertia: actuator masses move too
+
+
+def test_saved_leg_trajectory_is_the_inverse_dynamics_of_its_motion(tmp_path):
+    """tau1..tau3 in the CSV equal M(q) q̈ + h(q, q̇) + G(q) of the saved q, q̇, q̈."""
+    import pandas as pd
+
+    from jointlab._leg import leg_case, leg_trajectory, simulate_leg
+    from jointlab._squat import SquatProfile
+
+    case = leg_case("redundant", profile=SquatProfile(moves=(0.5,), cycle=1.5))
+    result = simulate_leg(case)
+    path = tmp_path / "leg.csv"
+    leg_trajectory(result).to_csv(path, index=False)
+    frame = pd.read_csv(path)
+    q = frame[["q1", "q2", "q3"]].to_numpy()
+    dq = frame[["dq1", "dq2", "dq3"]].to_numpy()
+    ddq = frame[["ddq1", "ddq2", "ddq3"]].to_numpy()
+    tau = frame[["tau1", "tau2", "tau3"]].to_numpy()
+    arrays = PlanarChain.pack([case.robot] * len(frame))
+    inverse = np.einsum("bij,bj->bi", arrays.mass_matrix(q), ddq) + arrays.bias(q, dq)
+    assert np.abs(tau).max() > 5.0  # the leg carries real torques
+    np.testing.assert_allclose(tau, inverse, rtol=0, atol=1e-9 * np.abs(tau).max())
+    assert {"qdd1_torque", "sea3_speed"} <= set(frame.columns)
+
+
+def test_simulate_leg_command_json(capsys, tmp_path):
+    import json
+
+    from jointlab.cli import main
+
+    path = tmp_path / "traj.csv"
+    code = main(
+        [
+            "simulate",
+            "leg",
+            "--actuator",
+            "dd",
+            "--speed",
+            "high",
+            "--json",
+            "--save-trajectory",
+            str(path),
+        ]
+    )
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and [j["joint"] for j in data["joints"]] == ["ankle", "knee", "hip"]
+    for j in data["joints"]:
+        for key in ("heat_J", "friction_J", "rms_error_rad", "feasible", "motors"):
+            assert key in j
+        assert j["rms_error_rad"] < 0.1
+    e = data["energy"]
+    assert e["total_J"] == pytest.approx(e["heat_J"] + e["friction_J"])
+    assert e["heat_J"] == pytest.approx(sum(j["heat_J"] for j in data["joints"]))
+    assert data["gains"][0]["kp"] == pytest.approx(1085.40, rel=2e-3)  # Table 6.1
+    assert path.exists()
+    assert main(["simulate", "leg", "--actuator", "redundant", "--cutoffs", "1,2"]) == 2
+
+
+def test_locked_joints_hold_still_and_marginal_rule():
+    from jointlab._leg import leg_case
+    from jointlab._squat import SquatProfile
+
+    case = leg_case("dd", profile=SquatProfile(moves=(0.5,), cycle=1.5))
+    opts = jl.SimOptions(
+        duration=1.5, steady_from=0.0, initial_angle="reference", locked_joints=(False, True, True)
+    )
+    res = jl.simulate(case, opts)
+    q = res.series["q"][0]
+    np.testing.assert_allclose(q[:, 1:], np.broadcast_to(q[0, 1:], q[:, 1:].shape), atol=1e-12)
+    assert np.ptp(q[:, 0]) > 0.3  # the ankle squats
+    assert (
+        jl.propose_alpha([1, 2, 3, 4], [1.0, 0.5, 0.45, 0.44], rule="marginal", tolerance=0.15)
+        == 2
+    )

@@ -46,6 +46,17 @@ from ._control import (
 )
 from ._errors import CatalogError, InfeasibleDesignError, JointlabError, UnknownComponentError
 from ._experiments import compare_arm
+from ._leg import (
+    LEG_ALPHAS,
+    LEG_CUTOFFS,
+    THESIS_TABLE_6_2,
+    leg_case,
+    leg_summary,
+    leg_trajectory,
+    simulate_leg,
+    squat_profile,
+    tune_leg,
+)
 from ._metrics import moving_average, phase_lag
 from ._periodic import PeriodicResult, simulate_periods
 from ._redundant import (
@@ -135,7 +146,12 @@ __all__ = [
     "Joint",
     "JointController",
     "JointlabError",
+    "LEG_ALPHAS",
+    "leg_case",
+    "LEG_CUTOFFS",
     "leg_position_gains",
+    "leg_summary",
+    "leg_trajectory",
     "load_catalog",
     "load_gearheads",
     "load_motors",
@@ -176,10 +192,12 @@ __all__ = [
     "SeriesElastic",
     "SimOptions",
     "simulate",
+    "simulate_leg",
     "simulate_periods",
     "SimulationResult",
     "Sinusoid",
     "Spring",
+    "squat_profile",
     "SquatProfile",
     "sweep_position_alpha",
     "sweep_torque_alpha",
@@ -192,6 +210,7 @@ __all__ = [
     "thesis_leg",
     "thesis_position_pd",
     "thesis_reference",
+    "THESIS_TABLE_6_2",
     "thesis_tuning_seas",
     "TORQUE_ALPHA",
     "TORQUE_ALPHAS",
@@ -201,6 +220,7 @@ __all__ = [
     "TorqueDerivative",
     "TorqueLoop",
     "TorqueMap",
+    "tune_leg",
     "UnknownComponentError",
     "validate_weights",
     "viscous_loss_power",

@@ -39,7 +39,9 @@ def linearise(system: ClosedLoop, x: np.ndarray) -> np.ndarray:
 
     Saturation is switched off first: a saturated motor hides the (stiffest) loop it cuts.
     """
-    free = ClosedLoop(system.params.unsaturated(), system.demand, system.locked_link)
+    free = ClosedLoop(
+        system.params.unsaturated(), system.demand, system.locked_link, system.locked_joints
+    )
     with np.errstate(all="ignore"):
         return jacobian(free, x)
 

@@ -42,6 +42,8 @@ class SimOptions:
         Source of the joint-torque demand (see :data:`jointlab.Demand`).
     locked_link : bool
         Hold the link at q = 0 (torque-tracking test).
+    locked_joints : tuple of bool, optional
+        Hold these joints at their initial angle (three-step leg tuning, Sec. 3.3.1).
     initial_angle : float or "reference"
         Initial link angle, at rest [rad], or the reference's value at t = 0.
     stability_factor : float
@@ -59,6 +61,7 @@ class SimOptions:
     output_step: float = 1e-3
     demand: Demand = "position"
     locked_link: bool = False
+    locked_joints: tuple[bool, ...] | None = None
     initial_angle: float | Literal["reference"] = 0.0
     stability_factor: float = 1.0
     max_step: float | None = None
@@ -124,7 +127,7 @@ def simulate(
     cases = list(cases)
     options = options or SimOptions()
     params = pack(cases)
-    system = ClosedLoop(params, options.demand, options.locked_link)
+    system = ClosedLoop(params, options.demand, options.locked_link, options.locked_joints)
     x0 = system.initial_state(options.initial_angle)
     linear = linearise(system, x0)
     rk4_substeps = substeps(
@@ -162,7 +165,12 @@ def simulate(
             def report(f, g=g):
                 progress(done[g] + f * (done[g + 1] - done[g]))
 
-        group = ClosedLoop(pack([cases[i] for i in index]), options.demand, options.locked_link)
+        group = ClosedLoop(
+            pack([cases[i] for i in index]),
+            options.demand,
+            options.locked_link,
+            options.locked_joints,
+        )
         _run(group, x0[index], linear[index], n, etd, options, collector, index, report)
     if progress is not None:
         progress(1.0)

@@ -283,12 +283,30 @@ class ClosedLoop:
         Source of the joint-torque demand τ*.
     locked_link : bool
         Hold the link at q = 0 (the torque-tracking test of Fig. 4.4).
+    locked_joints : tuple of bool, optional
+        Hold these joints at their initial angle while the others move (the three-step
+        gain tuning of Sec. 3.3.1): their rows and columns of M become the identity and
+        their forces zero, so q̈ = 0 there and the free joints' equations are exact.
     """
 
-    def __init__(self, params: Params, demand: Demand = "position", locked_link: bool = False):
+    def __init__(
+        self,
+        params: Params,
+        demand: Demand = "position",
+        locked_link: bool = False,
+        locked_joints: tuple[bool, ...] | None = None,
+    ):
         self.params = params
         self.demand = demand
         self.locked_link = locked_link
+        self._locked = None
+        if locked_joints is not None and any(locked_joints):
+            if len(locked_joints) != params.n_joints:
+                raise ValueError(
+                    f"locked_joints needs {params.n_joints} values, got {len(locked_joints)}"
+                )
+            self._locked = np.asarray(locked_joints, dtype=bool)
+        self.locked_joints = locked_joints
         nj = params.n_joints
         n_motors = nj * ((params.rigid is not None) + (params.elastic is not None))
         sizes = [
@@ -399,7 +417,15 @@ class ClosedLoop:
             mass = p.robot.mass_matrix(q)
             if self._reflected is not None:
                 mass = mass + self._reflected
-            accel = _solve(mass, force - p.robot.bias(q, v))
+            net = force - p.robot.bias(q, v)
+            if self._locked is not None:
+                held = self._locked
+                mass = mass.copy()
+                mass[:, held, :] = 0.0
+                mass[:, :, held] = 0.0
+                mass[:, held, held] = 1.0
+                net = np.where(held, 0.0, net)
+            accel = _solve(mass, net)
 
         if elastic is not None:
             error = sea_demand - spring_torque

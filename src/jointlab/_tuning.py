@@ -26,7 +26,7 @@ POSITION_ALPHAS = tuple(np.round(np.arange(1.1, 49.15, 1.0), 1))
 TORQUE_ALPHAS = tuple(np.round(np.arange(1.1, 150.2, 2.0), 1))
 """α grid of the SEA torque sweeps (Fig. 3.4, 4.7): 1.1 to 149.1 in steps of 2 (holds 5.1)."""
 
-Rule = Literal["within_best", "below"]
+Rule = Literal["within_best", "below", "marginal"]
 
 
 def propose_alpha(
@@ -48,6 +48,8 @@ def propose_alpha(
     rule : {"within_best", "below"}
         ``"within_best"``: value ≤ (1 + tolerance) × the sweep's best.
         ``"below"``: value ≤ `bound`.
+        ``"marginal"``: diminishing returns — the next α of the sweep improves the value
+        by less than `tolerance` (relative).
     tolerance : float
         Relative slack for ``"within_best"``. [-]
     bound : float
@@ -64,12 +66,21 @@ def propose_alpha(
         if tolerance < 0:
             raise ValueError(f"tolerance must be >= 0, got {tolerance}")
         limit = (1 + tolerance) * v[ok].min()
+    elif rule == "marginal":
+        order = np.argsort(a)
+        a, v = a[order], v[order]
+        with np.errstate(all="ignore"):
+            gain = (v[:-1] - v[1:]) / v[:-1]
+        small = np.flatnonzero(np.isfinite(gain) & (gain < tolerance))
+        if small.size == 0:
+            raise ValueError(f"every step of the sweep still improves by >= {tolerance:.0%}")
+        return float(a[small[0]])
     elif rule == "below":
         if bound is None:
             raise ValueError("rule 'below' needs a bound")
         limit = bound
     else:
-        raise ValueError(f"rule must be 'within_best' or 'below', got {rule!r}")
+        raise ValueError(f"rule must be 'within_best', 'below' or 'marginal', got {rule!r}")
     meets = ok & (v <= limit)
     if not meets.any():
         raise ValueError(f"no α in the sweep has a value <= {limit:g} (best {v[ok].min():g})")

@@ -800,6 +800,92 @@ def _map(args) -> int:
     return 0
 
 
+def _simulate_leg(args) -> int:
+    from ._leg import (
+        THESIS_TABLE_6_2,
+        leg_case,
+        leg_summary,
+        leg_trajectory,
+        simulate_leg,
+        squat_profile,
+    )
+
+    cutoffs = _float_list(args.cutoffs, "--cutoffs")
+    if len(cutoffs) != 3:
+        raise ValueError(f"--cutoffs takes 3 values (ankle, knee, hip), got {args.cutoffs!r}")
+    case = leg_case(
+        args.actuator, profile=squat_profile(args.speed), cutoffs=cutoffs, saturate=args.saturate
+    )
+    result = simulate_leg(case)
+    if args.save_trajectory:
+        atomic_write_text(args.save_trajectory, leg_trajectory(result).to_csv(index=False))
+    summary = {
+        "actuator": args.actuator,
+        "speed": args.speed,
+        "cutoffs_Hz": cutoffs,
+        "gains": [
+            {"kp": j.controller.position.kp, "kd": j.controller.position.kd} for j in case.joints
+        ],
+        **leg_summary(result),
+    }
+    if args.speed == "all":
+        summary["thesis_total_J"] = THESIS_TABLE_6_2[args.actuator]["total_J"]
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(
+            f"3-DOF leg, {args.actuator} joints, squat speed {args.speed}, "
+            f"{summary['duration_s']:g} s: status {summary['status']}"
+        )
+        print(f"{'joint':<7}{'heat [J]':>12}{'friction [J]':>14}{'RMS error [rad]':>17}  feasible")
+        for j in summary["joints"]:
+            print(
+                f"{j['joint']:<7}{j['heat_J']:>12.2f}{j['friction_J']:>14.4f}"
+                f"{j['rms_error_rad']:>17.4f}  {'yes' if j['feasible'] else 'NO'}"
+            )
+        e = summary["energy"]
+        print(
+            f"total: heat {e['heat_J']:.2f} J, friction {e['friction_J']:.3f} J, "
+            f"loss {e['total_J']:.2f} J"
+        )
+    return 0 if result.status[0] == "ok" else 1
+
+
+def _tune_leg(args) -> int:
+    from ._leg import LEG_ALPHAS, LEG_TUNING_ALPHAS, squat_profile, tune_leg
+
+    alphas = _parse_alphas(args.alphas) if args.alphas else list(LEG_TUNING_ALPHAS)
+    with _progress(args, "leg α sweeps") as progress:
+        out = tune_leg(
+            args.actuator,
+            alphas,
+            profile=squat_profile(args.speed),
+            tolerance=args.tolerance,
+            progress=progress,
+        )
+    rule = f"smallest α after which the next improves the RMS error by < {args.tolerance:.0%}"
+    data = {
+        "actuator": args.actuator,
+        "rule": rule,
+        "alphas": out["alphas"],
+        "thesis_alphas": list(LEG_ALPHAS[args.actuator]),
+        "gains": out["gains"],
+        "sweeps": [json.loads(s.to_json(orient="records")) for s in out["sweeps"]],
+    }
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        for name, sweep in zip(
+            ("ankle (knee, hip held)", "knee (hip held)", "hip"), out["sweeps"], strict=True
+        ):
+            print(f"{name}:")
+            print(sweep.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        print(f"chosen α {out['alphas']} (thesis {list(LEG_ALPHAS[args.actuator])}); {rule}")
+        for g in out["gains"]:
+            print(f"  {g['joint']}: Kp {g['kp']:.2f}, Kd {g['kd']:.3f}")
+    return 0
+
+
 def _catalog_command(args) -> int:
     catalog = _catalog(args)
     if args.table:
@@ -841,6 +927,27 @@ def build_parser() -> argparse.ArgumentParser:
     )
     arm.add_argument("--plot", type=Path, metavar="FILE", help="write a PNG figure")
     arm.set_defaults(handler=_simulate_arm)
+
+    leg = robots.add_parser("leg", help="the 3-DOF squatting leg of thesis Ch. 6")
+    leg.add_argument("--actuator", choices=("dd", "redundant"), required=True)
+    leg.add_argument(
+        "--speed",
+        choices=("all", "low", "medium", "high"),
+        default="all",
+        help="the three-speed squat (13.5 s) or one speed's 4.5-s cycle",
+    )
+    leg.add_argument(
+        "--cutoffs", default="1,1,3", help="low-pass cutoffs of ankle, knee, hip (redundant) [Hz]"
+    )
+    leg.add_argument("--saturate", action="store_true", help="clip motor torques at stall")
+    leg.add_argument(
+        "--save-trajectory",
+        type=Path,
+        metavar="FILE",
+        help="CSV: t, q1..3, dq1..3, ddq1..3, tau1..3, motor torques and speeds",
+    )
+    leg.add_argument("--json", action="store_true")
+    leg.set_defaults(handler=_simulate_leg)
 
     compare = commands.add_parser("compare", help="compare DD, QDD, SEA and QDD+SEA")
     compare_robots = compare.add_subparsers(dest="robot", required=True)
@@ -890,6 +997,18 @@ def build_parser() -> argparse.ArgumentParser:
     pos.add_argument("--out", type=Path, metavar="DIR")
     pos.add_argument("--json", action="store_true")
     pos.set_defaults(handler=_tune_position)
+    tleg = loops.add_parser("leg", help="three-step per-joint tuning of the leg (Fig. 3.6, 6.1)")
+    tleg.add_argument("--actuator", choices=("dd", "redundant"), required=True)
+    tleg.add_argument("--speed", choices=("all", "low", "medium", "high"), default="all")
+    tleg.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:10.1:1)")
+    tleg.add_argument(
+        "--tolerance",
+        type=_positive,
+        default=0.15,
+        help="stop where the next α improves the error by less than this",
+    )
+    tleg.add_argument("--json", action="store_true")
+    tleg.set_defaults(handler=_tune_leg)
     tq = loops.add_parser("torque", help="SEA torque loop, link locked (Fig. 3.4, 4.7)")
     tq.add_argument(
         "--sea",

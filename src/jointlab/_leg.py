@@ -1,0 +1,242 @@
+"""The 3-DOF squatting leg of Ch. 6: DD against redundant QDD+SEA joints."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import Any, Literal
+
+import numpy as np
+
+from ._chain import leg_position_gains, thesis_leg
+from ._control import JointController
+from ._results import BatchResult
+from ._simulate import SimOptions, simulate
+from ._squat import SquatProfile
+from ._system import Case, Joint
+from ._thesis import thesis_actuator, thesis_joint
+
+JOINT_NAMES = ("ankle", "knee", "hip")
+LEG_ALPHAS = {"dd": (7.1, 7.6, 5.6), "redundant": (7.1, 7.1, 7.1)}
+"""α per joint chosen in Sec. 3.3.1 (DD) and 6.1 (redundant)."""
+LEG_CUTOFFS = (1.0, 1.0, 3.0)
+"""Low-pass cutoffs per joint of the redundant leg (Sec. 6.3). [Hz]"""
+SPEEDS = {"low": 1.5, "medium": 1.0, "high": 0.5}
+"""Duration of the descent and the rise in each speed's cycle. [s]"""
+
+THESIS_TABLE_6_2 = {
+    # Table 6.2: heat and friction per joint over 13.5 s [J]
+    "dd": {
+        "heat_J": (4509.41, 4041.67, 72.59),
+        "friction_J": (1.76e-3, 7.06e-3, 3.97e-3),
+        "total_J": 8623.68,
+    },
+    "redundant": {
+        "heat_J": (444.62, 405.02, 29.96),
+        "friction_J": (1.10, 4.45, 2.62),
+        "total_J": 887.76,
+    },
+}
+"""The thesis's leg energies (reference data only)."""
+
+LegKind = Literal["dd", "redundant"]
+
+
+def leg_case(
+    kind: LegKind,
+    *,
+    profile: SquatProfile | None = None,
+    cutoffs: Sequence[float] = LEG_CUTOFFS,
+    alphas: Sequence[float] | None = None,
+    inertia_model: str = "appendix",
+    saturate: bool = False,
+) -> Case:
+    """The leg of Ch. 6 with DD or redundant joints and the thesis's gains.
+
+    The position gains come from :func:`leg_position_gains` at the thesis's α with the
+    Appendix A inertia, which reproduces Table 6.1; the dynamics are the physically
+    consistent chain (SPEC-NOTES).  Actuator masses sit at knee and hip.
+    """
+    if kind not in ("dd", "redundant"):
+        raise ValueError(f"the leg takes actuator 'dd' or 'redundant', got {kind!r}")
+    actuator = thesis_actuator(kind)
+    leg = thesis_leg((0.0, actuator.mass, actuator.mass))
+    rigid = actuator.rigid
+    if rigid is None:
+        raise ValueError("the leg's joints need a rigid drive for their position gains")
+    gains = leg_position_gains(
+        leg, [rigid] * 3, alphas or LEG_ALPHAS[kind], inertia_model=inertia_model
+    )
+    if kind == "dd":
+        joints = tuple(Joint(actuator, JointController(g, saturate=saturate)) for g in gains)
+    else:
+        if len(cutoffs) != 3:
+            raise ValueError(f"need 3 cutoffs (ankle, knee, hip), got {len(cutoffs)}")
+        joints = tuple(
+            thesis_joint("redundant", cutoff_hz=c, position=g, saturate=saturate)
+            for g, c in zip(gains, cutoffs, strict=True)
+        )
+    return Case(leg, joints, profile or SquatProfile())
+
+
+def squat_profile(speed: str = "all", **overrides: Any) -> SquatProfile:
+    """The three-speed squat, or one speed's cycle ("low", "medium", "high")."""
+    if speed == "all":
+        moves = tuple(SPEEDS.values())
+    elif speed in SPEEDS:
+        moves = (SPEEDS[speed],)
+    else:
+        raise ValueError(f"speed must be all, {', '.join(SPEEDS)}; got {speed!r}")
+    return replace(SquatProfile(), moves=moves, **overrides)
+
+
+def simulate_leg(case: Case, *, record: bool = True) -> BatchResult:
+    """Simulate a leg case over its whole profile, starting at the profile's posture."""
+    profile = case.reference
+    if not isinstance(profile, SquatProfile):
+        raise ValueError("simulate_leg needs a case with a SquatProfile reference")
+    opts = SimOptions(
+        duration=profile.duration, steady_from=0.0, initial_angle="reference", record=record
+    )
+    return simulate(case, opts)
+
+
+def leg_summary(result: BatchResult, index: int = 0) -> dict[str, Any]:
+    """Per joint: losses, peaks, feasibility and RMS error; the leg's totals (full run)."""
+    heat = result.heat("full")[index]
+    friction = result.friction("full")[index]
+    rms = result.rms_error("full")[index]
+    names = result.motor_names
+    joints = []
+    for j, joint in enumerate(JOINT_NAMES):
+        motors = [m for m, name in enumerate(names) if name.endswith(str(j + 1))]
+        joints.append(
+            {
+                "joint": joint,
+                "heat_J": float(heat[motors].sum()),
+                "friction_J": float(friction[motors].sum()),
+                "rms_error_rad": float(rms[j]),
+                "feasible": bool(
+                    (result.torque_ok[index, motors] & result.speed_ok[index, motors]).all()
+                ),
+                "motors": [
+                    {
+                        "name": names[m],
+                        "heat_J": float(heat[m]),
+                        "friction_J": float(friction[m]),
+                        "peak_torque_Nm": float(result.peak_torque[index, m]),
+                        "stall_torque_Nm": float(result.stall_torque[index, m]),
+                        "peak_speed_rad_s": float(result.peak_speed[index, m]),
+                        "no_load_speed_rad_s": float(result.no_load_speed[index, m]),
+                    }
+                    for m in motors
+                ],
+            }
+        )
+    total_heat, total_friction = float(heat.sum()), float(friction.sum())
+    return {
+        "status": str(result.status[index]),
+        "message": str(result.message[index]),
+        "joints": joints,
+        "energy": {
+            "heat_J": total_heat,
+            "friction_J": total_friction,
+            "total_J": total_heat + total_friction,
+        },
+        "feasible": bool(result.feasible[index]),
+        "duration_s": result.options.duration,
+    }
+
+
+def leg_trajectory(result: BatchResult, index: int = 0):
+    """Time series: t, q1..q3, dq1..dq3, ddq1..ddq3, tau1..tau3 (torque the actuators
+    apply to the links), and every motor's torque and speed."""
+    import pandas as pd
+
+    s = result.series
+    if not s:
+        raise ValueError("no time series: simulate with record=True")
+    columns: dict[str, np.ndarray] = {"t": result.time}
+    for key, out in (("q", "q"), ("dq", "dq"), ("ddq", "ddq"), ("joint_torque", "tau")):
+        for j in range(3):
+            columns[f"{out}{j + 1}"] = s[key][index, :, j]
+    for m, name in enumerate(result.motor_names):
+        columns[f"{name}_torque"] = s["motor_torque"][index, :, m]
+        columns[f"{name}_speed"] = s["motor_speed"][index, :, m]
+    return pd.DataFrame(columns)
+
+
+LEG_TUNING_ALPHAS = tuple(np.round(np.arange(1.1, 10.15, 1.0), 1))
+"""α grid of Fig. 3.6 and 6.1: 1.1 to 10.1."""
+
+
+def tune_leg(
+    kind: LegKind,
+    alphas: Sequence[float] = LEG_TUNING_ALPHAS,
+    *,
+    profile: SquatProfile | None = None,
+    tolerance: float = 0.15,
+    cutoffs: Sequence[float] = LEG_CUTOFFS,
+    progress=None,
+):
+    """The three-step gain tuning of Sec. 3.3.1 (Fig. 3.6) and 6.1 (Fig. 6.1).
+
+    Step 1 sweeps the ankle's α with knee and hip held at their initial angles; step 2
+    the knee's with the hip held and the ankle at its chosen α; step 3 the hip's with
+    everything free.  Each step is one batch.  The errors fall monotonically over the
+    grid, so the rule is diminishing returns: the smallest α after which the next step
+    of the grid improves that joint's RMS error by less than `tolerance` (15 %, a stated
+    choice; the thesis chose by eye; :func:`propose_alpha` rule "marginal").
+
+    Returns
+    -------
+    dict
+        ``alphas`` chosen per joint, ``gains`` (Kp, Kd per joint), and ``sweeps``: one
+        DataFrame per step (alpha, kp, kd, rms_error_rad, status).
+    """
+    import pandas as pd
+
+    from ._tuning import propose_alpha
+
+    profile = profile or SquatProfile()
+    chosen = list(LEG_ALPHAS[kind])
+    locks = ((False, True, True), (False, False, True), (False, False, False))
+    opts = SimOptions(
+        duration=profile.duration, steady_from=0.0, initial_angle="reference", record=False
+    )
+    sweeps = []
+    for step, lock in enumerate(locks):
+        cases = []
+        for a in alphas:
+            trial = list(chosen)
+            trial[step] = float(a)
+            cases.append(leg_case(kind, profile=profile, alphas=trial, cutoffs=cutoffs))
+        report = None
+        if progress is not None:
+
+            def report(f, step=step):
+                progress((step + f) / len(locks))
+
+        batch = simulate(cases, replace(opts, locked_joints=lock), progress=report)
+        sweep = pd.DataFrame(
+            {
+                "alpha": np.asarray(alphas, dtype=float),
+                "kp": [c.joints[step].controller.position.kp for c in cases],
+                "kd": [c.joints[step].controller.position.kd for c in cases],
+                "rms_error_rad": batch.rms_error("full")[:, step],
+                "status": batch.status,
+            }
+        )
+        chosen[step] = propose_alpha(
+            sweep["alpha"], sweep["rms_error_rad"], rule="marginal", tolerance=tolerance
+        )
+        sweeps.append(sweep)
+    final = leg_case(kind, profile=profile, alphas=chosen, cutoffs=cutoffs)
+    return {
+        "alphas": chosen,
+        "gains": [
+            {"joint": name, "kp": j.controller.position.kp, "kd": j.controller.position.kd}
+            for name, j in zip(JOINT_NAMES, final.joints, strict=True)
+        ],
+        "sweeps": sweeps,
+    }
