@@ -24,8 +24,10 @@ def _chain():
     )
 
 
-def _sympy_model(chain: PlanarChain):
-    """M, h, G of the chain by Euler–Lagrange, written out from the geometry."""
+def _sympy_model(chain: PlanarChain, appendix: bool = False):
+    """M, h, G of the chain by Euler–Lagrange, written out from the geometry; with
+    `appendix`, Appendix A.1's energy (I about the joint plus ½ m v² for links 2..n,
+    no kinetic energy for point masses)."""
     n = chain.n_joints
     q = sp.symbols(f"q1:{n + 1}")
     dq = sp.symbols(f"dq1:{n + 1}")
@@ -36,7 +38,7 @@ def _sympy_model(chain: PlanarChain):
     joint = sp.Matrix([0, 0])
     for k in range(n):
         m, d, L = chain.link_masses[k], chain.com_distances[k], chain.lengths[k]
-        ic = chain.link_inertias[k] - m * d**2
+        ic = chain.link_inertias[k] - (0 if appendix and k >= 1 else m * d**2)
         com = joint + d * sp.Matrix([sp.cos(phi[k]), sp.sin(phi[k])])
         vcom = com.jacobian(q) * sp.Matrix(dq)
         kinetic += (
@@ -45,7 +47,7 @@ def _sympy_model(chain: PlanarChain):
         potential += m * g * com[1]
         mp = chain.joint_masses[k]
         vj = joint.jacobian(q) * sp.Matrix(dq)
-        kinetic += sp.Rational(1, 2) * mp * (vj.T * vj)[0]
+        kinetic += 0 if appendix else sp.Rational(1, 2) * mp * (vj.T * vj)[0]
         potential += mp * g * joint[1]
         joint = joint + L * sp.Matrix([sp.cos(phi[k]), sp.sin(phi[k])])
     mass = sp.hessian(kinetic, dq)
@@ -68,9 +70,12 @@ def _sympy_model(chain: PlanarChain):
     )
 
 
-def test_mass_matrix_coriolis_and_gravity_match_euler_lagrange():
-    chain = _chain()
-    mass_f, h_f, g_f = _sympy_model(chain)
+@pytest.mark.parametrize("model", ["consistent", "appendix"])
+def test_mass_matrix_coriolis_and_gravity_match_euler_lagrange(model):
+    from dataclasses import replace
+
+    chain = replace(_chain(), energy_model=model)
+    mass_f, h_f, g_f = _sympy_model(chain, appendix=model == "appendix")
     arrays = PlanarChain.pack([chain] * 5)
     q = RNG.uniform(-np.pi, np.pi, (5, 3))
     v = RNG.uniform(-5, 5, (5, 3))
@@ -243,7 +248,7 @@ def test_simulate_leg_command_json(capsys, tmp_path):
 
     from jointlab.cli import main
 
-    path = tmp_path / "traj.csv"
+    path, figure = tmp_path / "traj.csv", tmp_path / "leg.png"
     code = main(
         [
             "simulate",
@@ -255,6 +260,8 @@ def test_simulate_leg_command_json(capsys, tmp_path):
             "--json",
             "--save-trajectory",
             str(path),
+            "--plot",
+            str(figure),
         ]
     )
     data = json.loads(capsys.readouterr().out)
@@ -267,7 +274,7 @@ def test_simulate_leg_command_json(capsys, tmp_path):
     assert e["total_J"] == pytest.approx(e["heat_J"] + e["friction_J"])
     assert e["heat_J"] == pytest.approx(sum(j["heat_J"] for j in data["joints"]))
     assert data["gains"][0]["kp"] == pytest.approx(1085.40, rel=2e-3)  # Table 6.1
-    assert path.exists()
+    assert path.exists() and figure.read_bytes()[:4] == b"\x89PNG"
     assert main(["simulate", "leg", "--actuator", "redundant", "--cutoffs", "1,2"]) == 2
 
 

@@ -45,6 +45,13 @@ class PlanarChain:
         Viscous friction f_v at each joint. [N·m·s/rad]
     gravity : float
         [m/s²]
+    energy_model : {"consistent", "appendix"}
+        ``"consistent"`` (default): each link's inertia about its own joint, actuator
+        masses as point masses in kinetic and potential energy.  ``"appendix"``: the
+        thesis's Appendix A.1 for reproduction — links 2..n count their inertia about
+        the joint *and* ½ m v² of their centre (m d² twice), and actuator masses appear in
+        the potential energy only.  (A.2, the redundant leg, also drops the ½ m v² terms;
+        that reads as an omission, and A.1's form is used for both.)
     """
 
     link_masses: tuple[float, ...]
@@ -54,8 +61,14 @@ class PlanarChain:
     joint_masses: tuple[float, ...] | None = None
     joint_friction: tuple[float, ...] | None = None
     gravity: float = GRAVITY
+    energy_model: str = "consistent"
 
     def __post_init__(self) -> None:
+        if self.energy_model not in ("consistent", "appendix"):
+            raise ValueError(
+                f"PlanarChain.energy_model must be consistent or appendix, got "
+                f"{self.energy_model!r}"
+            )
         n = len(self.link_masses)
         for name in (
             "link_inertias",
@@ -95,12 +108,20 @@ class PlanarChain:
 
         m = col(lambda c: c.link_masses)
         d = col(lambda c: c.com_distances)
+        com_inertia = col(lambda c: c.link_inertias) - m * d**2
+        point = col(lambda c: c.joint_masses or (0.0,) * n)
+        appendix = np.array([c.energy_model == "appendix" for c in chains])[:, None]
+        # Appendix A.1: links 2..n rotate with I about their joint (not I_c) and
+        # translate with m; actuator masses carry no kinetic energy
+        later = np.arange(n)[None, :] >= 1
+        com_inertia = np.where(appendix & later, com_inertia + m * d**2, com_inertia)
         return _ChainArrays(
             mass=m,
-            com_inertia=col(lambda c: c.link_inertias) - m * d**2,
+            com_inertia=com_inertia,
             com=d,
             length=col(lambda c: c.lengths),
-            point_mass=col(lambda c: c.joint_masses or (0.0,) * n),
+            point_mass=point,
+            kinetic_point_mass=np.where(appendix, 0.0, point),
             friction=col(lambda c: c.joint_friction or (0.0,) * n),
             gravity=col(lambda c: c.gravity)[:, None],
         )
@@ -114,7 +135,8 @@ class _ChainArrays:
     com_inertia: np.ndarray
     com: np.ndarray
     length: np.ndarray
-    point_mass: np.ndarray
+    point_mass: np.ndarray  # in the potential energy
+    kinetic_point_mass: np.ndarray  # in the kinetic energy (0 under Appendix A)
     friction: np.ndarray
     gravity: np.ndarray
 
@@ -151,7 +173,7 @@ class _ChainArrays:
         rot = np.tril(np.ones((n, n)))  # J_ω of link k: ones for joints 1..k
         m = np.einsum("bk,bkxi,bkxj->bij", self.mass, com, com)
         m = m + np.einsum("bk,ki,kj->bij", self.com_inertia, rot, rot)
-        return m + np.einsum("bk,bkxi,bkxj->bij", self.point_mass, joint, joint)
+        return m + np.einsum("bk,bkxi,bkxj->bij", self.kinetic_point_mass, joint, joint)
 
     def _centripetal(self, q: np.ndarray, v: np.ndarray):
         """Accelerations of the centres of mass and joints at q̈ = 0, (b, n, 2)."""
@@ -168,7 +190,7 @@ class _ChainArrays:
         com_j, joint_j = self._jacobians(q)
         com_a, joint_a = self._centripetal(q, v)
         h = np.einsum("bk,bkxi,bkx->bi", self.mass, com_j, com_a)
-        h = h + np.einsum("bk,bkxi,bkx->bi", self.point_mass, joint_j, joint_a)
+        h = h + np.einsum("bk,bkxi,bkx->bi", self.kinetic_point_mass, joint_j, joint_a)
         weight = self.gravity  # V = Σ m g y
         g = np.einsum("bk,bki->bi", self.mass * weight, com_j[:, :, 1, :])
         g = g + np.einsum("bk,bki->bi", self.point_mass * weight, joint_j[:, :, 1, :])

@@ -49,6 +49,7 @@ def leg_case(
     cutoffs: Sequence[float] = LEG_CUTOFFS,
     alphas: Sequence[float] | None = None,
     inertia_model: str = "appendix",
+    energy_model: str = "consistent",
     saturate: bool = False,
 ) -> Case:
     """The leg of Ch. 6 with DD or redundant joints and the thesis's gains.
@@ -60,7 +61,7 @@ def leg_case(
     if kind not in ("dd", "redundant"):
         raise ValueError(f"the leg takes actuator 'dd' or 'redundant', got {kind!r}")
     actuator = thesis_actuator(kind)
-    leg = thesis_leg((0.0, actuator.mass, actuator.mass))
+    leg = replace(thesis_leg((0.0, actuator.mass, actuator.mass)), energy_model=energy_model)
     rigid = actuator.rigid
     if rigid is None:
         raise ValueError("the leg's joints need a rigid drive for their position gains")

@@ -814,14 +814,23 @@ def _simulate_leg(args) -> int:
     if len(cutoffs) != 3:
         raise ValueError(f"--cutoffs takes 3 values (ankle, knee, hip), got {args.cutoffs!r}")
     case = leg_case(
-        args.actuator, profile=squat_profile(args.speed), cutoffs=cutoffs, saturate=args.saturate
+        args.actuator,
+        profile=squat_profile(args.speed),
+        cutoffs=cutoffs,
+        saturate=args.saturate,
+        energy_model=args.model,
     )
     result = simulate_leg(case)
     if args.save_trajectory:
         atomic_write_text(args.save_trajectory, leg_trajectory(result).to_csv(index=False))
+    if args.plot:
+        from .plotting import plot_leg, save_figure
+
+        save_figure(plot_leg(result[0]), args.plot)
     summary = {
         "actuator": args.actuator,
         "speed": args.speed,
+        "energy_model": args.model,
         "cutoffs_Hz": cutoffs,
         "gains": [
             {"kp": j.controller.position.kp, "kd": j.controller.position.kd} for j in case.joints
@@ -940,6 +949,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--cutoffs", default="1,1,3", help="low-pass cutoffs of ankle, knee, hip (redundant) [Hz]"
     )
     leg.add_argument("--saturate", action="store_true", help="clip motor torques at stall")
+    leg.add_argument(
+        "--model",
+        choices=("consistent", "appendix"),
+        default="consistent",
+        help="leg dynamics: physically consistent, or Appendix A's energies",
+    )
+    leg.add_argument("--plot", type=Path, metavar="FILE", help="write a PNG figure")
     leg.add_argument(
         "--save-trajectory",
         type=Path,

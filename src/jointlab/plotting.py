@@ -339,3 +339,42 @@ def plot_load_comparison(results, ax=None):
         axis.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def plot_leg(result, ax=None):
+    """Tracking, joint torques, torque distribution and loss power per joint of the leg
+    (Fig. 3.7, 6.2, 6.3, 6.4)."""
+    plt = _pyplot()
+    b, i = result.batch, result.index
+    s = {k: v[i] for k, v in b.series.items()}
+    names = ("ankle", "knee", "hip")
+    rows = 4 if "sea_demand" in s else 3
+    if ax is None:
+        fig, ax = plt.subplots(rows, 3, figsize=(13, 2.6 * rows), sharex=True, squeeze=False)
+    fig = ax[0][0].figure
+    t = b.time
+    power = result.power(window_s=0.05)
+    for j, name in enumerate(names):
+        ax[0][j].plot(t, s["reference"][:, j], "k--", label="q*")
+        ax[0][j].plot(t, s["q"][:, j], label="q")
+        ax[0][j].set_title(name)
+        ax[1][j].plot(t, s["joint_torque"][:, j], label="joint torque")
+        ax[1][j].plot(t, s["demand"][:, j], "k--", lw=0.8, label="demand τ*")
+        row = 2
+        if rows == 4:
+            ax[2][j].plot(t, s["sea_demand"][:, j], "k--", label="SEA demand")
+            ax[2][j].plot(t, s["spring_torque"][:, j], label="SEA spring torque")
+            row = 3
+        for column in power.columns[1:]:
+            if column.split("_")[0].endswith(str(j + 1)):
+                ax[row][j].plot(power["t"], power[column], label=column.replace("_W", ""))
+        for r in range(rows):
+            ax[r][j].legend(fontsize=7, loc="upper right")
+        ax[-1][j].set_xlabel("time [s]")
+    ax[0][0].set_ylabel("angle [rad]")
+    ax[1][0].set_ylabel("torque [N·m]")
+    if rows == 4:
+        ax[2][0].set_ylabel("torque [N·m]")
+    ax[-1][0].set_ylabel("power [W]")
+    fig.tight_layout()
+    return fig
