@@ -443,14 +443,13 @@ class ClosedLoop:
                 sea_torque - elastic.damping * omega - spring_torque / n
             ) / elastic.inertia
 
-        d_generator = p.reference.state_derivative(generator)
+        dyn = [v, accel]
+        if elastic is not None:
+            dyn += [omega, sea_accel]
+        if d_low is not None:
+            dyn.append(d_low)
+        dyn.append(p.reference.state_derivative(generator))
         if dynamics_only:
-            dyn = [v, accel]
-            if elastic is not None:
-                dyn += [omega, sea_accel]
-            if d_low is not None:
-                dyn.append(d_low)
-            dyn.append(d_generator)
             return np.concatenate(dyn, axis=1)
 
         if rigid is not None:
@@ -476,13 +475,7 @@ class ClosedLoop:
 
         pos_err = ref - q
         torque_err = demand - joint_torque
-        parts = [v, accel]
-        if elastic is not None:
-            parts += [omega, sea_accel]
-        if d_low is not None:
-            parts.append(d_low)
-        parts.append(d_generator)
-        parts += [pos_err**2, torque_err**2]
+        parts = [*dyn, pos_err**2, torque_err**2]
         if elastic is not None:
             parts.append(error**2)
         parts += [
