@@ -73,6 +73,7 @@ from ._redundant import (
     torque_map,
 )
 from ._references import Chirp, Sinusoid
+from ._reproduce import EXPERIMENTS, Artifacts, Experiment, reproduce
 from ._results import BatchResult, SimulationResult, Window
 from ._robots import GRAVITY, Arm, LoadModel
 from ._selection import (
@@ -122,6 +123,7 @@ __all__ = [
     "Actuator",
     "ActuatorKind",
     "Arm",
+    "Artifacts",
     "bandwidth_3db",
     "BatchResult",
     "Case",
@@ -138,6 +140,8 @@ __all__ = [
     "Demand",
     "DirectDrive",
     "Drive",
+    "Experiment",
+    "EXPERIMENTS",
     "frequency_response",
     "gearbox_viscous_friction",
     "Gearhead",
@@ -181,6 +185,7 @@ __all__ = [
     "QuasiDirectDrive",
     "Redundant",
     "redundant_joint",
+    "reproduce",
     "sea_cases",
     "SEA_COSTS",
     "sea_torque_loop_tf",

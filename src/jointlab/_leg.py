@@ -24,7 +24,7 @@ LEG_CUTOFFS = (1.0, 1.0, 3.0)
 SPEEDS = {"low": 1.5, "medium": 1.0, "high": 0.5}
 """Duration of the descent and the rise in each speed's cycle. [s]"""
 
-THESIS_TABLE_6_2 = {
+THESIS_TABLE_6_2: dict[str, dict[str, Any]] = {
     # Table 6.2: heat and friction per joint over 13.5 s [J]
     "dd": {
         "heat_J": (4509.41, 4041.67, 72.59),

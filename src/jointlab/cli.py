@@ -895,6 +895,24 @@ def _tune_leg(args) -> int:
     return 0
 
 
+def _reproduce(args) -> int:
+    from ._reproduce import reproduce
+
+    def log(line: str) -> None:
+        if not args.json:
+            print(line, file=sys.stderr, flush=True)
+
+    summary = reproduce(args.out, only=args.only, quick=args.quick, force=args.force, log=log)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"report: {summary['out']}/index.html")
+        print(summary["summary"])
+        for key, seconds in summary["experiments"].items():
+            print(f"  {key:<16} {seconds:6.1f} s")
+    return 0
+
+
 def _catalog_command(args) -> int:
     catalog = _catalog(args)
     if args.table:
@@ -1090,6 +1108,14 @@ def build_parser() -> argparse.ArgumentParser:
     tmap.add_argument("--json", action="store_true")
     tmap.set_defaults(handler=_map)
 
+    rep = commands.add_parser("reproduce", help="the thesis's experiments as a report")
+    rep.add_argument("--out", type=Path, default=Path("jointlab-report"), metavar="DIR")
+    rep.add_argument("--only", nargs="+", metavar="CHAPTER", help="chapters (3-6) or keys")
+    rep.add_argument("--quick", action="store_true", help="smaller sweeps, for CI")
+    rep.add_argument("--force", action="store_true", help="replace a DIR that is no report")
+    rep.add_argument("--json", action="store_true")
+    rep.set_defaults(handler=_reproduce)
+
     cat = commands.add_parser("catalog", help="list a component catalogue")
     cat.add_argument("--table", help="only the components of one thesis table, e.g. 4.1")
     cat.add_argument("--motors", type=Path)
@@ -1105,7 +1131,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except (JointlabError, ValueError, FileNotFoundError) as error:
+    except (JointlabError, ValueError, FileNotFoundError, FileExistsError) as error:
         if os.environ.get("JOINTLAB_DEBUG"):
             raise
         print(f"jointlab: error: {error}", file=sys.stderr)

@@ -1,0 +1,61 @@
+"""`jointlab reproduce`: a report that is whole or absent."""
+
+import re
+
+import pandas as pd
+import pytest
+
+import jointlab._reproduce as rep
+from jointlab.cli import main
+
+
+def test_reproduce_chapter_3_writes_a_self_contained_report(tmp_path):
+    out = tmp_path / "report"
+    summary = rep.reproduce(out, only=["3"], quick=True)
+    page = (out / "index.html").read_text()
+    images = re.findall(r'<img alt="[^"]+" src="data:image/png;base64,', page)
+    assert len(images) == len(list(out.glob("*.png"))) == 3  # every figure embedded
+    frame = pd.read_csv(out / "comparison.csv")
+    assert list(frame.columns) == [
+        "table",
+        "row",
+        "column",
+        "thesis",
+        "jointlab",
+        "relative_difference",
+        "note",
+    ]
+    assert frame[["thesis", "jointlab", "relative_difference"]].notna().all().all()
+    kp = frame[(frame["table"] == "Sec. 3.1") & (frame["column"] == "Kp")].iloc[0]
+    assert kp["relative_difference"] < 1e-4
+    assert summary["numbers"] == len(frame) and (out / "position_alpha_sweep.md").exists()
+    # running again replaces the report in place
+    rep.reproduce(out, only=["position-tuning"], quick=True)
+    assert not (out / "torque_alpha_sweep.csv").exists()
+
+
+def test_existing_folder_is_kept_unless_forced(tmp_path, capsys):
+    precious = tmp_path / "data"
+    precious.mkdir()
+    (precious / "notes.txt").write_text("keep me")
+    assert main(["reproduce", "--out", str(precious), "--only", "position-tuning"]) == 2
+    assert "is not a jointlab report" in capsys.readouterr().err
+    assert (precious / "notes.txt").read_text() == "keep me"
+
+
+def test_an_interrupted_run_leaves_nothing(tmp_path, monkeypatch):
+    def broken(quick):
+        raise RuntimeError("interrupted")
+
+    monkeypatch.setattr(
+        rep, "EXPERIMENTS", (rep.EXPERIMENTS[0], rep.Experiment("x", "3", "x", (), broken))
+    )
+    out = tmp_path / "report"
+    with pytest.raises(RuntimeError, match="interrupted"):
+        rep.reproduce(out, quick=True)
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_only_names_the_valid_choices(tmp_path):
+    with pytest.raises(ValueError, match="valid: 3, 4, 5, 6"):
+        rep.reproduce(tmp_path / "r", only=["9"])
