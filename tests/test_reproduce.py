@@ -59,3 +59,44 @@ def test_an_interrupted_run_leaves_nothing(tmp_path, monkeypatch):
 def test_only_names_the_valid_choices(tmp_path):
     with pytest.raises(ValueError, match="valid: 3, 4, 5, 6"):
         rep.reproduce(tmp_path / "r", only=["9"])
+
+
+def test_report_renders_in_headless_chromium(tmp_path):
+    """Every figure loads and no script fails; the screenshot is kept with the report
+    (under ./jointlab-report-ci in CI, as an artefact)."""
+    import os
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    browser = shutil.which("chromium")
+    if browser is None:
+        pytest.skip("Debian's chromium is not installed (.ci/run installs it)")
+    ci = os.environ.get("CI") == "true"
+    out = Path(__file__).resolve().parents[1] / "jointlab-report-ci" if ci else tmp_path / "r"
+    rep.reproduce(out, only=["3"], quick=True, force=ci)
+    flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp_path / 'profile'}",
+    ]
+    page = (out / "index.html").as_uri()
+    dom = subprocess.run(
+        [browser, *flags, "--dump-dom", page], capture_output=True, text=True, timeout=120
+    ).stdout
+    shot = out / "screenshot.png"
+    subprocess.run(
+        [browser, *flags, "--window-size=1200,1600", f"--screenshot={shot}", page],
+        capture_output=True,
+        timeout=120,
+    )
+    figures = len(list(out.glob("*.png"))) - 1  # all but the screenshot
+    assert f'data-images="{figures}"' in dom  # every <img> complete with a width
+    assert "data-errors" not in dom
+    assert shot.read_bytes()[:4] == b"\x89PNG"

@@ -437,7 +437,10 @@ def _index_html(sections, comparison, summary) -> str:
         "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
         "img{max-width:100%;border:1px solid #ddd;margin:8px 0}"
         "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
-        "padding:2px 6px}.bad{background:#fdd}.ok{background:#dfd}</style></head><body>",
+        "padding:2px 6px}.bad{background:#fdd}.ok{background:#dfd}</style>"
+        # count script errors where the browser test can read them
+        "<script>window.onerror=function(){var d=document.documentElement.dataset;"
+        "d.errors=String(Number(d.errors||0)+1)}</script></head><body>",
         "<h1>jointlab: the thesis, reproduced</h1>",
         f"<p>{html.escape(summary)}</p>",
     ]
