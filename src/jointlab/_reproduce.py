@@ -24,6 +24,32 @@ import numpy as np
 
 MARKER = ".jointlab-report"
 
+CAPTIONS = {
+    # the thesis's captions, by the prefix of jointlab's figure files
+    "fig3_2": "Figure 3.2: Test Results of Gain Tuning Simulations",
+    "fig3_4": "Figure 3.4: Gain Tuning Simulations, with Different Gearboxes and Springs",
+    "fig4_7": "Figure 4.7: Test Results of Gain Tuning Simulations",
+    "fig4_1": "Figure 4.1: Colormaps of Scaled Costs of QDD Optimization",
+    "fig4_2": "Figure 4.2: Feasibility Check of the Minimal Choice",
+    "fig4_3": "Figure 4.3: Feasibility Check of the Alternative Choice",
+    "fig4_5": "Figure 4.5: Colormaps of Scaled Costs of SEA Optimization",
+    "fig4_6": "Figure 4.6: Feasibility Check of the Minimal Choice",
+    "fig5_9": "Figure 5.8 / 5.9: Position Tracking and Joint Torque, with an Additional Load;"
+    " Torque Tracking Check of Redundant Actuator",
+    "fig4_8": "Figure 4.8: Colormaps of Total Costs of SEA Optimization, with Motors",
+    "fig5_1_5_2": "Figure 5.1: Position Tracking and Joint Torque; Figure 5.2: Power Loss of "
+    "Actuators (for QDD+SEA: Figures 5.7, 5.13 and 5.14)",
+    "fig5_10_5_11": "Figure 5.10: QDD Motor Torques, of Single and Redundant Actuators; "
+    "Figure 5.11: Power Loss of Actuators, with an Additional Load",
+    "fig5_4": "Figure 5.4: Torque Tracking of Single SEA, with a Chirp Signal",
+    "fig5_5": "Figure 5.5: Torque Distribution, with 5Hz of Cutoff Frequency",
+    "fig5_6": "Figure 5.6: Distributed and Actual Joint Torques of SEA, with ωc = 5Hz",
+    "fig5_12": "Figure 5.12: Torque Tracking Performance Check for Redundant Actuator",
+    "fig6_2_6_4": "Figure 3.7 / 6.2: Position Tracking and Joint Torques; Figure 6.3: Torque "
+    "Distribution, SEA Torque Tracking and Motor Torques; Figure 6.4: Power Loss",
+    "fig3_6_6_1": "Figure 3.6 / 6.1: Test Results of Gain Tuning Simulations",
+}
+
 
 @dataclass
 class Artifacts:
@@ -57,6 +83,7 @@ class Experiment:
     title: str
     feeds: tuple[str, ...]
     run: Callable[[bool], Artifacts]
+    quick: bool = True  # part of --quick runs (unless named with --only)
 
 
 def _ch3_position(quick: bool) -> Artifacts:
@@ -91,7 +118,7 @@ def _ch3_torque(quick: bool) -> Artifacts:
     from ._tuning import TORQUE_ALPHAS, propose_alpha, sweep_torque_alpha, thesis_tuning_seas
     from .plotting import plot_torque_sweep
 
-    alphas = TORQUE_ALPHAS[::5] + (5.1,) if quick else TORQUE_ALPHAS
+    alphas = TORQUE_ALPHAS[::10] + (5.1,) if quick else TORQUE_ALPHAS
     alphas = tuple(sorted(set(alphas)))
     art = Artifacts()
     sweep = sweep_torque_alpha(thesis_tuning_seas(), alphas)
@@ -154,7 +181,7 @@ def _ch4_qdd(quick: bool) -> Artifacts:
 def _ch4_sea(quick: bool) -> Artifacts:
     from ._catalog import thesis_catalog
     from ._selection import select_sea
-    from .plotting import plot_cost_maps, plot_total_by_motor
+    from .plotting import plot_cost_maps, plot_feasibility, plot_total_by_motor
 
     cat = thesis_catalog()
     t44 = cat.from_table("4.4")
@@ -168,6 +195,11 @@ def _ch4_sea(quick: bool) -> Artifacts:
     )
     if not quick:
         art.figures["fig4_8_total_by_motor"] = lambda: plot_total_by_motor(result)
+    if result.chosen is not None:
+        rank = result.chosen["rank"]
+        art.figures["fig4_6_feasibility_chosen"] = lambda: plot_feasibility(
+            result.simulate_candidate(rank), title=f"chosen SEA, rank {rank}"
+        )
     single = result.table[result.table["motor_id"] == motors[0].id]
     best = single.iloc[0]
     art.compare("Table 4.5", "chosen SEA", "gear ratio", 26, best["gear_ratio"])
@@ -202,12 +234,19 @@ def _ch4_sea(quick: bool) -> Artifacts:
     return art
 
 
-def _ch5_arm(quick: bool) -> Artifacts:
+@functools.lru_cache(maxsize=1)
+def _thesis_arm_comparison():
+    """The 1-DOF comparison at the thesis's settings, shared by the experiments."""
     from ._experiments import compare_arm
+
+    return compare_arm()
+
+
+def _ch5_arm(quick: bool) -> Artifacts:
     from ._thesis import THESIS_ENERGY_4_5_S
     from .plotting import plot_simulation
 
-    table, results = compare_arm()
+    table, results = _thesis_arm_comparison()
     art = Artifacts()
     art.tables["table5_3_arm_comparison"] = table
     for kind, res in results.items():
@@ -228,12 +267,13 @@ def _ch5_arm(quick: bool) -> Artifacts:
 def _ch5_load(quick: bool) -> Artifacts:
     from ._experiments import compare_arm
     from ._robots import Arm
-    from .plotting import plot_load_comparison
+    from .plotting import plot_load_comparison, plot_simulation
 
     table, results = compare_arm(arm=Arm(load_mass=3.5), kinds=("qdd", "redundant"))
     art = Artifacts()
     art.tables["fig5_8_load_comparison"] = table
     art.figures["fig5_10_5_11_load"] = lambda: plot_load_comparison(results)
+    art.figures["fig5_9_redundant_load"] = lambda: plot_simulation(results["redundant"])
     return art
 
 
@@ -344,14 +384,18 @@ def _ch6_leg(quick: bool) -> Artifacts:
         )
         if not quick:
             for j, joint in enumerate(summary["joints"]):
-                art.compare(
-                    "Table 6.2",
-                    f"{kind} {joint['joint']}",
-                    "heat loss [J]",
-                    THESIS_TABLE_6_2[kind]["heat_J"][j],
-                    joint["heat_J"],
-                    "the squat profile is jointlab's (Fig. 3.5 is missing)",
-                )
+                for key, label in (
+                    ("heat_J", "heat loss [J]"),
+                    ("friction_J", "friction loss [J]"),
+                ):
+                    art.compare(
+                        "Table 6.2",
+                        f"{kind} {joint['joint']}",
+                        label,
+                        THESIS_TABLE_6_2[kind][key][j],
+                        joint[key],
+                        "the squat profile is jointlab's (Fig. 3.5 is missing)",
+                    )
             art.compare(
                 "Table 6.2",
                 kind,
@@ -364,7 +408,132 @@ def _ch6_leg(quick: bool) -> Artifacts:
     return art
 
 
+def _catalogue(quick: bool) -> Artifacts:
+    import pandas as pd
+
+    from ._catalog import thesis_catalog
+
+    cat = thesis_catalog()
+    art = Artifacts()
+    for table in ("3.1", "4.1", "4.3", "4.4", "4.6"):
+        part = cat.from_table(table)
+        name = f"table{table.replace('.', '_')}"
+        if part.motors and table != "4.4":
+            art.tables[f"{name}_motors"] = pd.DataFrame(
+                [
+                    vars(m)
+                    | {
+                        "torque_constant": m.torque_constant,
+                        "winding_resistance": m.winding_resistance,
+                    }
+                    for m in part.motors
+                ]
+            )
+        if part.gearheads and table in ("4.1", "4.4"):
+            art.tables[f"{name}_gearheads"] = pd.DataFrame([vars(g) for g in part.gearheads])
+        if part.springs and table == "4.4":
+            art.tables[f"{name}_springs"] = pd.DataFrame([vars(k) for k in part.springs])
+    return art
+
+
+def _design_targets(quick: bool) -> Artifacts:
+    """Sec. 2.1, 7.2, Table 5.1: mass against the DD's, torque capacity, energy saved."""
+    import pandas as pd
+
+    from ._thesis import thesis_actuator
+
+    table, _ = _thesis_arm_comparison()
+    losses = dict(zip(table["actuator"], table["total_J"], strict=True))
+    dd = thesis_actuator("dd")
+    rows = []
+    for kind in ("dd", "qdd", "sea", "redundant"):
+        a = thesis_actuator(kind)
+        rows.append(
+            {
+                "actuator": kind,
+                "mass_kg": a.mass,
+                "mass_vs_dd": a.mass / dd.mass,
+                "torque_capacity_Nm": a.peak_joint_torque,
+                "capacity_vs_dd": a.peak_joint_torque / dd.peak_joint_torque,
+                "loss_1dof_J": losses[kind],
+                "energy_saved_vs_dd": 1 - losses[kind] / losses["dd"],
+            }
+        )
+    art = Artifacts()
+    art.tables["design_targets"] = pd.DataFrame(rows)
+    red = thesis_actuator("redundant")
+    art.compare("Sec. 7.2", "DD", "torque limit [N·m]", 13.3, dd.peak_joint_torque)
+    art.compare(
+        "Sec. 5.3.2",
+        "QDD+SEA",
+        "torque capacity ≈ 35 N·m",
+        35.0,
+        red.peak_joint_torque,
+        "the thesis says the map's 35 N·m is 'nearly' it",
+    )
+    art.compare(
+        "Table 5.1",
+        "QDD+SEA",
+        "mass [kg] (≤ DD 0.988)",
+        0.15 + 0.26 + 0.12 + 0.36,
+        red.mass,
+        "Table 5.1 rounds the masses",
+    )
+    return art
+
+
+def _leg_tuning(quick: bool) -> Artifacts:
+    import pandas as pd
+
+    from ._leg import LEG_ALPHAS, LEG_TUNING_ALPHAS, squat_profile, tune_leg
+
+    art = Artifacts()
+    for kind in ("dd", "redundant"):
+        profile = squat_profile("high", cycle=1.5) if quick else squat_profile("high")
+        alphas = (6.1, 7.1, 8.1) if quick else LEG_TUNING_ALPHAS
+        out = tune_leg(kind, alphas, profile=profile)
+        frame = pd.concat([sw.assign(step=step + 1) for step, sw in enumerate(out["sweeps"])])
+        art.tables[f"fig3_6_6_1_{kind}_leg_tuning"] = frame
+        for j, joint in enumerate(("ankle", "knee", "hip")):
+            art.compare(
+                "Sec. 3.3.1/6.1",
+                f"{kind} {joint}",
+                "alpha",
+                LEG_ALPHAS[kind][j],
+                out["alphas"][j],
+                "rule: next α improves < 15 % (jointlab's)",
+            )
+        art.figures[f"fig3_6_6_1_{kind}_leg_tuning"] = functools.partial(
+            _plot_leg_tuning, out["sweeps"], out["alphas"]
+        )
+    return art
+
+
+def _plot_leg_tuning(sweeps, alphas):
+    from .plotting import _pyplot
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(1, 3, figsize=(12, 3.5))
+    for axis, sweep, name, alpha in zip(ax, sweeps, ("ankle", "knee", "hip"), alphas, strict=True):
+        axis.plot(sweep["alpha"], sweep["rms_error_rad"], ".-")
+        axis.axvline(alpha, color="k", ls=":", label=f"α = {alpha:g}")
+        axis.set_yscale("log")
+        axis.set_title(name)
+        axis.set_xlabel("α")
+        axis.legend()
+    ax[0].set_ylabel("RMS error [rad]")
+    fig.tight_layout()
+    return fig
+
+
 EXPERIMENTS: tuple[Experiment, ...] = (
+    Experiment(
+        "catalogue",
+        "3",
+        "Component candidates (the thesis's tables)",
+        ("Table 3.1", "Table 4.1", "Table 4.3", "Table 4.4", "Table 4.6"),
+        _catalogue,
+    ),
     Experiment(
         "position-tuning", "3", "Position-loop α sweep", ("Fig. 3.2", "Sec. 3.1"), _ch3_position
     ),
@@ -415,8 +584,23 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "leg",
         "6",
         "3-DOF leg: DD against QDD+SEA",
-        ("Table 6.1", "Table 6.2", "Fig. 6.2", "Fig. 6.3", "Fig. 6.4"),
+        ("Table 6.1", "Table 6.2", "Fig. 3.7", "Fig. 6.2", "Fig. 6.3", "Fig. 6.4"),
         _ch6_leg,
+    ),
+    Experiment(
+        "leg-tuning",
+        "6",
+        "Three-step α tuning of the leg (high-speed cycle)",
+        ("Fig. 3.6", "Fig. 6.1"),
+        _leg_tuning,
+        quick=False,
+    ),
+    Experiment(
+        "design-targets",
+        "7",
+        "Design targets: mass, torque capacity, energy",
+        ("Table 5.1", "Sec. 2.1", "Sec. 7.2"),
+        _design_targets,
     ),
 )
 
@@ -428,7 +612,13 @@ def _relative(row: dict[str, Any]) -> float:
 
 def _img(path: Path) -> str:
     data = base64.b64encode(path.read_bytes()).decode()
-    return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
+    keys = [k for k in CAPTIONS if path.stem.startswith(k)]
+    caption = CAPTIONS[max(keys, key=len)] if keys else path.stem
+    return (
+        f'<figure><img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
+        f"<figcaption>Thesis: <i>{html.escape(caption)}</i> — jointlab: "
+        f"{html.escape(path.name)}</figcaption></figure>"
+    )
 
 
 def _index_html(sections, comparison, summary) -> str:
@@ -498,7 +688,12 @@ def reproduce(
     out = Path(out)
     if out.exists() and not (out / MARKER).exists() and not force:
         raise FileExistsError(f"{out} exists and is not a jointlab report; use --force")
-    chosen = [e for e in EXPERIMENTS if not only or e.chapter in only or e.key in only]
+    chosen = [
+        e
+        for e in EXPERIMENTS
+        if (not only or e.chapter in only or e.key in only)
+        and (e.quick or not quick or bool(only and e.key in only))
+    ]
     if not chosen:
         valid = sorted({e.chapter for e in EXPERIMENTS} | {e.key for e in EXPERIMENTS})
         raise ValueError(f"--only matches no experiment; valid: {', '.join(valid)}")
