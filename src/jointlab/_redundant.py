@@ -367,3 +367,46 @@ def cutoff_sweep(
         for ci in cutoffs
     ]
     return chirp_tracking(cases, chirp, progress=progress)
+
+
+@dataclass(frozen=True, eq=False)
+class BandwidthStudy:
+    """Sec. 5.3.1 in one piece: the loop's bandwidth, its frequency response, the SEA
+    alone on a chirp, and the redundant joint on the same chirp for several cutoffs."""
+
+    alpha: float
+    bandwidth_hz: float
+    response: pd.DataFrame
+    chirp: Chirp
+    single: ChirpResult
+    cutoffs: tuple[float, ...]
+    sweep: ChirpResult
+
+
+def bandwidth_study(
+    alpha: float = TORQUE_ALPHA,
+    chirp: Chirp | None = None,
+    cutoffs: Sequence[float] = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0),
+    *,
+    progress: Callable[[float], None] | None = None,
+) -> BandwidthStudy:
+    """Run the whole bandwidth and cutoff study of Sec. 5.3.1 (Fig. 5.4–5.6)."""
+    from ._thesis import thesis_case
+
+    sea = thesis_actuator("sea")
+    loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, alpha)
+    chirp = chirp or Chirp()
+
+    def part(k):
+        return None if progress is None else (lambda f: progress((k + f) / 2))
+
+    single = chirp_tracking([thesis_case("sea", torque_alpha=alpha)], chirp, progress=part(0))
+    return BandwidthStudy(
+        alpha=alpha,
+        bandwidth_hz=bandwidth_3db(sea_torque_loop_tf(sea, loop)),
+        response=frequency_response(sea, alpha=alpha),
+        chirp=chirp,
+        single=single,
+        cutoffs=tuple(float(c) for c in cutoffs),
+        sweep=cutoff_sweep(cutoffs, chirp, alpha=alpha, progress=part(1)),
+    )

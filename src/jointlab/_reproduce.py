@@ -278,39 +278,27 @@ def _ch5_load(quick: bool) -> Artifacts:
 
 
 def _ch5_bandwidth(quick: bool) -> Artifacts:
-    from ._control import TorqueLoop
-    from ._redundant import (
-        bandwidth_3db,
-        chirp_tracking,
-        cutoff_sweep,
-        frequency_response,
-        sea_torque_loop_tf,
-    )
-    from ._references import Chirp
-    from ._thesis import thesis_actuator, thesis_case
-    from .plotting import plot_chirp_tracking, plot_cutoff_sweep, plot_frequency_response
-
-    sea = thesis_actuator("sea")
-    loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, 5.1)
-    bw = bandwidth_3db(sea_torque_loop_tf(sea, loop))
-    response = frequency_response(sea)
-    chirp = Chirp(1.0, 0.01, 20.0, 10.0) if quick else Chirp()
-    single = chirp_tracking([thesis_case("sea")], chirp)
-    cutoffs = [0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0]
-    sweep = cutoff_sweep(cutoffs, chirp)
-    art = Artifacts()
-    art.tables["fig5_4_frequency_response"] = response
-    art.tables["fig5_4_sea_chirp_error"] = single.table
     import pandas as pd
 
+    from ._redundant import bandwidth_study
+    from ._references import Chirp
+    from .plotting import plot_chirp_tracking, plot_cutoff_sweep, plot_frequency_response
+
+    study = bandwidth_study(chirp=Chirp(1.0, 0.01, 20.0, 10.0) if quick else Chirp())
+    cutoffs, errors = list(study.cutoffs), study.sweep.rms_error
+    art = Artifacts()
+    art.tables["fig5_4_frequency_response"] = study.response
+    art.tables["fig5_4_sea_chirp_error"] = study.single.table
     art.tables["fig5_5_cutoff_sweep"] = pd.DataFrame(
-        {"cutoff_Hz": cutoffs, "rms_error_per_amplitude": sweep.rms_error}
+        {"cutoff_Hz": cutoffs, "rms_error_per_amplitude": errors}
     )
-    art.figures["fig5_4_frequency_response"] = lambda: plot_frequency_response(response, bw)
-    art.figures["fig5_4_sea_chirp"] = lambda: plot_chirp_tracking(single, labels=["SEA"])
-    art.figures["fig5_5_cutoff_sweep"] = lambda: plot_cutoff_sweep(cutoffs, sweep.rms_error)
+    art.figures["fig5_4_frequency_response"] = lambda: plot_frequency_response(
+        study.response, study.bandwidth_hz
+    )
+    art.figures["fig5_4_sea_chirp"] = lambda: plot_chirp_tracking(study.single, labels=["SEA"])
+    art.figures["fig5_5_cutoff_sweep"] = lambda: plot_cutoff_sweep(cutoffs, errors)
     art.figures["fig5_6_distribution"] = lambda: plot_chirp_tracking(
-        sweep, index=4, labels=[f"{c:g} Hz" for c in cutoffs]
+        study.sweep, index=cutoffs.index(5.0), labels=[f"{c:g} Hz" for c in cutoffs]
     )
     if not quick:
         art.compare(
@@ -318,7 +306,7 @@ def _ch5_bandwidth(quick: bool) -> Artifacts:
             "cutoff 5 Hz",
             "RMS error [% of amplitude]",
             3.5,
-            100 * sweep.rms_error[4],
+            100 * errors[cutoffs.index(5.0)],
             "the thesis's chirp and error measure are unstated",
         )
     return art

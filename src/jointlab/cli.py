@@ -15,7 +15,6 @@ import numpy as np
 
 from ._actuators import QuasiDirectDrive, SeriesElastic
 from ._catalog import Catalog, load_catalog, thesis_catalog
-from ._control import TorqueLoop
 from ._errors import JointlabError
 from ._experiments import compare_arm
 from ._io import atomic_write_text
@@ -647,28 +646,18 @@ def _float_list(text: str, name: str) -> list[float]:
 
 
 def _bandwidth(args) -> int:
-    from ._redundant import (
-        bandwidth_3db,
-        chirp_tracking,
-        cutoff_sweep,
-        frequency_response,
-        sea_torque_loop_tf,
-    )
+    from ._redundant import bandwidth_study
     from ._references import Chirp
-    from ._thesis import thesis_actuator
 
-    sea = thesis_actuator("sea")
-    loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, args.torque_alpha)
-    bw = bandwidth_3db(sea_torque_loop_tf(sea, loop))
-    response = frequency_response(sea, alpha=args.torque_alpha)
-    chirp = Chirp(1.0, args.f0, args.f1, args.sweep_time, args.chirp)
     cutoffs = _float_list(args.cutoffs, "--cutoffs")
-    with _progress(args, "SEA chirp") as progress:
-        single = chirp_tracking(
-            [thesis_case("sea", torque_alpha=args.torque_alpha)], chirp, progress=progress
+    with _progress(args, "SEA chirp and cutoff sweep") as progress:
+        study = bandwidth_study(
+            args.torque_alpha,
+            Chirp(1.0, args.f0, args.f1, args.sweep_time, args.chirp),
+            cutoffs,
+            progress=progress,
         )
-    with _progress(args, "cutoff sweep") as progress:
-        sweep = cutoff_sweep(cutoffs, chirp, alpha=args.torque_alpha, progress=progress)
+    bw, response, single, sweep = study.bandwidth_hz, study.response, study.single, study.sweep
     out = {
         "torque_alpha": args.torque_alpha,
         "bandwidth_3dB_Hz": bw,
