@@ -112,9 +112,7 @@ def _ch3_position(quick: bool) -> Artifacts:
 
 
 def _ch3_torque(quick: bool) -> Artifacts:
-    from ._actuators import SeriesElastic
-    from ._catalog import thesis_catalog
-    from ._thesis import THESIS_GAINS
+    from ._thesis import THESIS_GAINS, thesis_actuator
     from ._tuning import TORQUE_ALPHAS, propose_alpha, sweep_torque_alpha, thesis_tuning_seas
     from .plotting import plot_torque_sweep
 
@@ -124,9 +122,7 @@ def _ch3_torque(quick: bool) -> Artifacts:
     sweep = sweep_torque_alpha(thesis_tuning_seas(), alphas)
     art.tables["torque_alpha_sweep"] = sweep
     art.figures["fig3_4_torque_alpha_sweep"] = lambda: plot_torque_sweep(sweep)
-    c = thesis_catalog()
-    chosen = SeriesElastic(c.motor("M4.3-1"), c.gearhead("G4.4-1"), c.spring("S4.4-10"))
-    retune = sweep_torque_alpha([chosen], alphas)
+    retune = sweep_torque_alpha([thesis_actuator("sea")], alphas)  # Table 4.5's pair
     alpha = propose_alpha(retune["alpha"], retune["relative_error"], rule="below", bound=0.02)
     art.tables["torque_alpha_retune"] = retune
     art.figures["fig4_7_torque_alpha_retune"] = lambda: plot_torque_sweep(retune, alpha)
