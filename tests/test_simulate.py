@@ -153,11 +153,15 @@ def _variants(catalog):
     return out
 
 
-def test_batched_equals_one_at_a_time(catalog):
+@pytest.mark.parametrize("method", ["rk4", "auto"])
+def test_batched_equals_one_at_a_time(catalog, method):
     cases = _variants(catalog)
-    opts = jl.SimOptions(duration=1.0, steady_from=0.2)
+    opts = jl.SimOptions(duration=1.0, steady_from=0.2, method=method)
     batch = jl.simulate(cases, opts)
-    assert len(set(batch.substeps)) > 1  # the batch really is split by stiffness
+    if method == "rk4":
+        assert len(set(batch.substeps)) > 1  # the batch really is split by stiffness
+    else:
+        assert set(batch.method) == {"etdab4"}
     for i, case in enumerate(cases):
         one = jl.simulate(case, opts)
         assert one.substeps[0] == batch.substeps[i]
@@ -299,8 +303,9 @@ def test_consistent_across_frequency_amplitude_and_cutoff(catalog):
     assert np.all(np.diff(qdd.rms_error()[:, 0]) > 0)
 
 
-def test_exponential_integrator_on_the_stiff_selection_loop(catalog):
-    """α = 100 (|λ| ≈ 3.5e4 1/s): ETDRK4 at one step per ms against Radau at rtol 1e-9.
+@pytest.mark.parametrize("method", ["etdrk4", "etdab4"])
+def test_exponential_integrator_on_the_stiff_selection_loop(catalog, method):
+    """α = 100 (|λ| ≈ 3.5e4 1/s): one step per ms against Radau at rtol 1e-9.
 
     The reference runs as a linear exosystem inside the exactly integrated part; without
     it (the reference as a frozen input) the heat was off by up to 0.6 %.
@@ -308,9 +313,9 @@ def test_exponential_integrator_on_the_stiff_selection_loop(catalog):
     from scipy.integrate import solve_ivp
 
     case = jl.thesis_case("sea", catalog=catalog, torque_alpha=100.0)
-    opts = jl.SimOptions(duration=1.0, steady_from=0.5, record=False)
+    opts = jl.SimOptions(duration=1.0, steady_from=0.5, record=False, method=method)
     res = jl.simulate(case, opts)
-    assert res.method[0] == "etdrk4" and res.substeps[0] == 1
+    assert res.method[0] == method and res.substeps[0] == 1
     system = jl.ClosedLoop(jl.pack([case]))
     with np.errstate(over="ignore"):  # scipy's numerical Jacobian probes huge steps
         sol = solve_ivp(
@@ -331,9 +336,64 @@ def test_exponential_integrator_on_the_stiff_selection_loop(catalog):
     assert res.rms_torque_error("steady")[0, 0] == pytest.approx(rms, rel=1e-5)
 
 
-def test_exponential_integrator_refuses_saturation(catalog):
+@pytest.mark.parametrize("method", ["etdrk4", "etdab4"])
+def test_exponential_integrator_refuses_saturation(catalog, method):
     case = jl.thesis_case("qdd", catalog=catalog, saturate=True)
     with pytest.raises(ValueError, match="cases\\[0\\] saturates"):
-        jl.simulate(case, jl.SimOptions(duration=0.1, steady_from=0.0, method="etdrk4"))
+        jl.simulate(case, jl.SimOptions(duration=0.1, steady_from=0.0, method=method))
     res = jl.simulate(case, jl.SimOptions(duration=0.1, steady_from=0.0, method="auto"))
     assert res.method[0] == "rk4"
+
+
+@pytest.mark.parametrize("order", [1, 2, 3, 4])
+def test_exponential_adams_weights_are_exact_for_polynomial_forcing(order):
+    """ẋ = λ x + t^m is integrated exactly by ETD-AB of order p for every m < p."""
+    from scipy.integrate import quad
+
+    from jointlab._integrate import adams_weights, phi_functions
+
+    lam, h = np.array([[[-30.0]]]), 0.05
+    phis = phi_functions(h * lam, order)
+    betas = adams_weights(phis[1:], order)
+    t_n = 1.0
+    for m in range(order):
+        past = [(t_n - j * h) ** m for j in range(order)]  # N_n, N_(n−1), …
+        step = h * sum(b[0, 0, 0] * v for b, v in zip(betas, past, strict=True))
+        # exact: x(t_n + h) − e^{λh} x(t_n) = ∫_0^h e^{λ(h−s)} (t_n + s)^m ds
+        exact = quad(lambda s, m=m: np.exp(lam[0, 0, 0] * (h - s)) * (t_n + s) ** m, 0, h)[0]
+        assert step == pytest.approx(exact, rel=1e-10, abs=1e-14)
+
+
+def test_exponential_adams_converges_at_fourth_order(catalog):
+    """Final link state of the QDD arm (nonlinear remainder: gravity) against RK4 at a
+    64 times finer step.  (Energies are trapezoidal, order 2, by design.)"""
+    case = jl.thesis_case("qdd", catalog=catalog)
+
+    def final(step, method="etdab4"):
+        opts = jl.SimOptions(
+            duration=0.5, steady_from=0.1, record=False, method=method, max_step=step
+        )
+        return jl.simulate(case, opts).final_state[0, :2]
+
+    ref = final(1e-3 / 64, "rk4")
+    errors = np.array([np.abs(final(1e-3 / n) - ref).max() for n in (1, 2, 4)])
+    orders = np.log2(errors[:-1] / errors[1:])
+    assert np.all(orders > 3.5), orders
+
+
+def test_nonlinear_rows_are_found_by_probing(catalog):
+    from jointlab._integrate import jacobian, nonlinear_rows
+
+    def rows(case, **kw):
+        system = jl.ClosedLoop(jl.pack([case]), **kw)
+        x0 = system.initial_state()
+        names = [k for k, sl in system.slices.items() for _ in range(sl.start, sl.stop)]
+        wide = jacobian(system, x0, relative_step=1.0)
+        return {names[i] for i in nonlinear_rows(system, x0, wide)}
+
+    sea = jl.thesis_case("sea", catalog=catalog)
+    assert rows(sea) == {"v"}  # gravity acts on the link acceleration only
+    assert rows(sea, locked_link=True) == set()  # the locked torque test is linear
+    # a reference offset is a constant input: it shows wherever the demand goes
+    offset = replace(sea, reference=jl.Sinusoid(1.0, 2.0, offset=0.3))
+    assert rows(offset, locked_link=True) == {"omega"}

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.polynomial import polynomial as P
 from scipy.linalg import expm
 
 from ._system import ClosedLoop
@@ -11,23 +15,57 @@ RK4_REAL_AXIS_LIMIT = 2.785
 """|λ h| at which classical RK4 loses stability on the negative real axis."""
 
 
-def rk4_step(system: ClosedLoop, t: float, x: np.ndarray, h: float) -> np.ndarray:
-    """One classical Runge–Kutta step of size h for the whole batch."""
+def rk4_step(
+    system: ClosedLoop, t: float, x: np.ndarray, h: float, k1: np.ndarray | None = None
+) -> np.ndarray:
+    """One classical Runge–Kutta step of size h for the whole batch (k1: f(t, x) if known)."""
     f = system.evaluate
-    k1 = f(t, x)
+    if k1 is None:
+        k1 = f(t, x)
     k2 = f(t + 0.5 * h, x + (0.5 * h) * k1)
     k3 = f(t + 0.5 * h, x + (0.5 * h) * k2)
     k4 = f(t + h, x + h * k3)
     return x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
 
 
-def jacobian(system: ClosedLoop, x: np.ndarray, t: float = 0.0) -> np.ndarray:
-    """Finite-difference Jacobian of the dynamic states, shape (batch, n, n)."""
+Signals = dict[str, np.ndarray]
+Step = tuple[np.ndarray, np.ndarray, Signals | None]
+"""What a stepper returns: the new state, the field f there, and its signals if asked."""
+
+
+def _end(system: ClosedLoop, t: float, x: np.ndarray, signals: bool) -> tuple:
+    if signals:
+        f, sig = system.evaluate(t, x, signals=True)
+        return f, sig
+    return system.evaluate(t, x), None
+
+
+class ClassicalRK4:
+    """Classical RK4 behind the stepper interface: ``step(t, x, f, signals)`` with f the
+    field at (t, x), reused as the first stage (the previous step's last evaluation)."""
+
+    def __init__(self, system: ClosedLoop, h: float) -> None:
+        self.system = system
+        self.h = h
+
+    def step(self, t: float, x: np.ndarray, f: np.ndarray, signals: bool = False) -> Step:
+        out = rk4_step(self.system, t, x, self.h, f)
+        return out, *_end(self.system, t + self.h, out, signals)
+
+
+def jacobian(
+    system: ClosedLoop, x: np.ndarray, t: float = 0.0, relative_step: float = 1e-7
+) -> np.ndarray:
+    """Finite-difference Jacobian of the dynamic states, shape (batch, n, n).
+
+    The step is `relative_step` · max(1, |x_j|).  A wide step (1) is exact, to rounding,
+    on the rows whose rate is linear in the state; the default suits the others.
+    """
     n = system.n_dynamic
     f0 = system.evaluate(t, x)[:, :n]
     out = np.empty((x.shape[0], n, n))
     for j in range(n):
-        eps = 1e-7 * np.maximum(1.0, np.abs(x[:, j]))
+        eps = relative_step * np.maximum(1.0, np.abs(x[:, j]))
         xp = x.copy()
         xp[:, j] += eps
         out[:, :, j] = (system.evaluate(t, xp)[:, :n] - f0) / eps[:, None]
@@ -65,21 +103,75 @@ def substeps(fastest: np.ndarray, output_step: float, factor: float, max_step: f
     return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64)
 
 
-def phi_functions(matrix: np.ndarray) -> tuple[np.ndarray, ...]:
-    """e^Z, φ1(Z), φ2(Z), φ3(Z) of a batch of matrices Z, shape (batch, n, n).
+def phi_functions(
+    matrix: np.ndarray, order: int = 3, columns: np.ndarray | None = None
+) -> tuple[np.ndarray, ...]:
+    """e^Z, φ1(Z) B, …, φ_order(Z) B of a batch of matrices Z, shape (batch, n, n).
 
     φ_k(Z) = Σ_j Z^j / (j + k)!, read off one matrix exponential of the block matrix
-    [[Z, I, 0, 0], [0, 0, I, 0], [0, 0, 0, I], [0, 0, 0, 0]] (Saad 1992), which is
-    well defined for singular Z.
+    [[Z, B, 0, …], [0, 0, I, …], …, [0, …, 0]] (Saad 1992), which is well defined for
+    singular Z.  B = I[:, columns] (all columns by default): the φ-functions are then
+    needed only on those columns, and the block has n + order·len(columns) rows.
     """
     batch, n, _ = matrix.shape
-    block = np.zeros((batch, 4 * n, 4 * n))
+    cols = np.arange(n) if columns is None else np.asarray(columns, dtype=int)
+    r = len(cols)
+    size = n + order * r
+    block = np.zeros((batch, size, size))
     block[:, :n, :n] = matrix
-    eye = np.eye(n)
-    for k in range(3):
-        block[:, k * n : (k + 1) * n, (k + 1) * n : (k + 2) * n] = eye
+    block[:, cols, n + np.arange(r)] = 1.0
+    for k in range(1, order):
+        rows = n + (k - 1) * r + np.arange(r)
+        block[:, rows, rows + r] = 1.0
     top = expm(block)[:, :n, :]
-    return tuple(top[:, :, k * n : (k + 1) * n] for k in range(4))
+    return (top[:, :, :n], *(top[:, :, n + k * r : n + (k + 1) * r] for k in range(order)))
+
+
+NONLINEAR_TOLERANCE = 1e-12
+"""A row of N = f − L x is linear when, at every probe state, N is below this times the
+size of that row's terms (|f| + Σ|L x|), L being a wide-step Jacobian: rounding."""
+
+
+def nonlinear_rows(system: ClosedLoop, x0: np.ndarray, linear: np.ndarray) -> np.ndarray:
+    """Dynamic states whose rate has a remainder N = f − L x, over the whole batch.
+
+    `linear` should be a wide-step Jacobian (``relative_step=1``), exact on linear rows.
+    Probed at x0 and at three seeded random states around it (scale max(1, |x0|)); a
+    row is linear where N is rounding noise at every probe.  Gravity, the mass matrix's
+    dependence on q and constant inputs (a reference offset, the weight at q = 0) all
+    show at such probes.
+    """
+    n = system.n_dynamic
+    rng = np.random.default_rng(0)
+    scale = np.maximum(1.0, np.abs(x0[:, :n]))
+    keep = np.zeros(n, dtype=bool)
+    for k in range(4):
+        x = x0.copy()
+        if k:
+            x[:, :n] += scale * rng.uniform(-1.0, 1.0, size=scale.shape)
+        with np.errstate(all="ignore"):
+            f = system.evaluate(0.0, x, dynamics_only=True)
+            lx = linear * x[:, None, :n]
+            size = np.abs(f) + np.abs(lx).sum(axis=2)
+            remainder = np.abs(f - lx.sum(axis=2))
+        keep |= ~(remainder <= NONLINEAR_TOLERANCE * size).all(axis=0)
+    return np.flatnonzero(keep)
+
+
+def adams_weights(phis: Sequence[np.ndarray], order: int) -> list[np.ndarray]:
+    """β_0 … β_{p−1} of the exponential Adams–Bashforth step of order p = `order`.
+
+    x_{n+1} = e^{hL} x_n + h Σ_j β_j N_{n−j} integrates ẋ = L x + N exactly for L and
+    for the polynomial through N_n … N_{n−p+1} (Cox & Matthews 2002; Hochbruck &
+    Ostermann 2010, Sec. 2.5).  With τ = s/h, the backward-difference form has
+    N(t_n + s) ≈ Σ_k c_k(τ) ∇^k N_n, c_k(τ) = τ(τ+1)…(τ+k−1)/k!, and
+    ∫₀¹ e^{(1−τ)hL} τ^m dτ = m! φ_{m+1}(hL).  `phis` holds φ_1 … φ_p.
+    """
+    g = []
+    for k in range(order):
+        c = P.polyfromroots(-np.arange(k)) / math.factorial(k)  # c_k, lowest power first
+        g.append(sum(c[m] * math.factorial(m) * phis[m] for m in range(k + 1)))
+    return [sum((-1) ** j * math.comb(k, j) * g[k] for k in range(j, order)) for j in range(order)]
 
 
 class ExponentialRK4:
@@ -119,13 +211,6 @@ class ExponentialRK4:
         self.full = np.concatenate(
             [e, h * (p1 - 3 * p2 + 4 * p3), 2 * h * (p2 - 2 * p3), h * (4 * p3 - p2)], axis=2
         )
-        self._cache: tuple[float, np.ndarray, np.ndarray] | None = None
-
-    def _field(self, t: float, x: np.ndarray) -> np.ndarray:
-        cache = self._cache
-        if cache is not None and cache[0] == t and cache[1] is x:
-            return cache[2]
-        return self.system.evaluate(t, x)
 
     @staticmethod
     def _stage(matrix: np.ndarray, *parts: np.ndarray) -> np.ndarray:
@@ -135,11 +220,10 @@ class ExponentialRK4:
         f = self.system.evaluate(t, x, dynamics_only=True)
         return f - np.einsum("bij,bj->bi", self.linear, x[:, : self.n])
 
-    def step(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Advance the batch from t to t + h."""
+    def step(self, t: float, x: np.ndarray, fu: np.ndarray, signals: bool = False) -> Step:
+        """Advance the batch from t to t + h; `fu` is the field at (t, x)."""
         n, h = self.n, self.h
         xd = x[:, :n]
-        fu = self._field(t, x)
         nu = fu[:, :n] - np.einsum("bij,bj->bi", self.linear, xd)
         a = x.copy()
         a[:, :n] = self._stage(self.half, xd, nu)
@@ -152,7 +236,66 @@ class ExponentialRK4:
         nc = self._remainder(t + h, c)
         out = x.copy()
         out[:, :n] = self._stage(self.full, xd, nu, na + nb, nc)
-        f_out = self.system.evaluate(t + h, out)
+        # the accumulators' rates do not depend on the accumulators: f is right at `out`
+        f_out, sig = _end(self.system, t + h, out, signals)
         out[:, n:] = x[:, n:] + (0.5 * h) * (fu[:, n:] + f_out[:, n:])
-        self._cache = (t + h, out, f_out)
-        return out
+        return out, f_out, sig
+
+
+class ExponentialAdams:
+    """Exponential Adams–Bashforth of order p for ẋ = L x + N(t, x), batched, fixed step.
+
+    Like :class:`ExponentialRK4`, the stiff linear part L (the Jacobian at the initial
+    state) is integrated exactly; the slow remainder N = f − L x is the polynomial
+    through its last p values (:func:`adams_weights`).  One field evaluation per step,
+    which the caller needs anyway for the recorded signals: the cost of a step is that
+    evaluation and one batched mat-vec.  The first p − 1 steps use the orders 1 … p − 1,
+    which share the same φ-functions.  Accumulators use the trapezoidal rule on the end
+    points, as in ETDRK4.  Not for saturating motors (see ExponentialRK4).
+    """
+
+    def __init__(
+        self,
+        system: ClosedLoop,
+        x0: np.ndarray,
+        h: float,
+        linear: np.ndarray | None = None,
+        order: int = 4,
+    ) -> None:
+        if order < 1:
+            raise ValueError(f"order must be >= 1, got {order}")
+        self.system = system
+        self.h = h
+        self.order = order
+        self.n = system.n_dynamic
+        linear = jacobian(system, x0) if linear is None else linear
+        # N lives on a few rows only (for the arm: the link acceleration).  The others
+        # are linear: their N is dropped, so their L must be exact, which a wide
+        # difference step is; the nonlinear rows keep the local linearisation.
+        with np.errstate(all="ignore"):
+            wide = jacobian(system, x0, relative_step=1.0)
+        self.rows = nonlinear_rows(system, x0, wide)
+        self.linear = wide.copy()
+        self.linear[:, self.rows, :] = linear[:, self.rows, :]
+        self.linear_rows = self.linear[:, self.rows, :]
+        phis = phi_functions(h * self.linear, order, self.rows)
+        # one stacked matrix per order: x⁺ = [E hβ0 … hβ(k−1)] [x; N_n; …; N_(n−k+1)]
+        self.matrices = [
+            np.concatenate([phis[0], *(h * b for b in adams_weights(phis[1:], k))], axis=2)
+            for k in range(1, order + 1)
+        ]
+        self.history: list[np.ndarray] = []
+
+    def step(self, t: float, x: np.ndarray, f: np.ndarray, signals: bool = False) -> Step:
+        """Advance the batch from t to t + h; `f` is the field at (t, x)."""
+        n, h = self.n, self.h
+        xd = x[:, :n]
+        remainder = f[:, self.rows] - np.einsum("bij,bj->bi", self.linear_rows, xd)
+        self.history.insert(0, remainder)
+        del self.history[self.order :]
+        matrix = self.matrices[len(self.history) - 1]
+        out = x.copy()
+        out[:, :n] = np.einsum("bij,bj->bi", matrix, np.concatenate([xd, *self.history], axis=1))
+        f_out, sig = _end(self.system, t + h, out, signals)
+        out[:, n:] = x[:, n:] + (0.5 * h) * (f[:, n:] + f_out[:, n:])
+        return out, f_out, sig

@@ -2,24 +2,33 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
-from ._integrate import ExponentialRK4, fastest_pole, linearise, rk4_step, substeps
+from ._integrate import (
+    ClassicalRK4,
+    ExponentialAdams,
+    ExponentialRK4,
+    fastest_pole,
+    linearise,
+    substeps,
+)
+from ._parallel import map_chunks
 from ._results import BatchResult
-from ._system import Case, ClosedLoop, Demand, pack
+from ._system import Case, ClosedLoop, Demand, check_structure, pack
 
-Method = Literal["auto", "rk4", "etdrk4"]
-"""Integrator: classical RK4 with a step from the fastest pole, the exponential ETDRK4
-(stiff linear part exact), or "auto": ETDRK4 where RK4 would need 4 or more substeps per
-output sample, no motor saturates and the reference is a generator (a sinusoid), RK4
-elsewhere."""
+Method = Literal["auto", "rk4", "etdrk4", "etdab4"]
+"""Integrator: classical RK4 with a step from the fastest pole; the exponential ETDRK4
+or the exponential Adams–Bashforth ETDAB4 (stiff linear part exact, one step per output
+sample; ETDAB4 costs one field evaluation a step, ETDRK4 four); or "auto": ETDAB4 where
+no motor saturates and the reference is a generator (a sinusoid), RK4 elsewhere."""
 
-ETD_THRESHOLD = 4
-"""RK4 substeps per output sample from which "auto" switches to ETDRK4."""
+EXPONENTIAL = ("etdrk4", "etdab4")
 
 DIVERGENCE_LIMIT = 1e8
 """A dynamic state beyond this magnitude (rad, rad/s, N·m) counts as diverged."""
@@ -50,8 +59,8 @@ class SimOptions:
         RK4 step h = factor / |λ|max of the linearised closed loop (stability limit 2.785).
     max_step : float or None
         Upper bound on the integrator step (ETDRK4 otherwise steps once per sample). [s]
-    method : {"auto", "rk4", "etdrk4"}
-        Integrator (see :data:`Method`); ETDRK4 refuses saturating motors.
+    method : {"auto", "rk4", "etdrk4", "etdab4"}
+        Integrator (see :data:`Method`); the exponential ones refuse saturating motors.
     record : bool
         Keep the time series (else only streamed metrics: memory independent of duration).
     """
@@ -96,17 +105,28 @@ class SimOptions:
         return int(round(self.steady_from / self.output_step))
 
 
+CHUNK_SIZE = 4096
+"""Candidates integrated together at most: the working memory of a sweep is bounded by
+this, whatever the number of candidates (only their metrics are kept)."""
+
+
 def simulate(
     cases: Case | Sequence[Case],
     options: SimOptions | None = None,
     progress: Callable[[float], None] | None = None,
+    *,
+    chunk_size: int = CHUNK_SIZE,
+    executor: Executor | None = None,
 ) -> BatchResult:
     """Simulate a batch of cases of one structure at once.
 
-    Candidates are grouped by stiffness (the RK4 step follows each one's fastest
-    closed-loop pole), integrated together, and returned in the order given.  A candidate
-    whose state stops being finite is marked ``status="diverged"`` with a message; the
-    others are unaffected.
+    The cases are cut into chunks of at most `chunk_size`, run one after the other, or
+    on `executor` (any ``concurrent.futures.Executor``: a process pool, or a Dask
+    cluster's ``client.get_executor()``).  Within a chunk, candidates are grouped by
+    stiffness (the RK4 step follows each one's fastest closed-loop pole) and integrated
+    together.  Results come back in the order given and do not depend on where a chunk
+    ran.  A candidate whose state stops being finite is marked ``status="diverged"``
+    with a message; the others are unaffected.
 
     Parameters
     ----------
@@ -115,7 +135,11 @@ def simulate(
     options : SimOptions, optional
         Timing and scenario; the thesis's 1-DOF settings by default.
     progress : callable, optional
-        Called with the fraction of work done, in [0, 1], about a hundred times.
+        Called with the fraction of work done, in [0, 1].
+    chunk_size : int
+        Candidates per chunk (bounds the working memory).
+    executor : concurrent.futures.Executor, optional
+        Where chunks run; in this process, one after the other, by default.
 
     Returns
     -------
@@ -126,6 +150,33 @@ def simulate(
         cases = [cases]
     cases = list(cases)
     options = options or SimOptions()
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    check_structure(cases)
+    if options.method in EXPONENTIAL:
+        for i, case in enumerate(cases):
+            if any(j.controller.saturate for j in case.joints):
+                raise ValueError(
+                    f"cases[{i}] saturates its motors; {options.method.upper()} cannot "
+                    "follow a saturated stiff loop: use method='rk4' or 'auto'"
+                )
+    chunks = [cases[i : i + chunk_size] for i in range(0, len(cases), chunk_size)]
+    if len(chunks) == 1 and executor is None:
+        part = simulate_chunk(chunks[0], options, progress)
+    else:
+        part = _Collector.concatenate(
+            map_chunks(simulate_chunk, chunks, options, executor=executor, progress=progress)
+        )
+    if progress is not None:
+        progress(1.0)
+    return part.result(cases)
+
+
+def simulate_chunk(
+    cases: Sequence[Case], options: SimOptions, progress: Callable[[float], None] | None = None
+) -> _Collector:
+    """Integrate one chunk; its metrics (a picklable collector) for :func:`simulate`."""
+    cases = list(cases)
     params = pack(cases)
     system = ClosedLoop(params, options.demand, options.locked_link, options.locked_joints)
     x0 = system.initial_state(options.initial_angle)
@@ -134,31 +185,31 @@ def simulate(
         fastest_pole(linear), options.output_step, options.stability_factor, options.max_step
     )
     saturating = np.array([any(j.controller.saturate for j in c.joints) for c in cases])
-    if options.method == "etdrk4" and saturating.any():
-        first = int(np.flatnonzero(saturating)[0])
-        raise ValueError(
-            f"cases[{first}] saturates its motors; ETDRK4 cannot follow a saturated stiff "
-            "loop: use method='rk4' or 'auto'"
-        )
-    # ETDRK4 wants every input inside its exact linear part: a reference generator
+    # exponential integrators want every input inside their exact linear part: a
+    # reference generator
     generated = params.reference.n_states > 0
-    exponential = ~saturating & (
-        (options.method == "etdrk4")
-        | ((options.method == "auto") & generated & (rk4_substeps >= ETD_THRESHOLD))
-    )
+    if options.method in EXPONENTIAL:
+        chosen = np.full(len(cases), options.method)
+    elif options.method == "auto" and generated:
+        chosen = np.where(saturating, "rk4", "etdab4")
+    else:
+        chosen = np.full(len(cases), "rk4")
     etd_substeps = 1
     if options.max_step is not None:
         etd_substeps = int(substeps(np.zeros(1), options.output_step, 1.0, options.max_step)[0])
-    nsub = np.where(exponential, etd_substeps, rk4_substeps)
+    nsub = np.where(chosen == "rk4", rk4_substeps, etd_substeps)
     collector = _Collector(system, options, len(cases))
+    collector.substeps = nsub
+    collector.methods = chosen
     groups = [
-        (etd, int(n), np.flatnonzero((nsub == n) & (exponential == etd)))
-        for etd in (False, True)
-        for n in np.unique(nsub[exponential == etd])
+        (str(method), int(n), np.flatnonzero((nsub == n) & (chosen == method)))
+        for method in np.unique(chosen)
+        for n in np.unique(nsub[chosen == method])
     ]
-    work = np.array([len(index) * (4 * n + 1) for _, n, index in groups], dtype=float)
+    cost = {"rk4": 4, "etdrk4": 4, "etdab4": 1}  # field evaluations per substep
+    work = np.array([len(i) * (cost[m] * n + 1) for m, n, i in groups], dtype=float)
     done = np.concatenate([[0.0], np.cumsum(work)]) / work.sum()
-    for g, (etd, n, index) in enumerate(groups):
+    for g, (method, n, index) in enumerate(groups):
         report = None
         if progress is not None:
 
@@ -171,42 +222,41 @@ def simulate(
             options.locked_link,
             options.locked_joints,
         )
-        _run(group, x0[index], linear[index], n, etd, options, collector, index, report)
-    if progress is not None:
-        progress(1.0)
-    methods = np.where(exponential, "etdrk4", "rk4")
-    return collector.result(cases, nsub, methods)
+        _run(group, x0[index], linear[index], n, method, options, collector, index, report)
+    return collector
 
 
-def _run(system, x, linear, nsub, exponential, options, collector, index, report=None):
+def _run(system, x, linear, nsub, method, options, collector, index, report=None):
     dt = options.output_step
     h = dt / nsub
     dead = np.zeros(x.shape[0], dtype=bool)
     every = max(1, options.n_samples // 100)
-    if exponential:
-        etd = ExponentialRK4(system, x, h, linear)
-
-        def step(t, x):
-            return etd.step(t, x)
+    stepper: ClassicalRK4 | ExponentialAdams | ExponentialRK4
+    if method == "etdrk4":
+        stepper = ExponentialRK4(system, x, h, linear)
+    elif method == "etdab4":
+        stepper = ExponentialAdams(system, x, h, linear)
     else:
-
-        def step(t, x):
-            return rk4_step(system, t, x, h)
-
+        stepper = ClassicalRK4(system, h)
     with np.errstate(all="ignore"):
+        f, sig = system.evaluate(0.0, x, signals=True)
         for i in range(options.n_samples):
             t = i * dt
             if i > 0:
                 for j in range(nsub):
-                    x = step(t - dt + j * h, x)
-                bad = ~np.isfinite(x).all(axis=1)
-                bad |= (np.abs(x[:, : system.n_dynamic]) > DIVERGENCE_LIMIT).any(axis=1)
+                    x, f, got = stepper.step(t - dt + j * h, x, f, signals=j == nsub - 1)
+                sig = got if got is not None else sig
+                # one pass: NaN and inf fail the comparison too (accumulators follow the
+                # dynamic states)
+                bad = ~(np.abs(x[:, : system.n_dynamic]) <= DIVERGENCE_LIMIT).all(axis=1)
                 new = bad & ~dead
                 if new.any():
                     collector.diverged(index[new], t)
                     dead |= new
-                x[dead] = 0.0
-            collector.sample(system, index, i, t, x)
+                if dead.any():
+                    x[dead] = 0.0
+                    f, sig = system.evaluate(t, x, signals=True)
+            collector.sample(index, i, t, x, sig)
             if report is not None and i % every == 0:
                 report(i / options.n_samples)
 
@@ -227,6 +277,20 @@ class _Collector:
         self.status = np.array(["ok"] * batch, dtype=object)
         self.message = np.array([""] * batch, dtype=object)
         self.series: dict[str, np.ndarray] = {}
+        self.substeps = np.zeros(batch, dtype=np.int64)
+        self.methods = np.full(batch, "rk4")
+
+    @staticmethod
+    def concatenate(parts: Sequence[_Collector]) -> _Collector:
+        """The collectors of consecutive chunks as one."""
+        out = copy.copy(parts[0])
+        for name, value in vars(parts[0]).items():
+            if isinstance(value, np.ndarray):
+                setattr(out, name, np.concatenate([getattr(p, name) for p in parts]))
+        out.series = {
+            key: np.concatenate([p.series[key] for p in parts]) for key in parts[0].series
+        }
+        return out
 
     def diverged(self, index: np.ndarray, t: float) -> None:
         for i in index:
@@ -235,7 +299,8 @@ class _Collector:
                 f"diverged at t = {t:.4g} s: state not finite or beyond {DIVERGENCE_LIMIT:g}"
             )
 
-    def sample(self, system: ClosedLoop, index: np.ndarray, i: int, t: float, x) -> None:
+    def sample(self, index: np.ndarray, i: int, t: float, x, sig: dict) -> None:
+        """Take sample i (at time t) of the group `index`: state x, its signals `sig`."""
         opts = self.options
         acc = x[:, self.n_dynamic :]
         if i == opts.steady_index:
@@ -245,7 +310,6 @@ class _Collector:
             self.final_state[index] = x
         if not (opts.record or i >= opts.steady_index):
             return
-        _, sig = system.evaluate(t, x, signals=True)
         if i >= opts.steady_index:
             self.peak_torque[index] = np.maximum(
                 self.peak_torque[index], np.abs(sig["motor_torque"])
@@ -258,5 +322,5 @@ class _Collector:
                     self.series[name] = np.zeros(shape)
                 self.series[name][index, i] = value
 
-    def result(self, cases, nsub, methods) -> BatchResult:
-        return BatchResult.collect(self, cases, nsub, methods)
+    def result(self, cases) -> BatchResult:
+        return BatchResult.collect(self, cases, self.substeps, self.methods)

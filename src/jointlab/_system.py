@@ -196,8 +196,9 @@ class Params:
         return replace(self, rigid=free(self.rigid), elastic=free(self.elastic))
 
 
-def pack(cases: Sequence[Case]) -> Params:
-    """Pack cases of one structure (same actuator kind, robot type and loop form)."""
+def check_structure(cases: Sequence[Case]) -> None:
+    """Raise ValueError, naming the case, unless all cases share one structure: robot
+    type, actuator kinds, torque-loop derivative form and reference type."""
     if not cases:
         raise ValueError("cases is empty")
     first = cases[0]
@@ -218,6 +219,13 @@ def pack(cases: Sequence[Case]) -> Params:
             raise ValueError(f"cases[{i}] uses another torque-loop derivative form than cases[0]")
         if type(case.reference) is not type(first.reference):
             raise ValueError(f"cases[{i}].reference is not of the type of cases[0].reference")
+
+
+def pack(cases: Sequence[Case]) -> Params:
+    """Pack cases of one structure (same actuator kind, robot type and loop form)."""
+    check_structure(cases)
+    first = cases[0]
+    derivative = {j.controller.torque.derivative for j in first.joints if j.controller.torque}
     nj = first.robot.n_joints
     joints = [case.joints for case in cases]
 
