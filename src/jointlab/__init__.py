@@ -24,6 +24,19 @@ from ._catalog import (
     thesis_catalog,
 )
 from ._chain import PlanarChain, leg_position_gains, thesis_leg
+from ._codesign import (
+    CODESIGN_OBJECTIVES,
+    CODESIGN_WEIGHTS,
+    THESIS_DESIGN,
+    CodesignConfig,
+    CodesignResult,
+    Levels,
+    codesign,
+    codesign_case,
+    codesign_exhaustive,
+    pareto_mask,
+    scalarise,
+)
 from ._components import (
     Gearhead,
     Motor,
@@ -44,7 +57,13 @@ from ._control import (
     position_gains,
     torque_gains,
 )
-from ._errors import CatalogError, InfeasibleDesignError, JointlabError, UnknownComponentError
+from ._errors import (
+    CatalogError,
+    ConfigError,
+    InfeasibleDesignError,
+    JointlabError,
+    UnknownComponentError,
+)
 from ._experiments import compare_arm
 from ._leg import (
     LEG_ALPHAS,
@@ -56,6 +75,22 @@ from ._leg import (
     simulate_leg,
     squat_profile,
     tune_leg,
+)
+from ._leg_selection import (
+    LEG_MASS_LIMIT,
+    LEG_SELECTION_COSTS,
+    LEG_SELECTION_CUTOFFS,
+    LEG_SELECTION_WEIGHTS,
+    JointDesign,
+    JointLoad,
+    LegSelection,
+    joint_loads,
+    leg_bandwidths,
+    per_joint_leg_case,
+    screen_joint,
+    select_leg,
+    thesis_joint_design,
+    thesis_leg_candidates,
 )
 from ._metrics import moving_average, phase_lag
 from ._periodic import PeriodicResult, simulate_periods
@@ -137,7 +172,15 @@ __all__ = [
     "chirp_tracking",
     "ChirpResult",
     "ClosedLoop",
+    "codesign",
+    "codesign_case",
+    "codesign_exhaustive",
+    "CODESIGN_OBJECTIVES",
+    "CODESIGN_WEIGHTS",
+    "CodesignConfig",
+    "CodesignResult",
     "compare_arm",
+    "ConfigError",
     "copper_loss_power",
     "CUTOFF_HZ",
     "cutoff_sweep",
@@ -157,9 +200,24 @@ __all__ = [
     "LEG_ALPHAS",
     "leg_case",
     "LEG_CUTOFFS",
+    "LEG_MASS_LIMIT",
+    "LEG_SELECTION_COSTS",
+    "LEG_SELECTION_CUTOFFS",
+    "LEG_SELECTION_WEIGHTS",
+    "JointDesign",
+    "JointLoad",
+    "LegSelection",
+    "joint_loads",
+    "leg_bandwidths",
+    "per_joint_leg_case",
+    "screen_joint",
+    "select_leg",
+    "thesis_joint_design",
+    "thesis_leg_candidates",
     "leg_position_gains",
     "leg_summary",
     "leg_trajectory",
+    "Levels",
     "load_catalog",
     "load_gearheads",
     "load_motors",
@@ -176,6 +234,7 @@ __all__ = [
     "Normalisation",
     "normalise",
     "pack",
+    "pareto_mask",
     "PeriodicResult",
     "phase_lag",
     "PlanarChain",
@@ -190,6 +249,7 @@ __all__ = [
     "Redundant",
     "redundant_joint",
     "reproduce",
+    "scalarise",
     "sea_cases",
     "SEA_COSTS",
     "sea_torque_loop_tf",
@@ -213,6 +273,7 @@ __all__ = [
     "thesis_actuator",
     "thesis_case",
     "thesis_catalog",
+    "THESIS_DESIGN",
     "THESIS_ENERGY_4_5_S",
     "THESIS_GAINS",
     "thesis_joint",

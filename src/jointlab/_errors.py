@@ -32,3 +32,14 @@ class UnknownComponentError(JointlabError, KeyError):
 
 class InfeasibleDesignError(JointlabError, ValueError):
     """A design breaks a limit that the caller asked to enforce."""
+
+
+class ConfigError(JointlabError, ValueError):
+    """A configuration file is malformed; the message names the file and the key."""
+
+    def __init__(self, path: str, key: str | None, problem: str) -> None:
+        self.path = path
+        self.key = key
+        self.problem = problem
+        where = str(path) if key is None else f"{path}, key '{key}'"
+        super().__init__(f"{where}: {problem}")

@@ -55,6 +55,20 @@ def _finite(text: str) -> float:
     return value
 
 
+def _count(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return value
+
+
+def _count_positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
 def _add_motion_options(p: argparse.ArgumentParser) -> None:
     """The thesis's motion test: q* = A sin 2πft over [0, duration], steady window."""
     p.add_argument("--freq", type=_non_negative, default=2.0, help="reference frequency [Hz]")
@@ -508,6 +522,87 @@ def _select_sea(args) -> int:
     return 0 if result.chosen is not None else 1
 
 
+def _parse_leg_cutoffs(text: str):
+    """'0.5,1,2' (one set for every joint) or 'A/B/C' (a set per joint: ankle/knee/hip)."""
+    sets = [_float_list(part, "--cutoffs") for part in text.split("/")]
+    if len(sets) == 1:
+        return sets[0]
+    if len(sets) != 3:
+        raise ValueError(
+            f"--cutoffs takes one set or 3 sets separated by '/' (ankle/knee/hip), got "
+            f"{len(sets)} sets in {text!r}"
+        )
+    return sets
+
+
+def _mass_limit(text: str) -> float | None:
+    if text.strip().lower() == "none":
+        return None
+    value = _float_list(text, "--mass-limit")
+    if len(value) != 1:
+        raise ValueError(f"--mass-limit takes one number [kg] or 'none', got {text!r}")
+    return value[0]
+
+
+def _select_leg(args) -> int:
+    from ._leg import squat_profile
+    from ._leg_selection import LEG_SELECTION_WEIGHTS, select_leg
+
+    cutoffs = _parse_leg_cutoffs(args.cutoffs)
+    weights = _parse_weights(args.weights)
+    validate_weights(weights, len(LEG_SELECTION_WEIGHTS), "--weights")
+    result = select_leg(
+        profile=squat_profile(args.speed),
+        cutoffs=cutoffs,
+        weights=weights,
+        mass_limit=_mass_limit(args.mass_limit),
+    )
+    data = result.to_dict() | {"speed": args.speed}
+    table = result.to_pandas()
+    if args.out:
+        from .plotting import save_figure
+
+        texts = {  # everything is computed before the first file is written
+            "leg_selection.json": json.dumps(data, indent=2),
+            "leg_comparison.csv": table.to_csv(index=False),
+        }
+        for joint, ranking in result.rankings.items():
+            texts[f"ranking_{joint}.csv"] = ranking.head(200).to_csv(index=False)
+        figure = result.plot() if result.batch is not None else None
+        args.out.mkdir(parents=True, exist_ok=True)
+        for name, text in texts.items():
+            atomic_write_text(args.out / name, text)
+        if figure is not None:
+            save_figure(figure, args.out / "leg_selection.png")
+    ok = result.designs is not None and data["feasible"].get("per_joint", False)
+    if args.json:
+        print(json.dumps(data, indent=2))
+        return 0 if ok else 1
+    print(
+        f"per-joint selection for the leg, squat speed {args.speed} "
+        f"({result.profile.duration:g} s); weights {', '.join(f'{w:g}' for w in result.weights)}"
+        f"; mass limit {result.mass_limit if result.mass_limit is not None else 'none'} kg"
+    )
+    for entry in data["joints"]:
+        c = entry["chosen"]
+        count = f"{entry['feasible_candidates']} of {entry['candidates']}"
+        print(f"{entry['joint']}: {count} candidates feasible")
+        if c is not None:
+            print(
+                f"  QDD {c['qdd_motor_name']} + {c['qdd_gearhead_name']}; SEA "
+                f"{c['sea_motor_name']} + {c['sea_gearhead_name']} + {c['stiffness_Nm_rad']:g}"
+                f" N·m/rad; cutoff {c['cutoff_Hz']:g} Hz; {c['mass_kg']:.3f} kg (rank "
+                f"{c['rank']})"
+            )
+    if result.designs is None:
+        print(f"\nnothing chosen: {result.reason}")
+    print()
+    print(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    t = result.timing_s
+    print(f"\nscreen {t['screen']:.1f} s, simulation {t['simulate']:.1f} s")
+    return 0 if ok else 1
+
+
 def _parse_alphas(text: str) -> list[float]:
     try:
         if ":" in text:
@@ -789,6 +884,74 @@ def _map(args) -> int:
     return 0
 
 
+def _codesign(args) -> int:
+    from ._codesign import CodesignConfig, codesign
+
+    if args.plot and not args.plot.parent.is_dir():
+        raise FileNotFoundError(f"--plot {args.plot}: folder does not exist")
+    overrides = {
+        key: getattr(args, key)
+        for key in ("family", "maxiter", "popsize", "seed")
+        if getattr(args, key) is not None
+    }
+    if args.config:
+        config = CodesignConfig.from_toml(args.config, **overrides)
+    else:
+        config = CodesignConfig(**overrides)
+    with _progress(args, f"co-design ({config.family})") as progress:
+        result = codesign(config, progress=progress)
+    summary = result.to_dict()
+    if args.out or args.plot:
+        from .plotting import plot_codesign_front, save_figure
+
+        targets = [args.out / "front.png"] if args.out else []
+        targets += [args.plot] if args.plot else []
+        figures = [plot_codesign_front(result) for _ in targets]  # drawn before any write
+        if args.out:
+            args.out.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(args.out / "front.csv", result.front.to_csv(index=False))
+            atomic_write_text(args.out / "archive.csv", result.archive.to_csv(index=False))
+            atomic_write_text(args.out / "codesign.json", json.dumps(summary, indent=2))
+        for figure, path in zip(figures, targets, strict=True):
+            save_figure(figure, path)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print_codesign(result)
+    return 0 if len(result.front) else 1
+
+
+def _print_codesign(result) -> None:
+    c = result.config
+    print(
+        f"co-design of the {c.family} joint: {result.evaluations} evaluations, "
+        f"{len(result.archive)} designs simulated ({int(result.archive['feasible'].sum())} "
+        f"feasible), {len(c.weights)} DE runs, {result.runtime_s:.1f} s"
+    )
+    print(
+        f"task: {c.frequency_hz:g} Hz, {c.amplitude:.4g} rad, load {c.load_mass:g} kg, "
+        f"{c.duration:g} s (steady from {c.steady_from:g} s)"
+    )
+    columns = [
+        *(f"{v}_id" if f"{v}_id" in result.front else v for v in c.variables()),
+        "energy_J",
+        "rms_error_rad",
+        "mass_kg",
+        "dominates_thesis",
+    ]
+    thesis = {k: result.thesis.get(k) for k in columns if k != "dominates_thesis"}
+    print(
+        "thesis design: "
+        + ", ".join(
+            f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in thesis.items()
+        )
+    )
+    print(f"front ({len(result.front)} designs, lowest energy first):")
+    if len(result.front):
+        print(result.front[columns].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    print(result.dominance)
+
+
 def _simulate_leg(args) -> int:
     from ._leg import (
         THESIS_TABLE_6_2,
@@ -1002,6 +1165,34 @@ def build_parser() -> argparse.ArgumentParser:
         help="α of the torque loop during selection",
     )
     sea.set_defaults(handler=_select_sea)
+    sleg = kinds.add_parser(
+        "leg", help="QDD, SEA and cutoff per joint of the 3-DOF leg (Sec. 7.3, future work)"
+    )
+    sleg.add_argument(
+        "--speed",
+        choices=("all", "low", "medium", "high"),
+        default="all",
+        help="the three-speed squat (13.5 s) or one speed's 4.5-s cycle",
+    )
+    sleg.add_argument(
+        "--cutoffs",
+        default="0.5,1,2,3,5",
+        help="candidate cutoffs [Hz] for every joint, or ankle/knee/hip sets like 1/1/3",
+    )
+    sleg.add_argument(
+        "--weights",
+        default="0.3,0.2,0.5,0",
+        help="weights of E1 reflected inertia, E2 friction, E3 heat, E4 mass",
+    )
+    sleg.add_argument(
+        "--mass-limit",
+        default="0.988",
+        metavar="KG|none",
+        help="heavier QDD+SEA actuators are infeasible (default the DD's 0.988 kg)",
+    )
+    sleg.add_argument("--out", type=Path, metavar="DIR", help="write tables and a figure")
+    sleg.add_argument("--json", action="store_true", help="print one JSON object")
+    sleg.set_defaults(handler=_select_leg)
 
     tune = commands.add_parser("tune", help="α sweeps for gain tuning (Sec. 3.1, 3.2)")
     loops = tune.add_subparsers(dest="loop", required=True)
@@ -1096,6 +1287,19 @@ def build_parser() -> argparse.ArgumentParser:
     tmap.add_argument("--out", type=Path, metavar="DIR")
     tmap.add_argument("--json", action="store_true")
     tmap.set_defaults(handler=_map)
+
+    cod = commands.add_parser(
+        "codesign", help="choose parts, loop α's and cutoff together (Sec. 7.3)"
+    )
+    cod.add_argument("--config", type=Path, metavar="FILE.toml", help="task, bounds, budget")
+    cod.add_argument("--family", choices=("redundant", "qdd", "sea"), help="actuator family")
+    cod.add_argument("--maxiter", type=_count, help="DE generations per weight vector")
+    cod.add_argument("--popsize", type=_count_positive, help="DE population multiplier")
+    cod.add_argument("--seed", type=_count, help="random seed")
+    cod.add_argument("--out", type=Path, metavar="DIR", help="front.csv, archive.csv, PNG")
+    cod.add_argument("--plot", type=Path, metavar="FILE", help="write the front as PNG")
+    cod.add_argument("--json", action="store_true", help="print one JSON object")
+    cod.set_defaults(handler=_codesign)
 
     rep = commands.add_parser("reproduce", help="the thesis's experiments as a report")
     rep.add_argument("--out", type=Path, default=Path("jointlab-report"), metavar="DIR")

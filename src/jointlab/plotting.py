@@ -378,3 +378,124 @@ def plot_leg(result, ax=None):
     ax[-1][0].set_ylabel("power [W]")
     fig.tight_layout()
     return fig
+
+
+def plot_codesign_front(result, ax=None):
+    """The co-design front: energy against tracking error coloured by mass, and the two
+    projections on mass; every feasible design evaluated in grey, the thesis design as a
+    red star (thesis Sec. 7.3, future work 2).
+
+    Parameters
+    ----------
+    result : CodesignResult
+        From :func:`jointlab.codesign`.
+    ax : matplotlib Axes or sequence of three Axes, optional
+        One Axes draws only energy against error; three draw all panels.  A new figure
+        with three panels is made when omitted.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(1, 3, figsize=(15, 4.4), layout="constrained")
+    axes = list(ax) if isinstance(ax, list | tuple | np.ndarray) else [ax]
+    fig = axes[0].figure
+    front, archive, thesis = result.front, result.archive, result.thesis
+    feasible = archive[archive["feasible"]]
+    names = ("energy_J", "rms_error_rad", "mass_kg")
+    labels = {
+        "energy_J": "energy loss, steady window [J]",
+        "rms_error_rad": f"RMS tracking error ({result.config.error_window}) [rad]",
+        "mass_kg": "actuator mass [kg]",
+    }
+    pairs = [("rms_error_rad", "energy_J"), ("mass_kg", "energy_J"), ("mass_kg", "rms_error_rad")]
+
+    def col(frame, name):
+        return frame[name].to_numpy(dtype=float, na_value=np.nan)
+
+    mass = col(front, "mass_kg")
+    for axis, (x, y) in zip(axes, pairs, strict=False):
+        axis.scatter(col(feasible, x), col(feasible, y), s=6, c="0.8", label="feasible, evaluated")
+        image = axis.scatter(
+            col(front, x), col(front, y), s=28, c=mass, cmap="viridis", label="front"
+        )
+        axis.scatter(
+            [thesis[x]],
+            [thesis[y]],
+            marker="*",
+            s=220,
+            c="red",
+            edgecolors="k",
+            label="thesis design" + ("" if thesis["feasible"] else " (infeasible)"),
+        )
+        dominating = front[front["dominates_thesis"]]
+        if len(dominating):
+            axis.scatter(
+                col(dominating, x),
+                col(dominating, y),
+                s=60,
+                facecolors="none",
+                edgecolors="red",
+                label="dominates the thesis design",
+            )
+        axis.set_xlabel(labels[x])
+        axis.set_ylabel(labels[y])
+        axis.set_yscale("log")
+    axes[0].set_xscale("log")
+    axes[0].legend(fontsize=8)
+    if len(front):
+        fig.colorbar(image, ax=axes, label=labels[names[2]])
+    fig.suptitle(
+        f"Co-design front, {result.config.family}: {len(front)} of "
+        f"{len(archive)} designs evaluated"
+    )
+    return fig
+
+
+def plot_leg_selection(selection, ax=None):
+    """Loss per joint and in total: the one-design leg against the per-joint leg.
+
+    Bars are heat + friction over the run from the closed-loop simulation
+    (:class:`LegSelection`); Table 6.2's figures are added for the 13.5-s squat.  The
+    per-joint axis is logarithmic because the hip's loss is orders below the others.
+
+    Parameters
+    ----------
+    selection : LegSelection
+        A simulated selection.
+    ax : sequence of two matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _pyplot()
+    table = selection.to_pandas()
+    if ax is None:
+        fig, ax = plt.subplots(
+            1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [3, 1]}, squeeze=True
+        )
+    fig = ax[0].figure
+    labels = {
+        "table_6_2": "thesis Table 6.2",
+        "one_design": "one design (jointlab)",
+        "per_joint": "per-joint design",
+    }
+    designs = [d for d in labels if d in set(table["design"])]
+    width = 0.8 / max(len(designs), 1)
+    for panel, joints in ((ax[0], ["ankle", "knee", "hip"]), (ax[1], ["total"])):
+        for k, design in enumerate(designs):
+            rows = table[table["design"] == design].set_index("joint").loc[joints]
+            x = np.arange(len(joints)) + (k - (len(designs) - 1) / 2) * width
+            bars = panel.bar(x, rows["loss_J"].astype(float), width, label=labels[design])
+            panel.bar_label(bars, fmt="%.3g", fontsize=7)
+        panel.set_xticks(np.arange(len(joints)), joints)
+    ax[0].set_yscale("log")
+    ax[0].set_ylabel("heat + friction [J]")
+    ax[0].set_title(f"loss per joint over {selection.profile.duration:g} s")
+    ax[1].set_title("leg total")
+    ax[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
