@@ -7,6 +7,10 @@ class JointlabError(Exception):
     """Base class of every error jointlab raises on purpose."""
 
 
+class SchedulerError(JointlabError, ConnectionError):
+    """The Dask scheduler named by the user cannot be reached (or Dask is missing)."""
+
+
 class CatalogError(JointlabError, ValueError):
     """A catalogue file is malformed; the message names file, row and column."""
 

@@ -6,6 +6,8 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, as_completed
 from typing import Any, TypeVar
 
+from ._errors import SchedulerError
+
 _R = TypeVar("_R")
 
 
@@ -48,14 +50,19 @@ def map_chunks(
 def dask_executor(address: str) -> Executor:
     """A ``concurrent.futures`` executor on the Dask scheduler at `address`
     (``tcp://host:port``); needs the optional dependency ``dask[distributed]``."""
+    return dask_client(address).get_executor()
+
+
+def dask_client(address: str, timeout: float = 10.0) -> Any:
+    """A ``distributed.Client`` connected to the scheduler at `address`, or a
+    SchedulerError naming the address."""
     try:
         from distributed import Client
     except ImportError as error:  # pragma: no cover - depends on the environment
-        raise RuntimeError(
-            "--scheduler needs dask.distributed: pip install 'jointlab[distributed]'"
+        raise SchedulerError(
+            f"--scheduler {address}: needs dask.distributed (pip install 'jointlab[distributed]')"
         ) from error
     try:
-        client = Client(address, timeout="10s")
-    except OSError as error:
-        raise RuntimeError(f"cannot reach the Dask scheduler at {address!r}: {error}") from error
-    return client.get_executor()
+        return Client(address, timeout=f"{timeout}s")
+    except (OSError, TimeoutError, ValueError) as error:
+        raise SchedulerError(f"--scheduler {address}: cannot reach it ({error})") from error

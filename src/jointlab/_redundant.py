@@ -319,6 +319,8 @@ def torque_map(
     import os
     from concurrent.futures import ProcessPoolExecutor
 
+    from ._parallel import map_chunks
+
     f = np.asarray(frequencies if frequencies is not None else np.logspace(-2, 2, 17))
     a = np.asarray(amplitudes if amplitudes is not None else np.linspace(1, 35, 18))
     c = np.asarray(cutoffs, dtype=float)
@@ -334,17 +336,14 @@ def torque_map(
     pool = (
         ProcessPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1)) if own else (executor)
     )
+    # the slowest (lowest) frequencies first, so the workers stay busy to the end
+    order = [int(i) for i in np.argsort(f)]
     try:
-        # the slowest (lowest) frequencies first, so the workers stay busy to the end
-        futures = {int(i): pool.submit(_map_group, jobs[i]) for i in np.argsort(f)}
-        results = {}
-        for done, (i, future) in enumerate(futures.items(), start=1):
-            results[i] = future.result()
-            if progress is not None:
-                progress(done / len(jobs))
+        done = map_chunks(_map_group, [jobs[i] for i in order], executor=pool, progress=progress)
     finally:
         if own:
             pool.shutdown()
+    results = dict(zip(order, done, strict=True))
     stacked = np.stack([results[i] for i in range(len(f))])
     if not stacked[:, -1].all():
         raise RuntimeError("a motor exceeded its stall torque with saturation on")

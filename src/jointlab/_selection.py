@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -22,7 +23,7 @@ from ._control import JointController, PositionPD, TorqueLoop
 from ._references import Sinusoid
 from ._results import BatchResult, Window
 from ._robots import Arm
-from ._simulate import SimOptions, simulate
+from ._simulate import CHUNK_SIZE, SimOptions, simulate
 from ._system import Case, Joint
 from ._thesis import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
 
@@ -257,6 +258,8 @@ def select_qdd(
     normalisation: Normalisation = "min",
     mass_limit: float | None = None,
     progress: Progress | None = None,
+    executor: Executor | None = None,
+    chunk_size: int = CHUNK_SIZE,
 ) -> SelectionResult:
     """Rank every motor × gearhead pair as a QDD on the arm (Sec. 4.1).
 
@@ -264,6 +267,10 @@ def select_qdd(
     loss [J], the losses over `window` of the thesis's motion (q* = π/2 sin 4πt, the
     position gains of Table 5.1).  Feasible: peak motor torque ≤ stall and speed ≤
     no-load over the steady window, and mass ≤ `mass_limit` if given.
+
+    The simulations run in chunks of `chunk_size` candidates (memory is bounded by it),
+    here or on `executor` (a process pool, or a Dask cluster's ``get_executor()``); the
+    ranking does not depend on where they ran.
     """
     if not motors or not gearheads:
         raise ValueError("select_qdd needs at least one motor and one gearhead")
@@ -271,7 +278,7 @@ def select_qdd(
     pairs = list(itertools.product(motors, gearheads))
     actuators = [QuasiDirectDrive(m, g) for m, g in pairs]
     cases = [Case(arm, (Joint(a, JointController(position)),), reference) for a in actuators]
-    batch = simulate(cases, options, progress=progress)
+    batch = simulate(cases, options, progress, chunk_size=chunk_size, executor=executor)
     costs = np.column_stack(
         [
             [a.rigid.reflected_inertia for a in actuators],
@@ -340,6 +347,8 @@ def select_sea(
     normalisation: Normalisation = "min",
     mass_limit: float | None = None,
     progress: Progress | None = None,
+    executor: Executor | None = None,
+    chunk_size: int = CHUNK_SIZE,
 ) -> SelectionResult:
     """Rank every motor × gearhead × spring as an SEA on the arm (Sec. 4.2, Fig. 4.4).
 
@@ -347,7 +356,8 @@ def select_sea(
     locked, demand from the position PD (τ* = Kp q*); (2) transparency, zero demand, link
     free; (3) the normal motion, for losses and feasibility.  Costs E1, E2 are RMS over
     `window`, E3 friction and E4 heat over `window`.  All candidates, over every motor,
-    are normalised jointly (SPEC-NOTES).
+    are normalised jointly (SPEC-NOTES).  `executor` and `chunk_size` as in
+    :func:`select_qdd`.
     """
     if not motors or not gearheads or not springs:
         raise ValueError("select_sea needs at least one motor, gearhead and spring")
@@ -369,7 +379,7 @@ def select_sea(
             def report(f, k=k):
                 progress((k + f) * share)
 
-        results.append(simulate(cases, opts, progress=report))
+        results.append(simulate(cases, opts, report, chunk_size=chunk_size, executor=executor))
     tracking, transparency, motion = results
     costs = np.column_stack(
         [

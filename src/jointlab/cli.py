@@ -18,10 +18,11 @@ from ._catalog import Catalog, load_catalog, thesis_catalog
 from ._errors import JointlabError
 from ._experiments import compare_arm
 from ._io import atomic_write_text
+from ._parallel import dask_client
 from ._references import Sinusoid
 from ._robots import Arm
 from ._selection import validate_weights
-from ._simulate import SimOptions, simulate
+from ._simulate import CHUNK_SIZE, SimOptions, simulate
 from ._thesis import (
     CUTOFF_HZ,
     POSITION_ALPHA,
@@ -310,6 +311,44 @@ def _user_parts(args):
     return load_catalog(paths.get("motors"), paths.get("gearheads"), paths.get("springs"))
 
 
+def _add_executor_options(p: argparse.ArgumentParser, chunks: bool = True) -> None:
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers", type=_count_positive, metavar="N", help="run chunks on N local processes"
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run chunks on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port)",
+    )
+    if chunks:
+        p.add_argument(
+            "--chunk-size",
+            type=_count_positive,
+            default=CHUNK_SIZE,
+            metavar="N",
+            help=f"candidates simulated together at most (default {CHUNK_SIZE})",
+        )
+
+
+@contextlib.contextmanager
+def _executor(args):
+    """The executor of --workers / --scheduler (None: here, in this process)."""
+    if getattr(args, "scheduler", None):
+        client = dask_client(args.scheduler)
+        try:
+            yield client.get_executor()
+        finally:
+            client.close()
+    elif getattr(args, "workers", None):
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(args.workers) as pool:
+            yield pool
+    else:
+        yield None
+
+
 def _add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
     p.add_argument(
         "--catalog",
@@ -340,6 +379,7 @@ def _add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
         metavar="KG",
         help="candidates heavier than this are infeasible [kg]",
     )
+    _add_executor_options(p)
     p.add_argument("--out", type=Path, metavar="DIR", help="write tables and figures")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -423,9 +463,15 @@ def _select_qdd(args) -> int:
     motors, gearheads = user.motors or base.motors, user.gearheads or base.gearheads
     weights = _parse_weights(args.weights)
     validate_weights(weights, len(QDD_WEIGHTS), "--weights")
-    with _progress(args, "QDD selection") as progress:
+    with _progress(args, "QDD selection") as progress, _executor(args) as executor:
         result = select_qdd(
-            motors, gearheads, weights=weights, progress=progress, **_selection_options(args)
+            motors,
+            gearheads,
+            weights=weights,
+            progress=progress,
+            executor=executor,
+            chunk_size=args.chunk_size,
+            **_selection_options(args),
         )
     extra = {}
     if result.chosen is not None:
@@ -473,7 +519,7 @@ def _select_sea(args) -> int:
     gearheads, springs = user.gearheads or t44.gearheads, user.springs or t44.springs
     weights = _parse_weights(args.weights)
     validate_weights(weights, len(SEA_WEIGHTS), "--weights")
-    with _progress(args, "SEA selection") as progress:
+    with _progress(args, "SEA selection") as progress, _executor(args) as executor:
         result = select_sea(
             motors,
             gearheads,
@@ -481,6 +527,8 @@ def _select_sea(args) -> int:
             weights=weights,
             alpha=args.alpha,
             progress=progress,
+            executor=executor,
+            chunk_size=args.chunk_size,
             **_selection_options(args),
         )
     extra: dict[str, object] = {}
@@ -823,13 +871,14 @@ def _map(args) -> int:
     freqs = np.geomspace(args.fmin, args.fmax, args.freqs)
     amps = np.linspace(args.amin, args.amax, args.amplitudes)
     cutoffs = _float_list(args.cutoffs, "--cutoffs")
-    with _progress(args, "torque map") as progress:
+    with _progress(args, "torque map") as progress, _executor(args) as executor:
         result = torque_map(
             freqs,
             amps,
             cutoffs,
             saturate=not args.no_saturate,
             alpha=args.torque_alpha,
+            executor=executor,
             progress=progress,
         )
     recommendation = None
@@ -1066,6 +1115,19 @@ def _reproduce(args) -> int:
 
 
 def _catalog_command(args) -> int:
+    if args.synthetic:
+        from ._synthetic import synthetic_catalog, write_catalog
+
+        counts = _float_list(args.synthetic, "--synthetic")
+        if len(counts) != 3 or any(c != int(c) or c < 1 for c in counts):
+            raise ValueError("--synthetic takes MOTORS,GEARHEADS,SPRINGS, positive integers")
+        if args.out is None:
+            raise ValueError("--synthetic needs --out DIR for the CSV files")
+        args.out.mkdir(parents=True, exist_ok=True)
+        made = synthetic_catalog(*(int(c) for c in counts), seed=args.seed)
+        for path in write_catalog(made, args.out):
+            print(path)
+        return 0
     catalog = _catalog(args)
     if args.table:
         catalog = catalog.from_table(args.table)
@@ -1285,6 +1347,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="expected amplitude [N·m] (default: the whole amplitude range)",
     )
     tmap.add_argument("--out", type=Path, metavar="DIR")
+    _add_executor_options(tmap, chunks=False)
     tmap.add_argument("--json", action="store_true")
     tmap.set_defaults(handler=_map)
 
@@ -1315,6 +1378,13 @@ def build_parser() -> argparse.ArgumentParser:
     cat.add_argument("--gearheads", type=Path)
     cat.add_argument("--springs", type=Path)
     cat.add_argument("--json", action="store_true")
+    cat.add_argument(
+        "--synthetic",
+        metavar="M,G,S",
+        help="write a seeded synthetic catalogue of M motors, G gearheads, S springs to --out",
+    )
+    cat.add_argument("--seed", type=int, default=0, help="seed of --synthetic")
+    cat.add_argument("--out", type=Path, metavar="DIR", help="folder for --synthetic's CSVs")
     cat.set_defaults(handler=_catalog_command)
     return parser
 
