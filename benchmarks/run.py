@@ -1,13 +1,24 @@
-"""Benchmark jointlab's batched simulator against a scipy ``solve_ivp`` loop.
+"""Benchmark jointlab's batched simulator against two baselines, in the same run.
 
-    python benchmarks/run.py [--quick] [--json] [--baseline-subset N]
+    python benchmarks/run.py [--quick] [--json] [--baseline-subset N] [--only NAME]
 
 Each workload simulates its candidates as jointlab batches (one per test scenario) and
-as a Python loop of ``scipy.integrate.solve_ivp`` calls on the *same* closed-loop model
-(batch of one), in the same run.  The loop is slow, so it is timed on an evenly spaced
-subset of the candidates and extrapolated linearly to all of them (printed as such).
-Energies are compared on that subset: the largest relative difference of steady-window
-heat and friction, over every scenario.
+compares them, in the same run, with
+
+* a loop of ``scipy.integrate.solve_ivp`` calls on the *same* closed-loop model (batch of
+  one): RK45 at rtol 1e-8, or Radau for the stiff SEA loop.  It is slow, so it is timed
+  on an evenly spaced subset and extrapolated linearly (printed as such); energies are
+  compared on that subset (largest relative difference of steady-window heat and
+  friction over every scenario);
+* a straightforward numpy-vectorised RK4: the whole batch at one fixed step under the
+  stability limit of its stiffest candidate (h = 2.5 / |λ|max), every candidate at every
+  step.  It is timed on a prefix of the run (and a subset of at most 4096 candidates)
+  and extrapolated linearly in simulated time and candidates.
+
+Every workload runs in its own process, so that its peak memory (``ru_maxrss``) is its
+own.  The QDD sweep on a synthetic catalogue scales from 10² to 10⁵ candidates (10⁴ with
+--quick), and runs once more on a two-worker Dask LocalCluster, whose ranking must equal
+the local one.
 """
 
 from __future__ import annotations
@@ -15,9 +26,11 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import math
 import os
 import platform
 import resource
+import subprocess
 import sys
 import time
 from dataclasses import replace
@@ -26,6 +39,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import jointlab as jl
+from jointlab._integrate import fastest_pole, linearise
 
 BASELINE = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
 STIFF_BASELINE = {"method": "Radau", "rtol": 1e-8, "atol": 1e-10}
@@ -100,11 +114,48 @@ def solve_ivp_energies(case: jl.Case, options: jl.SimOptions, baseline: dict) ->
     return np.array([delta[s["heat"]].sum(), delta[s["friction"]].sum()])
 
 
+RK4_FACTOR = 2.5
+"""The numpy RK4 baseline's step: h = RK4_FACTOR / |λ|max (RK4's real-axis limit 2.785)."""
+RK4_MAX_CANDIDATES = 4096
+RK4_TIMED_STEPS = 1000
+
+
+def numpy_rk4_seconds(cases, options: jl.SimOptions) -> dict:
+    """Extrapolated time of a straightforward numpy-vectorised RK4 over the batch."""
+    picks = cases[:RK4_MAX_CANDIDATES]
+    system = jl.ClosedLoop(jl.pack(picks), options.demand, options.locked_link)
+    x = system.initial_state(options.initial_angle)
+    lam = float(fastest_pole(linearise(system, x)).max())
+    h = min(options.output_step, RK4_FACTOR / lam)
+    steps_total = math.ceil(options.duration / h)
+    steps = min(steps_total, RK4_TIMED_STEPS)
+    f = system.evaluate
+    start = time.perf_counter()
+    with np.errstate(all="ignore"):
+        for k in range(steps):
+            t = k * h
+            k1 = f(t, x)
+            k2 = f(t + h / 2, x + (h / 2) * k1)
+            k3 = f(t + h / 2, x + (h / 2) * k2)
+            k4 = f(t + h, x + h * k3)
+            x = x + (h / 6) * (k1 + 2 * (k2 + k3) + k4)
+    seconds = time.perf_counter() - start
+    return {
+        "name": f"numpy RK4 over the batch, h = {RK4_FACTOR} / |λ|max = {h:.3g} s",
+        "timed_candidates": len(picks),
+        "timed_steps": steps,
+        "steps": steps_total,
+        "extrapolated_seconds": seconds * (steps_total / steps) * (len(cases) / len(picks)),
+    }
+
+
 def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> dict:
-    """Time `cases` under each scenario as jointlab batches and as a solve_ivp loop."""
+    """Time `cases` under each scenario as jointlab batches and against both baselines."""
     start = time.perf_counter()
     batches = [jl.simulate(cases, options) for options in scenarios]
     seconds = time.perf_counter() - start
+    rk4 = [numpy_rk4_seconds(cases, options) for options in scenarios]
+    rk4_seconds = sum(r["extrapolated_seconds"] for r in rk4)
     picks = np.unique(np.linspace(0, len(cases) - 1, subset).round().astype(int))
     start = time.perf_counter()
     theirs = np.array(
@@ -134,10 +185,103 @@ def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> di
             "seconds_per_candidate": per_case,
             "extrapolated_seconds": per_case * len(cases),
         },
+        "numpy_rk4_baseline": rk4,
         "speedup_vs_solve_ivp": per_case * len(cases) / seconds,
+        "speedup_vs_numpy_rk4": rk4_seconds / seconds,
         "max_rel_energy_error": float(rel.max()),
-        "peak_memory_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "peak_memory_MB": peak_memory_mb(),
     }
+
+
+def peak_memory_mb() -> float:
+    """Peak resident memory of this process so far. [MB]"""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+SWEEP_SHAPES = {100: (10, 10), 1_000: (40, 25), 10_000: (100, 100), 100_000: (400, 250)}
+"""Synthetic catalogue (motors, gearheads) of each QDD sweep size."""
+
+
+def run_sweep(size: int, subset: int, dask_workers: int = 0) -> dict:
+    """select_qdd over a synthetic catalogue of `size` pairs, here or on Dask."""
+    n_motors, n_gearheads = SWEEP_SHAPES[size]
+    catalog = jl.synthetic_catalog(n_motors, n_gearheads, seed=0)
+    options = jl.SimOptions(record=False)
+    extra: dict = {}
+    executor = client = cluster = None
+    if dask_workers:
+        from distributed import Client, LocalCluster
+
+        cluster = LocalCluster(
+            n_workers=dask_workers,
+            threads_per_worker=1,
+            host="127.0.0.1",
+            dashboard_address=None,
+        )
+        client = Client(cluster)
+        executor = client.get_executor()
+    try:
+        start = time.perf_counter()
+        result = jl.select_qdd(
+            catalog.motors, catalog.gearheads, options=options, executor=executor
+        )
+        seconds = time.perf_counter() - start
+        if client is not None:
+            workers = client.run(peak_memory_mb)
+            extra["workers"] = dask_workers
+            extra["worker_peak_memory_MB"] = max(workers.values())
+    finally:
+        if client is not None:
+            client.close()
+            cluster.close()
+    table = result.table
+    cases = list(result.cases)  # in ranking order
+    finite = np.flatnonzero(np.isfinite(table["total"].to_numpy(float, na_value=np.nan)))
+    rows_at = finite[np.unique(np.linspace(0, len(finite) - 1, subset).round().astype(int))]
+    picks = [cases[i] for i in rows_at]
+    start = time.perf_counter()
+    theirs = np.array([solve_ivp_energies(c, options, BASELINE) for c in picks])
+    per_case = (time.perf_counter() - start) / len(picks)
+    rows = table.iloc[rows_at]
+    ours = np.column_stack([rows["E3"].to_numpy(float), rows["E2"].to_numpy(float)])
+    rel = np.abs(ours - theirs) / np.abs(theirs)
+    rk4 = numpy_rk4_seconds(cases, options)
+    return {
+        "name": "qdd-sweep" + ("-dask" if dask_workers else ""),
+        "candidates": size,
+        "simulations": size,
+        "seconds": seconds,
+        "candidates_per_second": size / seconds,
+        "chunk_size": jl.CHUNK_SIZE,
+        "diverged": int((result.table["total"].isna()).sum()),
+        "ranking": {
+            "chosen": None
+            if result.chosen is None
+            else [result.chosen["motor_id"], result.chosen["gearhead_id"]],
+            "order_digest": _digest(table),
+        },
+        "baseline": {
+            "name": "solve_ivp loop (RK45, rtol 1e-08, atol 1e-10)",
+            "timed_candidates": len(picks),
+            "seconds_per_candidate": per_case,
+            "extrapolated_seconds": per_case * size,
+        },
+        "numpy_rk4_baseline": [rk4],
+        "speedup_vs_solve_ivp": per_case * size / seconds,
+        "speedup_vs_numpy_rk4": rk4["extrapolated_seconds"] / seconds,
+        "max_rel_energy_error": float(rel.max()),
+        "peak_memory_MB": peak_memory_mb(),
+        **extra,
+    }
+
+
+def _digest(table) -> str:
+    """A hash of the ranking (ids in order, totals bit for bit)."""
+    import hashlib
+
+    text = table[["motor_id", "gearhead_id"]].to_csv(index=False)
+    text += ",".join(float(v).hex() for v in table["total"].to_numpy(float))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def run_map(quick: bool) -> dict:
@@ -198,9 +342,59 @@ def run_map(quick: bool) -> dict:
             "extrapolated_seconds": total,
         },
         "speedup_vs_solve_ivp": None,
+        "speedup_vs_numpy_rk4": None,
         "speedup_vs_one_at_a_time": total / seconds,
+        "max_rel_energy_error": None,
         "max_rel_error_vs_one_at_a_time": float(rel),
-        "peak_memory_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "peak_memory_MB": peak_memory_mb(),
+    }
+
+
+def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
+    """The workloads of a run, as (name, arguments of `run_one`)."""
+    n = 100 if quick else 1000
+    sizes = [100, 1_000, 10_000] + ([] if quick else [100_000])
+    out = [
+        ("arm-qdd", {"n": n, "subset": subset}),
+        ("arm-redundant", {"n": min(n, 484), "subset": subset}),
+        ("sea-selection", {"motors": 1 if quick else 8, "subset": max(2, subset // 4)}),
+        ("torque-map", {"quick": quick}),
+    ]
+    out += [("qdd-sweep", {"size": size, "subset": 3}) for size in sizes]
+    out.append(("qdd-sweep-dask", {"size": sizes[-1], "subset": 3}))
+    return out
+
+
+def run_one(name: str, kw: dict) -> dict:
+    if name == "arm-qdd":
+        return run_workload(name, qdd_candidates(kw["n"]), kw["subset"])
+    if name == "arm-redundant":
+        return run_workload(name, redundant_candidates(kw["n"]), kw["subset"])
+    if name == "sea-selection":
+        cases = sea_selection_cases(kw["motors"])
+        return run_workload(name, cases, kw["subset"], SEA_SCENARIOS, STIFF_BASELINE)
+    if name == "torque-map":
+        return run_map(kw["quick"])
+    if name == "qdd-sweep":
+        return run_sweep(kw["size"], kw["subset"])
+    if name == "qdd-sweep-dask":
+        return run_sweep(kw["size"], kw["subset"], dask_workers=2)
+    raise ValueError(f"unknown workload {name!r}")
+
+
+def scaling(workloads: list[dict]) -> dict:
+    """Exponent b of seconds ∝ candidates^b over the QDD sweeps (1: linear)."""
+    sweeps = [w for w in workloads if w["name"] == "qdd-sweep"]
+    n = np.array([w["candidates"] for w in sweeps], dtype=float)
+    t = np.array([w["seconds"] for w in sweeps])
+    big = n >= 1000  # below that, fixed per-step costs dominate
+    b = float(np.polyfit(np.log(n[big]), np.log(t[big]), 1)[0]) if big.sum() >= 2 else None
+    return {
+        "candidates": n.astype(int).tolist(),
+        "seconds": t.tolist(),
+        "candidates_per_second": (n / t).tolist(),
+        "peak_memory_MB": [w["peak_memory_MB"] for w in sweeps],
+        "exponent_from_1000": b,
     }
 
 
@@ -214,55 +408,76 @@ def main(argv=None) -> int:
         default=None,
         help="candidates the solve_ivp loop is timed on (default 12, quick 3)",
     )
+    parser.add_argument("--only", metavar="NAME", help="run one workload here (internal)")
+    parser.add_argument("--kwargs", default="{}", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    n = 100 if args.quick else 1000
+    if args.only:
+        print(json.dumps(run_one(args.only, json.loads(args.kwargs))))
+        return 0
     subset = args.baseline_subset or (3 if args.quick else 12)
-    workloads = [
-        run_workload("arm-qdd", qdd_candidates(n), subset),
-        run_workload("arm-redundant", redundant_candidates(min(n, 484)), subset),
-        run_workload(
-            "sea-selection",
-            sea_selection_cases(1 if args.quick else 8),
-            max(2, subset // 4),
-            SEA_SCENARIOS,
-            STIFF_BASELINE,
-        ),
-        run_map(args.quick),
-    ]
-    report = {
+    workloads = []
+    for name, kw in plan(args.quick, subset):
+        done = subprocess.run(
+            [sys.executable, __file__, "--only", name, "--kwargs", json.dumps(kw)],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        workloads.append(json.loads(done.stdout.strip().splitlines()[-1]))
+        if not args.json:
+            report(workloads[-1])
+    local = [w for w in workloads if w["name"] == "qdd-sweep"][-1]
+    remote = workloads[-1]
+    summary = {
         "python": sys.version.split()[0],
         "numpy": np.__version__,
         "machine": platform.machine(),
         "cpus": os.cpu_count(),
         "workloads": workloads,
+        "scaling": scaling(workloads),
+        "dask_same_ranking": remote["ranking"] == local["ranking"],
     }
     if args.json:
-        print(json.dumps(report, indent=2))
+        print(json.dumps(summary, indent=2))
         return 0
-    for w in workloads:
-        b = w["baseline"]
-        if w["name"] == "torque-map":
-            print(
-                f"{w['name']}: {w['candidates']} grid points in {w['seconds']:.1f} s on "
-                f"{w['workers']} workers; one-at-a-time baseline extrapolated "
-                f"{b['extrapolated_seconds']:.0f} s ({w['speedup_vs_one_at_a_time']:.0f}x); "
-                f"max relative difference {w['max_rel_error_vs_one_at_a_time']:.1e}"
-            )
-            continue
-        print(
-            f"{w['name']}: {w['simulations']} simulations of {w['candidates']} candidates in "
-            f"{w['seconds']:.2f} s, {'/'.join(w['integrators'])}, "
-            f"substeps {w['substeps_per_sample']}"
-        )
-        print(
-            f"  baseline {b['name']}: {b['seconds_per_candidate']:.2f} s per candidate on "
-            f"{b['timed_candidates']} candidates, extrapolated {b['extrapolated_seconds']:.0f} s"
-        )
-        print(
-            f"  speed-up {w['speedup_vs_solve_ivp']:.0f}x, max relative energy difference "
-            f"{w['max_rel_energy_error']:.2e}, peak RSS {w['peak_memory_MB']:.0f} MB"
-        )
+    sc = summary["scaling"]
+    print(
+        f"scaling: {sc['candidates']} candidates in "
+        f"{', '.join(f'{x:.1f}' for x in sc['seconds'])} s; exponent from 10^3: "
+        f"{sc['exponent_from_1000']:.2f}; peak RSS "
+        f"{', '.join(f'{x:.0f}' for x in sc['peak_memory_MB'])} MB"
+    )
+    print(f"Dask ranking equals the local one: {summary['dask_same_ranking']}")
     return 0
+
+
+def report(w: dict) -> None:
+    """One workload in words."""
+    b = w["baseline"]
+    if w["name"] == "torque-map":
+        print(
+            f"{w['name']}: {w['candidates']} grid points in {w['seconds']:.1f} s on "
+            f"{w['workers']} workers; one-at-a-time baseline extrapolated "
+            f"{b['extrapolated_seconds']:.0f} s ({w['speedup_vs_one_at_a_time']:.0f}x); "
+            f"max relative difference {w['max_rel_error_vs_one_at_a_time']:.1e}"
+        )
+        return
+    rk4 = sum(r["extrapolated_seconds"] for r in w["numpy_rk4_baseline"])
+    print(
+        f"{w['name']}: {w['simulations']} simulations of {w['candidates']} candidates in "
+        f"{w['seconds']:.2f} s ({w['candidates_per_second']:.0f} candidates/s)"
+        + (f" on {w['workers']} Dask workers" if "workers" in w else "")
+    )
+    print(
+        f"  solve_ivp loop: {b['seconds_per_candidate']:.2f} s per candidate on "
+        f"{b['timed_candidates']} candidates, extrapolated {b['extrapolated_seconds']:.0f} s "
+        f"({w['speedup_vs_solve_ivp']:.0f}x)"
+    )
+    print(f"  numpy RK4: extrapolated {rk4:.0f} s ({w['speedup_vs_numpy_rk4']:.1f}x)")
+    print(
+        f"  max relative energy difference {w['max_rel_energy_error']:.2e}, "
+        f"peak RSS {w['peak_memory_MB']:.0f} MB"
+    )
 
 
 if __name__ == "__main__":

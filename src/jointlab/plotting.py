@@ -76,11 +76,14 @@ def save_figure(fig, path) -> None:
     import tempfile
     from pathlib import Path
 
+    from ._io import default_mode
+
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110)
+        default_mode(tmp)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
