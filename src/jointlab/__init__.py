@@ -64,7 +64,14 @@ from ._errors import (
     JointlabError,
     UnknownComponentError,
 )
-from ._experiments import compare_arm
+from ._experiments import (
+    EXTENSIONS,
+    ROBUSTNESS_KINDS,
+    RobustnessResult,
+    compare_arm,
+    physics_comparison,
+    robustness,
+)
 from ._leg import (
     LEG_ALPHAS,
     LEG_CUTOFFS,
@@ -93,8 +100,19 @@ from ._leg_selection import (
     thesis_leg_candidates,
 )
 from ._metrics import moving_average, phase_lag
+from ._noise import BandLimitedNoise, Disturbances
 from ._parallel import dask_client, dask_executor, map_chunks
 from ._periodic import PeriodicResult, simulate_periods
+from ._physics import (
+    ILLUSTRATIVE_SOURCE,
+    EnvelopeQuadrants,
+    MissingPolicy,
+    Physics,
+    coulomb_friction_torque,
+    envelope_margin,
+    illustrative_catalog,
+    thermal_step,
+)
 from ._redundant import (
     MAP_CUTOFFS,
     MAP_LEVELS,
@@ -163,6 +181,7 @@ __all__ = [
     "ActuatorKind",
     "Arm",
     "Artifacts",
+    "BandLimitedNoise",
     "bandwidth_3db",
     "bandwidth_study",
     "BandwidthStudy",
@@ -185,19 +204,26 @@ __all__ = [
     "compare_arm",
     "ConfigError",
     "copper_loss_power",
+    "coulomb_friction_torque",
     "CUTOFF_HZ",
     "cutoff_sweep",
     "dask_client",
     "dask_executor",
     "Demand",
     "DirectDrive",
+    "Disturbances",
     "Drive",
+    "envelope_margin",
+    "EnvelopeQuadrants",
     "Experiment",
     "EXPERIMENTS",
+    "EXTENSIONS",
     "frequency_response",
     "gearbox_viscous_friction",
     "Gearhead",
     "GRAVITY",
+    "illustrative_catalog",
+    "ILLUSTRATIVE_SOURCE",
     "InfeasibleDesignError",
     "Joint",
     "joint_loads",
@@ -229,6 +255,7 @@ __all__ = [
     "MAP_LEVELS",
     "mass_budget",
     "Method",
+    "MissingPolicy",
     "Motor",
     "motor_scaling",
     "motor_viscous_friction",
@@ -239,6 +266,8 @@ __all__ = [
     "pareto_mask",
     "per_joint_leg_case",
     "PeriodicResult",
+    "Physics",
+    "physics_comparison",
     "phase_lag",
     "PlanarChain",
     "POSITION_ALPHA",
@@ -252,6 +281,9 @@ __all__ = [
     "Redundant",
     "redundant_joint",
     "reproduce",
+    "robustness",
+    "ROBUSTNESS_KINDS",
+    "RobustnessResult",
     "scalarise",
     "screen_joint",
     "sea_cases",
@@ -290,6 +322,7 @@ __all__ = [
     "thesis_position_pd",
     "thesis_reference",
     "THESIS_TABLE_6_2",
+    "thermal_step",
     "thesis_tuning_seas",
     "TORQUE_ALPHA",
     "TORQUE_ALPHAS",

@@ -29,6 +29,10 @@ def _non_negative(value: float) -> str | None:
     return None if value >= 0 else f"must be >= 0, got {value:g}"
 
 
+def _above_absolute_zero(value: float) -> str | None:
+    return None if value > -273.15 else f"must be > -273.15 (°C), got {value:g}"
+
+
 def _efficiency(value: float) -> str | None:
     return None if 0 < value <= 1 else f"must be in (0, 1], got {value:g}"
 
@@ -58,12 +62,18 @@ MOTOR_COLUMNS = _META + (
     _Column("stall_torque_Nm", check=_positive),
     _Column("torque_constant_Nm_A", required=False, check=_positive),
     _Column("resistance_ohm", required=False, check=_positive),
+    # optional physics beyond the thesis (jointlab.Physics); the thesis gives none
+    _Column("coulomb_friction_Nm", required=False, check=_non_negative),
+    _Column("thermal_resistance_K_W", required=False, check=_positive),
+    _Column("thermal_time_constant_s", required=False, check=_positive),
+    _Column("max_winding_temperature_C", required=False, check=_above_absolute_zero),
 )
 GEARHEAD_COLUMNS = _META + (
     _Column("mass_kg", check=_positive),
     _Column("inertia_kgm2", check=_positive),
     _Column("ratio", check=_positive),
     _Column("efficiency", check=_efficiency),
+    _Column("coulomb_friction_Nm", required=False, check=_non_negative),  # at the input
 )
 SPRING_COLUMNS = _META + (
     _Column("stiffness_Nm_rad", check=_positive),
@@ -160,6 +170,10 @@ def _motor(path: Path | str, index: int, row: dict[str, Any]) -> Motor:
         kt=kt,
         resistance=row["resistance_ohm"],
         source=_source(row),
+        coulomb_friction=row["coulomb_friction_Nm"],
+        thermal_resistance=row["thermal_resistance_K_W"],
+        thermal_time_constant=row["thermal_time_constant_s"],
+        max_winding_temperature=row["max_winding_temperature_C"],
     )
 
 
@@ -172,6 +186,7 @@ def _gearhead(path: Path | str, index: int, row: dict[str, Any]) -> Gearhead:
         ratio=row["ratio"],
         efficiency=row["efficiency"],
         source=_source(row),
+        coulomb_friction=row["coulomb_friction_Nm"],
     )
 
 

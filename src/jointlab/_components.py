@@ -142,6 +142,15 @@ class Motor:
         Winding resistance; None derives it as Kt V / τ_stall. [Ω]
     source : str
         Where the row comes from (e.g. "Table 4.1, row 5").
+    coulomb_friction : float or None
+        Coulomb friction torque at the shaft, for ``Physics(coulomb=True)``; None: not
+        given (the thesis gives none). [N·m]
+    thermal_resistance : float or None
+        Winding-to-ambient thermal resistance R_th, for ``Physics(thermal=True)``. [K/W]
+    thermal_time_constant : float or None
+        Time constant τ_th of the first-order winding model. [s]
+    max_winding_temperature : float or None
+        Highest permissible winding temperature. [°C]
     """
 
     id: str
@@ -156,6 +165,10 @@ class Motor:
     kt: float | None = None
     resistance: float | None = None
     source: str = ""
+    coulomb_friction: float | None = None
+    thermal_resistance: float | None = None
+    thermal_time_constant: float | None = None
+    max_winding_temperature: float | None = None
 
     @property
     def torque_constant(self) -> float:
@@ -190,6 +203,9 @@ class Gearhead:
         Efficiency η in (0, 1]. [-]
     source : str
         Where the row comes from.
+    coulomb_friction : float or None
+        Coulomb friction torque referred to the input (motor) shaft, for
+        ``Physics(coulomb=True)``; None: not given. [N·m]
     """
 
     id: str
@@ -199,6 +215,7 @@ class Gearhead:
     ratio: float
     efficiency: float
     source: str = ""
+    coulomb_friction: float | None = None
 
     def viscous_friction(self, motor: Motor) -> float:
         """Friction referred to the motor shaft when driven by `motor` (Eq. 2.2). [N·m·s/rad]"""

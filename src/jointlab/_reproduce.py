@@ -84,6 +84,7 @@ class Experiment:
     feeds: tuple[str, ...]
     run: Callable[[bool], Artifacts]
     quick: bool = True  # part of --quick runs (unless named with --only)
+    show_tables: bool = False  # its tables also go into index.html (the appendices)
 
 
 def _ch3_position(quick: bool) -> Artifacts:
@@ -466,6 +467,30 @@ def _design_targets(quick: bool) -> Artifacts:
     return art
 
 
+def _physics_appendix(quick: bool) -> Artifacts:
+    """Sec. 7.3: Table 5.3 with each physics extension (illustrative parameters)."""
+    from ._experiments import physics_comparison
+
+    baseline, _ = _thesis_arm_comparison()
+    table = physics_comparison(baseline=baseline)
+    art = Artifacts()
+    for name in table["extension"].unique():
+        part = table[table["extension"] == name].dropna(axis=1, how="all")
+        art.tables[f"appendix_physics_{name.replace('-', '_')}"] = part.drop(columns="extension")
+    return art
+
+
+def _robustness_appendix(quick: bool) -> Artifacts:
+    """Sec. 7.3: QDD, SEA and QDD+SEA under torque-sensor noise and load disturbance."""
+    from ._experiments import robustness
+
+    result = robustness(2 if quick else 5)
+    art = Artifacts()
+    art.tables["appendix_robustness_summary"] = result.summary
+    art.tables["appendix_robustness_runs"] = result.runs
+    return art
+
+
 def _leg_tuning(quick: bool) -> Artifacts:
     import pandas as pd
 
@@ -586,6 +611,23 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         ("Table 5.1", "Sec. 2.1", "Sec. 7.2"),
         _design_targets,
     ),
+    Experiment(
+        "physics",
+        "7",
+        "Appendix (Sec. 7.3): Table 5.3 with Coulomb friction, the voltage envelope and "
+        "winding temperature (illustrative parameters)",
+        ("Table 5.3", "Sec. 7.3"),
+        _physics_appendix,
+        show_tables=True,
+    ),
+    Experiment(
+        "robustness",
+        "7",
+        "Appendix (Sec. 7.3): torque-sensor noise and load disturbance, over seeds",
+        ("Sec. 7.3",),
+        _robustness_appendix,
+        show_tables=True,
+    ),
 )
 
 
@@ -620,7 +662,7 @@ def _index_html(sections, comparison, summary) -> str:
     ]
     for chapter in sorted({s[0].chapter for s in sections}):
         parts.append(f"<h2>Chapter {chapter}</h2>")
-        for exp, figures, seconds in sections:
+        for exp, figures, seconds, tables in sections:
             if exp.chapter != chapter:
                 continue
             parts.append(
@@ -628,6 +670,9 @@ def _index_html(sections, comparison, summary) -> str:
                 f"{html.escape(', '.join(exp.feeds))}; {seconds:.1f} s</p>"
             )
             parts += [_img(p) for p in figures]
+            for name, frame in tables.items():
+                parts.append(f"<p><b>{html.escape(name)}</b> ({html.escape(name)}.csv)</p>")
+                parts.append(frame.to_html(index=False, float_format=lambda v: f"{v:.4g}"))
     parts.append(
         "<h2>Every thesis number</h2><table><tr><th>table</th><th>row</th>"
         "<th>column</th><th>thesis</th><th>jointlab</th><th>ratio</th>"
@@ -702,7 +747,7 @@ def reproduce(
                 comparison.append(row | {"relative_difference": _relative(row)})
             seconds = time.perf_counter() - start
             timings[exp.key] = seconds
-            sections.append((exp, figures, seconds))
+            sections.append((exp, figures, seconds, art.tables if exp.show_tables else {}))
             if log:
                 log(f"[{i}/{len(chosen)}] {exp.title}: {seconds:.1f} s")
         frame = pd.DataFrame(

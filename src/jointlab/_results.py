@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from ._metrics import moving_average, phase_lag
+from ._physics import Physics, physics_notes
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -46,6 +47,12 @@ class BatchResult:
     no_load_speed: np.ndarray
     series: dict[str, np.ndarray]
     final_state: np.ndarray
+    physics: Physics = Physics()
+    envelope_margin: np.ndarray | None = None
+    peak_temperature: np.ndarray | None = None
+    max_temperature: np.ndarray | None = None
+    thermal_resistance: np.ndarray | None = None
+    notes: tuple[tuple[str, ...], ...] = ()
 
     @classmethod
     def collect(cls, collector, cases, nsub, methods) -> BatchResult:
@@ -60,6 +67,25 @@ class BatchResult:
             full[name] = np.where(ok, end, np.nan)
             steady[name] = np.where(ok, end - collector.steady[:, local], np.nan)
         motors = [case.motors for case in cases]
+        physics = cases[0].physics
+        extra: dict[str, Any] = {"physics": physics}
+        if physics.voltage_envelope:
+            extra["envelope_margin"] = np.where(ok, collector.envelope_margin, np.nan)
+        if physics.thermal:
+            extra["peak_temperature"] = np.where(
+                ok, physics.ambient_temperature + collector.peak_rise, np.nan
+            )
+
+            def value(m):
+                return np.nan if m is None else m
+
+            extra["max_temperature"] = np.array(
+                [[value(d.motor.max_winding_temperature) for _, d in m] for m in motors]
+            )
+            extra["thermal_resistance"] = np.array(
+                [[value(d.motor.thermal_resistance) for _, d in m] for m in motors]
+            )
+        extra["notes"] = tuple(physics_notes(physics, m) for m in motors)
         return cls(
             cases=tuple(cases),
             options=collector.options,
@@ -76,6 +102,7 @@ class BatchResult:
             no_load_speed=np.array([[d.motor.no_load_speed for _, d in m] for m in motors]),
             series=collector.series,
             final_state=np.where(ok, collector.final_state, np.nan),
+            **extra,
         )
 
     def __len__(self) -> int:
@@ -115,9 +142,18 @@ class BatchResult:
         """Motor and gearbox friction loss ∫(B_m + B_g) ω_m² dt per motor. [J]"""
         return self.integral("friction", window)
 
+    def coulomb(self, window: Window = "steady") -> np.ndarray:
+        """Coulomb friction loss ∫ τ_c ω_m tanh(ω_m/ω_s) dt per motor (Physics.coulomb). [J]"""
+        if "coulomb" not in self.integrals_full:
+            raise ValueError("this batch has no Coulomb friction: use Physics(coulomb=True)")
+        return self.integral("coulomb", window)
+
     def total_loss(self, window: Window = "steady") -> np.ndarray:
-        """Heat plus friction over all motors. [J], shape (batch,)"""
-        return (self.heat(window) + self.friction(window)).sum(axis=1)
+        """Heat plus friction (viscous, and Coulomb if modelled) over all motors. [J]"""
+        total = self.heat(window) + self.friction(window)
+        if "coulomb" in self.integrals_full:
+            total = total + self.coulomb(window)
+        return total.sum(axis=1)
 
     def rms_error(self, window: Window = "full") -> np.ndarray:
         """RMS position tracking error per joint. [rad], shape (batch, n_joints)"""
@@ -144,9 +180,46 @@ class BatchResult:
         return self.peak_speed <= self.no_load_speed * (1 + 1e-9)
 
     @property
+    def envelope_ok(self) -> np.ndarray:
+        """Every steady-window sample inside the voltage envelope, per motor
+        (``Physics(voltage_envelope=True)``)."""
+        if self.envelope_margin is None:
+            raise ValueError("no voltage envelope: use Physics(voltage_envelope=True)")
+        return self.envelope_margin >= -1e-9 * self.no_load_speed
+
+    @property
+    def sustained_temperature(self) -> np.ndarray:
+        """Winding temperature if the steady window's mean heat power went on for ever,
+        T_amb + R_th P̄ (informative; feasibility uses the peak). [°C]"""
+        if self.thermal_resistance is None:
+            raise ValueError("no thermal model: use Physics(thermal=True)")
+        mean = self.heat("steady") / self._duration("steady")
+        return self.physics.ambient_temperature + self.thermal_resistance * mean
+
+    @property
+    def thermal_ok(self) -> np.ndarray:
+        """Peak winding temperature within the catalogue's limit, per motor
+        (``Physics(thermal=True)``); a motor without thermal data counts as within under
+        ``missing="skip"`` (see :attr:`notes`) and as beyond under ``"fail"``."""
+        if self.peak_temperature is None or self.max_temperature is None:
+            raise ValueError("no thermal model: use Physics(thermal=True)")
+        known = np.isfinite(self.max_temperature)
+        within = self.peak_temperature <= self.max_temperature
+        return np.where(known, within, self.physics.missing == "skip")
+
+    @property
     def feasible(self) -> np.ndarray:
-        """Every motor within its stall torque and no-load speed (steady window)."""
-        return self.ok & (self.torque_ok & self.speed_ok).all(axis=1)
+        """Every motor within its stall torque and no-load speed (steady window).
+
+        With ``Physics(voltage_envelope=True)`` the voltage envelope replaces the
+        no-load-speed check; with ``thermal=True`` the winding temperature must stay
+        within its limit too.
+        """
+        within = self.torque_ok
+        within = within & (self.envelope_ok if self.physics.voltage_envelope else self.speed_ok)
+        if self.physics.thermal:
+            within = within & self.thermal_ok
+        return self.ok & within.all(axis=1)
 
     def to_pandas(self) -> pd.DataFrame:
         """One row per case: status, RMS error, energies and peaks per motor."""
@@ -213,7 +286,20 @@ class SimulationResult:
         """Heat, friction and total loss over all motors. [J]"""
         heat = float(self.batch.heat(window)[self.index].sum())
         friction = float(self.batch.friction(window)[self.index].sum())
-        return {"heat_J": heat, "friction_J": friction, "total_J": heat + friction}
+        if "coulomb" not in self.batch.integrals_full:
+            return {"heat_J": heat, "friction_J": friction, "total_J": heat + friction}
+        coulomb = float(self.batch.coulomb(window)[self.index].sum())
+        return {
+            "heat_J": heat,
+            "friction_J": friction,
+            "coulomb_J": coulomb,
+            "total_J": heat + friction + coulomb,
+        }
+
+    @property
+    def notes(self) -> tuple[str, ...]:
+        """What a switched-on physics extension could not check for this case."""
+        return self.batch.notes[self.index] if self.batch.notes else ()
 
     def motors(self) -> list[dict[str, Any]]:
         """Per motor: losses (steady and full), peaks over the steady window, limits."""
@@ -234,6 +320,24 @@ class SimulationResult:
                     "feasible": bool(b.ok[i] and b.torque_ok[i, m] and b.speed_ok[i, m]),
                 }
             )
+            row = out[-1]
+            ph = b.physics
+            if ph.coulomb:
+                row["coulomb_J"] = _num(b.coulomb("steady")[i, m])
+            if ph.voltage_envelope and b.envelope_margin is not None:
+                row["envelope_margin_rad_s"] = _num(b.envelope_margin[i, m])
+                row["envelope_ok"] = bool(b.ok[i] and b.envelope_ok[i, m])
+            if ph.thermal and b.peak_temperature is not None and b.max_temperature is not None:
+                row["peak_winding_temperature_C"] = _num(b.peak_temperature[i, m])
+                row["sustained_winding_temperature_C"] = _num(b.sustained_temperature[i, m])
+                row["max_winding_temperature_C"] = _num(b.max_temperature[i, m])
+                row["thermal_ok"] = bool(b.ok[i] and b.thermal_ok[i, m])
+            if ph.voltage_envelope or ph.thermal:
+                within = b.torque_ok[i, m]
+                within &= b.envelope_ok[i, m] if ph.voltage_envelope else b.speed_ok[i, m]
+                if ph.thermal:
+                    within &= b.thermal_ok[i, m]
+                row["feasible"] = bool(b.ok[i] and within)
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -258,6 +362,25 @@ class SimulationResult:
             "feasible": bool(b.feasible[self.index]),
             "integrator": str(b.method[self.index]),
             "substeps_per_sample": int(b.substeps[self.index]),
+            **self._physics_dict(),
+        }
+
+    def _physics_dict(self) -> dict[str, Any]:
+        """The "physics" block of :meth:`to_dict`, only when an extension is on."""
+        ph = self.batch.physics
+        if not ph.active:
+            return {}
+        return {
+            "physics": {
+                "coulomb": ph.coulomb,
+                "coulomb_speed_rad_s": ph.coulomb_speed,
+                "voltage_envelope": ph.voltage_envelope,
+                "envelope": ph.envelope,
+                "thermal": ph.thermal,
+                "ambient_temperature_C": ph.ambient_temperature,
+                "missing": ph.missing,
+                "skipped": list(self.notes),
+            }
         }
 
     def summary_row(self) -> dict[str, Any]:
@@ -268,11 +391,20 @@ class SimulationResult:
         for window in ("full", "steady"):
             for k, v in self.energy(window).items():
                 row[f"{k[:-2]}_{window}_J"] = v
+        extra = (
+            "coulomb_J",
+            "envelope_margin_rad_s",
+            "peak_winding_temperature_C",
+            "sustained_winding_temperature_C",
+        )
         for m in self.motors():
-            for key in ("heat_J", "friction_J", "peak_torque_Nm", "peak_speed_rad_s"):
-                row[f"{m['name']}_{key}"] = m[key]
+            for key in ("heat_J", "friction_J", "peak_torque_Nm", "peak_speed_rad_s", *extra):
+                if key in m:
+                    row[f"{m['name']}_{key}"] = m[key]
             row[f"{m['name']}_feasible"] = m["feasible"]
         row["feasible"] = bool(self.batch.feasible[self.index])
+        if self.batch.physics.active:
+            row["checks_skipped"] = "; ".join(self.notes)
         return row
 
     def _series(self) -> dict[str, np.ndarray]:
@@ -301,6 +433,8 @@ class SimulationResult:
             "joint_torque",
             "sea_demand",
             "spring_torque",
+            "measured_spring_torque",
+            "load_torque",
         ):
             if key in s:
                 for j in range(nj):

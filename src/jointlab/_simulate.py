@@ -19,6 +19,7 @@ from ._integrate import (
     substeps,
 )
 from ._parallel import map_chunks
+from ._physics import envelope_margin, thermal_step
 from ._results import BatchResult
 from ._system import Case, ClosedLoop, Demand, check_structure, pack
 
@@ -186,14 +187,28 @@ def simulate_chunk(
     )
     saturating = np.array([any(j.controller.saturate for j in c.joints) for c in cases])
     # exponential integrators want every input inside their exact linear part: a
-    # reference generator
+    # reference generator.  Noise and load disturbances are fast inputs of time, and the
+    # smoothed Coulomb sign is steep at rest only: N = f − L x would not be smooth, so
+    # those cases go to RK4 (and an explicit ETD request is refused for the inputs).
     generated = params.reference.n_states > 0
+    bandwidth = max((c.disturbances.bandwidth_hz for c in cases if c.disturbances), default=0.0)
+    if bandwidth > 0 and options.method in EXPONENTIAL:
+        raise ValueError(
+            f"method={options.method!r} cannot follow torque-sensor noise or load "
+            "disturbances (fast inputs of time outside its linear part): use 'rk4' or 'auto'"
+        )
     if options.method in EXPONENTIAL:
         chosen = np.full(len(cases), options.method)
-    elif options.method == "auto" and generated:
-        chosen = np.where(saturating, "rk4", "etdab4")
+    elif options.method == "auto" and generated and not params.physics.coulomb:
+        chosen = np.where(saturating | (bandwidth > 0), "rk4", "etdab4")
     else:
         chosen = np.full(len(cases), "rk4")
+    if bandwidth > 0:  # ≥ 20 RK4 steps per period of the fastest noise component
+        step = 1.0 / (20.0 * bandwidth)
+        limit = step if options.max_step is None else min(step, options.max_step)
+        rk4_substeps = substeps(
+            fastest_pole(linear), options.output_step, options.stability_factor, limit
+        )
     etd_substeps = 1
     if options.max_step is not None:
         etd_substeps = int(substeps(np.zeros(1), options.output_step, 1.0, options.max_step)[0])
@@ -262,7 +277,15 @@ def _run(system, x, linear, nsub, method, options, collector, index, report=None
 
 
 class _Collector:
-    """Gathers samples, steady-window peaks and accumulator snapshots from all groups."""
+    """Gathers samples, steady-window peaks and accumulator snapshots from all groups.
+
+    With ``Physics(voltage_envelope=True)`` it also keeps, per motor, the smallest margin
+    to the voltage envelope over the steady window's samples; with ``thermal=True`` the
+    winding temperature rise, stepped exactly per output sample from the sampled heat
+    power (:func:`thermal_step`), and its peak over the run.  The winding temperature
+    does not act back on the dynamics (R is constant) and its time constant (tens of
+    seconds) is far slower than the 1-ms samples, so it needs no state in the core.
+    """
 
     def __init__(self, system: ClosedLoop, options: SimOptions, batch: int) -> None:
         self.options = options
@@ -279,6 +302,28 @@ class _Collector:
         self.series: dict[str, np.ndarray] = {}
         self.substeps = np.zeros(batch, dtype=np.int64)
         self.methods = np.full(batch, "rk4")
+        # physics extensions (None when off: no per-sample work)
+        p = system.params
+        self.physics = p.physics
+        drives = [d for d in (p.rigid, p.elastic) if d is not None]
+
+        def motors(name):
+            return np.concatenate([getattr(d, name) for d in drives], axis=1)
+
+        self.envelope_margin: np.ndarray | None = None
+        self.thermal_rise: np.ndarray | None = None
+        self.peak_rise = np.zeros((batch, 0))
+        if p.physics.voltage_envelope or p.physics.thermal:
+            self.motor_kt, self.motor_resistance = motors("kt"), motors("resistance")
+        if p.physics.voltage_envelope:
+            self.motor_voltage = motors("voltage")
+            self.envelope_margin = np.full((batch, system.n_motors), np.inf)
+        if p.physics.thermal:
+            self.motor_rth = motors("thermal_resistance")
+            self.motor_tau = motors("thermal_time_constant")
+            self.thermal_rise = np.zeros((batch, system.n_motors))
+            self.peak_rise = np.zeros((batch, system.n_motors))
+            self.heat_power = np.zeros((batch, system.n_motors))
 
     @staticmethod
     def concatenate(parts: Sequence[_Collector]) -> _Collector:
@@ -308,6 +353,22 @@ class _Collector:
         if i == opts.n_samples - 1:
             self.final[index] = acc
             self.final_state[index] = x
+        if self.thermal_rise is not None:
+            power = (sig["motor_torque"] / self.motor_kt[index]) ** 2 * self.motor_resistance[
+                index
+            ]
+            if i > 0:
+                rise = thermal_step(
+                    self.thermal_rise[index],
+                    self.heat_power[index],
+                    power,
+                    opts.output_step,
+                    self.motor_rth[index],
+                    self.motor_tau[index],
+                )
+                self.thermal_rise[index] = rise
+                self.peak_rise[index] = np.maximum(self.peak_rise[index], rise)
+            self.heat_power[index] = power
         if not (opts.record or i >= opts.steady_index):
             return
         if i >= opts.steady_index:
@@ -315,6 +376,16 @@ class _Collector:
                 self.peak_torque[index], np.abs(sig["motor_torque"])
             )
             self.peak_speed[index] = np.maximum(self.peak_speed[index], np.abs(sig["motor_speed"]))
+            if self.envelope_margin is not None:
+                margin = envelope_margin(
+                    sig["motor_torque"],
+                    sig["motor_speed"],
+                    self.motor_kt[index],
+                    self.motor_resistance[index],
+                    self.motor_voltage[index],
+                    self.physics.envelope,
+                )
+                self.envelope_margin[index] = np.minimum(self.envelope_margin[index], margin)
         if opts.record:
             for name, value in sig.items():
                 if name not in self.series:

@@ -16,6 +16,7 @@ need not keep time series.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal, Protocol, TypeVar
@@ -25,6 +26,8 @@ import numpy as np
 from ._actuators import Actuator, Drive
 from ._chain import PlanarChain
 from ._control import JointController
+from ._noise import Disturbances, NoiseArrays
+from ._physics import Physics, coulomb_friction_torque, drive_coulomb
 from ._references import Chirp, Sinusoid
 from ._robots import Arm
 from ._squat import SquatProfile
@@ -97,11 +100,18 @@ class Case:
         One per robot joint.
     reference : Sinusoid or Chirp
         Joint-angle reference [rad] (or torque demand [N·m] under ``demand="torque"``).
+    physics : Physics
+        Motor physics beyond the thesis (Coulomb friction, voltage envelope, winding
+        temperature); all off by default.
+    disturbances : Disturbances or None
+        Seeded torque-sensor noise and load disturbance (integrated with RK4).
     """
 
     robot: Arm | PlanarChain
     joints: tuple[Joint, ...]
     reference: Sinusoid | Chirp | SquatProfile = field(default_factory=Sinusoid)
+    physics: Physics = field(default_factory=Physics)
+    disturbances: Disturbances | None = None
 
     def __post_init__(self) -> None:
         if len(self.joints) != self.robot.n_joints:
@@ -144,13 +154,32 @@ class _DriveArrays:
     stall: np.ndarray
     no_load: np.ndarray
     limit: np.ndarray  # clip bound of the motor torque: stall if saturating, else inf
+    voltage: np.ndarray  # nominal voltage [V]
+    coulomb: np.ndarray | None = None  # τ_c of motor + gearhead [N·m] (Physics.coulomb)
+    # first-order winding model (Physics.thermal); NaN where the catalogue gives none
+    thermal_resistance: np.ndarray | None = None
+    thermal_time_constant: np.ndarray | None = None
+    max_temperature: np.ndarray | None = None
 
     @staticmethod
-    def pack(drives: list[list[Drive]], saturate: np.ndarray) -> _DriveArrays:
+    def pack(
+        drives: list[list[Drive]], saturate: np.ndarray, physics: Physics | None = None
+    ) -> _DriveArrays:
         def get(f):
             return _col([[f(d) for d in row] for row in drives])
 
+        def optional(f):
+            return get(lambda d: math.nan if f(d) is None else f(d))
+
+        physics = physics or Physics()
         stall = get(lambda d: d.motor.stall_torque)
+        thermal = {}
+        if physics.thermal:
+            thermal = dict(
+                thermal_resistance=optional(lambda d: d.motor.thermal_resistance),
+                thermal_time_constant=optional(lambda d: d.motor.thermal_time_constant),
+                max_temperature=optional(lambda d: d.motor.max_winding_temperature),
+            )
         return _DriveArrays(
             ratio=get(lambda d: d.ratio),
             inertia=get(lambda d: d.inertia),
@@ -160,6 +189,9 @@ class _DriveArrays:
             stall=stall,
             no_load=get(lambda d: d.motor.no_load_speed),
             limit=np.where(saturate, stall, np.inf),
+            voltage=get(lambda d: d.motor.nominal_voltage),
+            coulomb=get(lambda d: drive_coulomb(d) or 0.0) if physics.coulomb else None,
+            **thermal,
         )
 
 
@@ -178,6 +210,9 @@ class Params:
     torque_kd: np.ndarray | None
     torque_derivative: str
     cutoff: np.ndarray | None  # ω_c [rad/s]
+    physics: Physics = field(default_factory=Physics)
+    torque_noise: NoiseArrays | None = None  # on the SEA's measured τ_e and τ̇_e [N·m]
+    load: NoiseArrays | None = None  # external torque on the links [N·m]
 
     @property
     def batch(self) -> int:
@@ -198,7 +233,8 @@ class Params:
 
 def check_structure(cases: Sequence[Case]) -> None:
     """Raise ValueError, naming the case, unless all cases share one structure: robot
-    type, actuator kinds, torque-loop derivative form and reference type."""
+    type, actuator kinds, torque-loop derivative form, reference type, physics and
+    which disturbance signals are present (their seeds and sizes may differ)."""
     if not cases:
         raise ValueError("cases is empty")
     first = cases[0]
@@ -219,6 +255,18 @@ def check_structure(cases: Sequence[Case]) -> None:
             raise ValueError(f"cases[{i}] uses another torque-loop derivative form than cases[0]")
         if type(case.reference) is not type(first.reference):
             raise ValueError(f"cases[{i}].reference is not of the type of cases[0].reference")
+        if case.physics != first.physics:
+            raise ValueError(f"cases[{i}].physics differs from cases[0].physics")
+        if _signals(case) != _signals(first):
+            raise ValueError(
+                f"cases[{i}] has disturbance signals {_signals(case)} unlike cases[0] "
+                f"{_signals(first)}; simulate them in separate calls"
+            )
+
+
+def _signals(case: Case) -> tuple[bool, bool]:
+    d = case.disturbances
+    return (d is not None and d.torque_noise is not None, d is not None and d.load is not None)
 
 
 def pack(cases: Sequence[Case]) -> Params:
@@ -233,23 +281,25 @@ def pack(cases: Sequence[Case]) -> Params:
         return _col([[get(j) for j in row] for row in joints])
 
     saturate = table(lambda j: j.controller.saturate).astype(bool)
+    physics = first.physics
     has_rigid = first.joints[0].actuator.rigid is not None
     has_elastic = first.joints[0].actuator.elastic is not None
     rigid = elastic = None
     stiffness = torque_kp = torque_kd = cutoff = None
     if has_rigid:
         rigid = _DriveArrays.pack(
-            [[_present(j.actuator.rigid) for j in row] for row in joints], saturate
+            [[_present(j.actuator.rigid) for j in row] for row in joints], saturate, physics
         )
     if has_elastic:  # Joint guarantees a spring and a torque loop (and a split if both)
         elastic = _DriveArrays.pack(
-            [[_present(j.actuator.elastic) for j in row] for row in joints], saturate
+            [[_present(j.actuator.elastic) for j in row] for row in joints], saturate, physics
         )
         stiffness = table(lambda j: _present(j.actuator.spring).stiffness)
         torque_kp = table(lambda j: _present(j.controller.torque).kp)
         torque_kd = table(lambda j: _present(j.controller.torque).kd)
     if has_rigid and has_elastic:
         cutoff = table(lambda j: _present(j.controller.split).cutoff_rad_s)
+    disturbances = [c.disturbances for c in cases]
     references: list = [c.reference for c in cases]  # all of one type (checked above)
     robots: list = [c.robot for c in cases]
     return Params(
@@ -264,6 +314,9 @@ def pack(cases: Sequence[Case]) -> Params:
         torque_kd=torque_kd,
         torque_derivative=derivative.pop() if derivative else "measured",
         cutoff=cutoff,
+        physics=physics,
+        torque_noise=NoiseArrays.pack(disturbances, "torque_noise", nj) if has_elastic else None,
+        load=NoiseArrays.pack(disturbances, "load", nj),
     )
 
 
@@ -332,6 +385,9 @@ class ClosedLoop:
             ("heat", n_motors),
             ("friction", n_motors),
             ("work", n_motors),
+            # extensions (jointlab.Physics, Disturbances): empty when off
+            ("coulomb", n_motors if params.physics.coulomb else 0),
+            ("load_work", nj if params.load is not None else 0),
         ]
         self.slices: dict[str, slice] = {}
         start = 0
@@ -350,6 +406,7 @@ class ClosedLoop:
         self._kt = np.concatenate([m.kt for m in motors], axis=1)
         self._resistance = np.concatenate([m.resistance for m in motors], axis=1)
         self._damping = np.concatenate([m.damping for m in motors], axis=1)
+        self._coulomb_speed = params.physics.coulomb_speed
         self._saturating = any(
             np.isfinite(m.limit).any() for m in (params.rigid, params.elastic) if m is not None
         )
@@ -412,12 +469,24 @@ class ClosedLoop:
                 rigid_torque = np.clip(rigid_torque, -rigid.limit, rigid.limit)
             rigid_speed = rigid.ratio * v
             force = force + rigid.ratio * rigid_torque - rigid.ratio**2 * rigid.damping * v
+            if rigid.coulomb is not None:  # reflected through n to the link
+                rigid_coulomb = coulomb_friction_torque(
+                    rigid.coulomb, rigid_speed, self._coulomb_speed
+                )
+                force = force - rigid.ratio * rigid_coulomb
         if elastic is not None:
             theta, omega = x[:, s["theta"]], x[:, s["omega"]]
             n, k = elastic.ratio, p.stiffness
             spring_torque = k * (theta / n - q)
             spring_rate = k * (omega / n - v)
             force = force + spring_torque
+            measured, measured_rate = spring_torque, spring_rate
+            if p.torque_noise is not None:  # the torque sensor's reading, not the truth
+                measured = spring_torque + p.torque_noise.value(t)
+                measured_rate = spring_rate + p.torque_noise.rate(t)
+        if p.load is not None:
+            load_torque = p.load.value(t)
+            force = force + load_torque
 
         if self.locked_link:
             accel = zeros
@@ -437,19 +506,21 @@ class ClosedLoop:
 
         if elastic is not None:
             error = sea_demand - spring_torque
-            command = sea_demand / n + p.torque_kp * error
+            command = sea_demand / n + p.torque_kp * (sea_demand - measured)
             if p.torque_derivative == "measured":
-                command = command - p.torque_kd * spring_rate
+                command = command - p.torque_kd * measured_rate
             else:
                 command = command + p.torque_kd * (
-                    self._demand_rate(t, generator, v, accel, d_low) - spring_rate
+                    self._demand_rate(t, generator, v, accel, d_low) - measured_rate
                 )
             sea_torque = command
             if self._saturating:
                 sea_torque = np.clip(command, -elastic.limit, elastic.limit)
-            sea_accel = (
-                sea_torque - elastic.damping * omega - spring_torque / n
-            ) / elastic.inertia
+            sea_net = sea_torque - elastic.damping * omega - spring_torque / n
+            if elastic.coulomb is not None:  # on the motor coordinate θ
+                sea_coulomb = coulomb_friction_torque(elastic.coulomb, omega, self._coulomb_speed)
+                sea_net = sea_net - sea_coulomb
+            sea_accel = sea_net / elastic.inertia
 
         dyn = [v, accel]
         if elastic is not None:
@@ -467,6 +538,8 @@ class ClosedLoop:
                 + rigid.ratio * rigid_torque
                 - rigid.ratio**2 * (rigid.inertia * accel + rigid.damping * v)
             )
+            if rigid.coulomb is not None:
+                joint_torque = joint_torque - rigid.ratio * rigid_coulomb
         if elastic is not None:
             joint_torque = joint_torque + spring_torque
 
@@ -492,6 +565,15 @@ class ClosedLoop:
             self._damping * w_m**2,
             tau_m * w_m,
         ]
+        if p.physics.coulomb:
+            frictions = []
+            if rigid is not None:
+                frictions.append(rigid_coulomb)
+            if elastic is not None:
+                frictions.append(sea_coulomb)
+            parts.append(np.concatenate(frictions, axis=1) * w_m)
+        if p.load is not None:
+            parts.append(load_torque * v)
         dx = np.concatenate(parts, axis=1)
         if not signals:
             return dx
@@ -508,6 +590,10 @@ class ClosedLoop:
         if elastic is not None:
             out["sea_demand"] = sea_demand
             out["spring_torque"] = spring_torque
+            if p.torque_noise is not None:
+                out["measured_spring_torque"] = measured
+        if p.load is not None:
+            out["load_torque"] = load_torque
         return dx, out
 
     def _demand_rate(self, t, generator, v, accel, d_low):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 import math
 import os
@@ -16,7 +17,7 @@ import numpy as np
 from ._actuators import QuasiDirectDrive, SeriesElastic
 from ._catalog import Catalog, load_catalog, thesis_catalog
 from ._errors import JointlabError
-from ._experiments import compare_arm
+from ._experiments import compare_arm, robustness
 from ._io import atomic_write_text
 from ._parallel import dask_client
 from ._references import Sinusoid
@@ -133,6 +134,49 @@ def _add_arm_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gearheads", type=Path, help="gearhead catalogue CSV")
     p.add_argument("--springs", type=Path, help="spring catalogue CSV")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_physics_options(p)
+
+
+def _add_physics_options(p: argparse.ArgumentParser) -> None:
+    """Switches of jointlab.Physics (Sec. 7.3); all off: the thesis's motor model."""
+    g = p.add_argument_group("motor physics beyond the thesis (off by default)")
+    g.add_argument("--coulomb", action="store_true", help="smoothed Coulomb friction")
+    g.add_argument(
+        "--coulomb-speed", type=_positive, default=1.0, help="ω_s of τ_c tanh(ω/ω_s) [rad/s]"
+    )
+    g.add_argument(
+        "--voltage-envelope",
+        action="store_true",
+        help="feasibility by the voltage-limited speed–torque envelope",
+    )
+    g.add_argument("--envelope", choices=("symmetric", "four-quadrant"), default="symmetric")
+    g.add_argument("--thermal", action="store_true", help="first-order winding temperature")
+    g.add_argument("--ambient", type=_finite, default=25.0, help="ambient temperature [°C]")
+    g.add_argument(
+        "--missing",
+        choices=("skip", "fail"),
+        default="skip",
+        help="a check without catalogue data: skip it (with a note) or fail the design",
+    )
+    g.add_argument(
+        "--illustrative-physics",
+        action="store_true",
+        help="fill missing Coulomb/thermal parameters with labelled illustrative values",
+    )
+
+
+def _physics(args):
+    from ._physics import Physics
+
+    return Physics(
+        coulomb=args.coulomb,
+        coulomb_speed=args.coulomb_speed,
+        voltage_envelope=args.voltage_envelope,
+        envelope=args.envelope,
+        thermal=args.thermal,
+        ambient_temperature=args.ambient,
+        missing=args.missing,
+    )
 
 
 def _catalog(args):
@@ -149,6 +193,10 @@ def _arm_setup(args):
     """Catalogue, arm, reference, position gains and options from the shared options."""
     reference, options = _motion(args)
     catalog = _catalog(args)
+    if getattr(args, "illustrative_physics", False):
+        from ._physics import illustrative_catalog
+
+        catalog = illustrative_catalog(catalog)
     link = dict(
         link_mass=args.link_mass,
         link_inertia=args.link_inertia,
@@ -174,6 +222,7 @@ def _simulate_arm(args) -> int:
         position=position,
         catalog=catalog,
     )
+    case = dataclasses.replace(case, physics=_physics(args))
     result = simulate(case, options)[0]
     if args.save_trajectory:
         atomic_write_text(args.save_trajectory, result.to_pandas().to_csv(index=False))
@@ -202,6 +251,8 @@ def _simulate_arm(args) -> int:
         print(json.dumps(summary, indent=2))
     else:
         print(_format_arm(summary))
+        for note in result.notes:
+            print(f"note: {note}")
     return 0 if result.status == "ok" else 1
 
 
@@ -217,6 +268,7 @@ def _compare_arm(args) -> int:
         position=position,
         torque_alpha=args.torque_alpha,
         derivative=args.torque_derivative,
+        physics=_physics(args),
     )
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
@@ -1096,6 +1148,39 @@ def _tune_leg(args) -> int:
     return 0
 
 
+def _robustness(args) -> int:
+    if args.steady_from >= args.duration:
+        raise ValueError(
+            f"--steady-from ({args.steady_from}) must be below --duration ({args.duration})"
+        )
+    result = robustness(
+        args.seeds,
+        noise_rms=args.noise_rms,
+        noise_bandwidth_hz=args.noise_bandwidth,
+        disturbance_rms=args.disturbance_rms,
+        disturbance_bandwidth_hz=args.disturbance_bandwidth,
+        options=SimOptions(duration=args.duration, steady_from=args.steady_from),
+    )
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(args.out / "robustness_runs.csv", result.runs.to_csv(index=False))
+        atomic_write_text(args.out / "robustness_summary.csv", result.summary.to_csv(index=False))
+        atomic_write_text(
+            args.out / "robustness.json", json.dumps(result.to_dict(), indent=2, default=str)
+        )
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2, default=str))
+    else:
+        st = result.settings
+        print(
+            f"{len(st['seeds'])} seeds; torque-sensor noise {st['noise_rms_Nm']:g} N·m RMS "
+            f"up to {st['noise_bandwidth_Hz']:g} Hz; load disturbance "
+            f"{st['disturbance_rms_Nm']:g} N·m RMS up to {st['disturbance_bandwidth_Hz']:g} Hz"
+        )
+        print(result.summary.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    return 0 if (result.runs["status"] == "ok").all() else 1
+
+
 def _reproduce(args) -> int:
     from ._reproduce import reproduce
 
@@ -1363,6 +1448,26 @@ def build_parser() -> argparse.ArgumentParser:
     cod.add_argument("--plot", type=Path, metavar="FILE", help="write the front as PNG")
     cod.add_argument("--json", action="store_true", help="print one JSON object")
     cod.set_defaults(handler=_codesign)
+
+    rob = commands.add_parser(
+        "robustness", help="QDD, SEA, QDD+SEA under sensor noise and load disturbance (7.3)"
+    )
+    rob.add_argument("--seeds", type=_count_positive, default=5, help="seeds 0..N-1")
+    rob.add_argument(
+        "--noise-rms", type=_non_negative, default=0.05, help="SEA torque-sensor noise [N·m]"
+    )
+    rob.add_argument("--noise-bandwidth", type=_positive, default=100.0, help="[Hz]")
+    rob.add_argument(
+        "--disturbance-rms", type=_non_negative, default=0.5, help="load torque on the link [N·m]"
+    )
+    rob.add_argument("--disturbance-bandwidth", type=_positive, default=5.0, help="[Hz]")
+    rob.add_argument("--duration", type=_positive, default=5.0, help="simulated time [s]")
+    rob.add_argument(
+        "--steady-from", type=_non_negative, default=0.5, help="start of the steady window [s]"
+    )
+    rob.add_argument("--out", type=Path, metavar="DIR", help="runs and summary as CSV, JSON")
+    rob.add_argument("--json", action="store_true", help="print one JSON object")
+    rob.set_defaults(handler=_robustness)
 
     rep = commands.add_parser("reproduce", help="the thesis's experiments as a report")
     rep.add_argument("--out", type=Path, default=Path("jointlab-report"), metavar="DIR")

@@ -1,0 +1,267 @@
+"""Motor physics beyond the thesis's models (Sec. 7.3, "Future work"), each switchable.
+
+The thesis models motor and gearbox friction as viscous (Eq. 2.1, 2.2), judges a motor by
+its stall torque and no-load speed (a box), and ignores heating of the winding beyond
+the Joule energy.  Sec. 7.3 names Coulomb friction, disturbances and noise as the
+unmodelled factors.  :class:`Physics` switches on, one at a time or together:
+
+* **Coulomb friction** at the motor shaft, τ_c tanh(ω/ω_s), smoothed so the fixed-step
+  integrators stay well behaved.  It acts in the dynamics and its power
+  τ_c ω tanh(ω/ω_s) ≥ 0 goes to its own accumulator (``BatchResult.coulomb``), so the
+  thesis's viscous friction loss keeps its meaning; totals include it.
+* **The voltage-limited speed–torque envelope** for feasibility instead of the
+  stall/no-load box: at nominal voltage V, the terminal voltage R τ/Kt + Kt ω cannot
+  exceed V.  The thesis-style ("symmetric") reading is |ω| ≤ (V − R|τ|/Kt)/Kt, which with
+  jointlab's Kt = V/ω_nl, R = Kt V/τ_stall (SPEC-NOTES) is ω_nl (1 − |τ|/τ_stall).
+* **A first-order winding thermal model**, T' = (R_th P_heat − (T − T_amb))/τ_th.
+
+Every default is off, so every thesis number stays as it is.  All three need catalogue
+columns the thesis does not give (``coulomb_friction_Nm``, ``thermal_resistance_K_W``,
+``thermal_time_constant_s``, ``max_winding_temperature_C``); a motor without them has
+the check skipped *with a note* (:func:`physics_notes`), never silently passed.
+
+Temperatures are in °C, the datasheets' unit; only differences enter the model, and a
+kelvin difference is a degree-Celsius difference.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from ._actuators import Drive
+    from ._catalog import Catalog
+    from ._components import Gearhead, Motor
+
+EnvelopeQuadrants = Literal["symmetric", "four-quadrant"]
+"""Reading of the voltage limit: "symmetric", |ω| ≤ (V − R|τ|/Kt)/Kt in every quadrant
+(conservative, the datasheet's speed–torque line); "four-quadrant", |R τ/Kt + Kt ω| ≤ V
+(a braking motor is helped by its back-EMF)."""
+
+MissingPolicy = Literal["skip", "fail"]
+"""A switched-on check whose catalogue parameters are missing: "skip" it with a note in
+the results, or "fail" the design (infeasible, with the same note)."""
+
+
+def coulomb_friction_torque(friction, speed, smoothing_speed):
+    """Smoothed Coulomb friction torque τ_c tanh(ω / ω_s). [N·m]
+
+    Parameters
+    ----------
+    friction : float or ndarray
+        Coulomb friction torque τ_c at the shaft. [N·m]
+    speed : float or ndarray
+        Shaft speed ω. [rad/s]
+    smoothing_speed : float
+        ω_s: below it the torque fades linearly to 0 (slope τ_c/ω_s at rest). [rad/s]
+    """
+    return friction * np.tanh(speed / smoothing_speed)
+
+
+def envelope_margin(torque, speed, kt, resistance, voltage, quadrants="symmetric"):
+    """Speed margin to the voltage-limited speed–torque envelope. [rad/s]
+
+    Symmetric: (V − R|τ|/Kt)/Kt − |ω|; four-quadrant: (V − |R τ/Kt + Kt ω|)/Kt.
+    Negative where the nominal voltage cannot drive the operating point.
+
+    Parameters
+    ----------
+    torque : float or ndarray
+        Motor torque τ_m. [N·m]
+    speed : float or ndarray
+        Motor speed ω_m. [rad/s]
+    kt : float or ndarray
+        Torque constant. [N·m/A]
+    resistance : float or ndarray
+        Terminal resistance. [Ω]
+    voltage : float or ndarray
+        Nominal voltage V. [V]
+    quadrants : {"symmetric", "four-quadrant"}
+        Reading of the limit (see :data:`EnvelopeQuadrants`).
+    """
+    drop = resistance * torque / kt
+    if quadrants == "symmetric":
+        return (voltage - np.abs(drop)) / kt - np.abs(speed)
+    return (voltage - np.abs(drop + kt * speed)) / kt
+
+
+def thermal_step(rise, power, next_power, dt, thermal_resistance, time_constant):
+    """Exact step of the first-order winding model with the heat power linear in time.
+
+    ΔT' = (R_th P − ΔT)/τ_th over [0, dt] with P from `power` to `next_power`
+    (first-order hold): ΔT(dt) = a ΔT + R_th [(1 − a) P0 + (1 − τ (1 − a)/dt)(P1 − P0)],
+    a = exp(−dt/τ).  Exact for piecewise-linear power, unconditionally stable. [K]
+
+    Parameters
+    ----------
+    rise : ndarray
+        Winding temperature above ambient at the start, ΔT. [K]
+    power, next_power : ndarray
+        Heat power at the start and the end of the step. [W]
+    dt : float
+        Step. [s]
+    thermal_resistance : ndarray
+        Winding-to-ambient thermal resistance R_th. [K/W]
+    time_constant : ndarray
+        Thermal time constant τ_th. [s]
+    """
+    a = np.exp(-dt / time_constant)
+    ramp = 1.0 - time_constant * (1.0 - a) / dt
+    return a * rise + thermal_resistance * ((1.0 - a) * power + ramp * (next_power - power))
+
+
+@dataclass(frozen=True)
+class Physics:
+    """Which extensions of the thesis's motor model a case uses (all off by default).
+
+    Set on :class:`jointlab.Case` (``Case(..., physics=Physics(coulomb=True))``), or
+    given to :func:`jointlab.compare_arm`; every case of one :func:`simulate` call must
+    use the same ``Physics``.
+
+    Parameters
+    ----------
+    coulomb : bool
+        Smoothed Coulomb friction of motor and gearhead at the motor shaft, in the
+        dynamics and as its own loss (``coulomb`` accumulator).
+    coulomb_speed : float
+        ω_s of the smoothing τ_c tanh(ω/ω_s), at the motor shaft. [rad/s]
+    voltage_envelope : bool
+        Judge speed by the voltage-limited envelope on every steady-window sample, in
+        place of the no-load-speed box (the stall-torque check stays).
+    envelope : {"symmetric", "four-quadrant"}
+        Reading of the voltage limit (see :data:`EnvelopeQuadrants`).
+    thermal : bool
+        First-order winding temperature; the peak over the run must stay below the
+        catalogue's maximum winding temperature.
+    ambient_temperature : float
+        T_amb, also the winding's temperature at t = 0. [°C]
+    missing : {"skip", "fail"}
+        What a switched-on check does for a motor without its catalogue parameters.
+    """
+
+    coulomb: bool = False
+    coulomb_speed: float = 1.0
+    voltage_envelope: bool = False
+    envelope: EnvelopeQuadrants = "symmetric"
+    thermal: bool = False
+    ambient_temperature: float = 25.0
+    missing: MissingPolicy = "skip"
+
+    def __post_init__(self) -> None:
+        checks = [
+            ("coulomb_speed", self.coulomb_speed > 0 and math.isfinite(self.coulomb_speed)),
+            ("envelope", self.envelope in ("symmetric", "four-quadrant")),
+            ("ambient_temperature", -273.15 < self.ambient_temperature < math.inf),
+            ("missing", self.missing in ("skip", "fail")),
+        ]
+        for name, ok in checks:
+            if not ok:
+                raise ValueError(f"Physics.{name} is invalid, got {getattr(self, name)!r}")
+
+    @property
+    def active(self) -> bool:
+        """True when any extension is switched on."""
+        return self.coulomb or self.voltage_envelope or self.thermal
+
+
+def drive_coulomb(drive: Drive) -> float | None:
+    """Coulomb friction of motor plus gearhead at the motor shaft, None if neither gives
+    one. [N·m]"""
+    parts = [drive.motor.coulomb_friction]
+    if drive.gearhead is not None:
+        parts.append(drive.gearhead.coulomb_friction)
+    given = [p for p in parts if p is not None]
+    return sum(given) if given else None
+
+
+def has_thermal_data(motor: Motor) -> bool:
+    """True when the motor gives R_th, τ_th and the maximum winding temperature."""
+    return None not in (
+        motor.thermal_resistance,
+        motor.thermal_time_constant,
+        motor.max_winding_temperature,
+    )
+
+
+def physics_notes(physics: Physics, motors: tuple[tuple[str, Drive], ...]) -> tuple[str, ...]:
+    """What a switched-on extension could not do for these motors, one line each."""
+    notes = []
+    for name, drive in motors:
+        m = drive.motor
+        if physics.coulomb:
+            if drive_coulomb(drive) is None:
+                notes.append(
+                    f"coulomb skipped for {name} ({m.name}): no coulomb_friction_Nm "
+                    "for its motor or gearhead"
+                )
+            elif drive.gearhead is not None and drive.gearhead.coulomb_friction is None:
+                notes.append(
+                    f"coulomb for {name}: gearhead {drive.gearhead.name} gives no "
+                    "coulomb_friction_Nm, only the motor's is modelled"
+                )
+            elif m.coulomb_friction is None:
+                notes.append(
+                    f"coulomb for {name}: motor {m.name} gives no coulomb_friction_Nm, "
+                    "only the gearhead's is modelled"
+                )
+        if physics.thermal and not has_thermal_data(m):
+            verdict = "design failed" if physics.missing == "fail" else "check skipped"
+            notes.append(
+                f"thermal {verdict} for {name} ({m.name}): the catalogue gives no "
+                "thermal_resistance_K_W, thermal_time_constant_s and max_winding_temperature_C"
+            )
+    return tuple(notes)
+
+
+ILLUSTRATIVE_SOURCE = (
+    "illustrative values, not from the thesis: thermal data of the order of maxon's "
+    "EC 45 flat 70 W datasheet (R_th1 2.55 + R_th2 6.64 K/W, tau_w 43.1 s, 125 degC); "
+    "EC 90 flat and Coulomb friction guessed"
+)
+"""Where :func:`illustrative_catalog`'s values come from (they are *not* the thesis's)."""
+
+
+def illustrative_catalog(catalog: Catalog, coulomb_fraction: float = 0.5) -> Catalog:
+    """The catalogue with clearly labelled *illustrative* Coulomb and thermal values.
+
+    The thesis gives none of these parameters.  For demonstrations only:
+
+    * EC 45 flat motors: R_th = 9.2 K/W (winding to ambient), τ_th = 43 s, 125 °C — of the
+      order of maxon's EC 45 flat 70 W datasheet (R_th1 2.55 + R_th2 6.64 K/W, winding
+      time constant 43.1 s, 125 °C);
+    * EC 90 flat (the DD): R_th = 2.0 K/W, τ_th = 60 s, 125 °C — guessed for a motor of
+      its size, not from a datasheet;
+    * Coulomb friction of each motor: `coulomb_fraction` of its no-load friction torque
+      B_m ω_nl (the catalogue's viscous B already carries all of it, so this adds
+      friction rather than splitting it); each gearhead 2 mN·m at its input.
+
+    Motors that already give a value keep it.  Every touched row's ``source`` says
+    "illustrative".
+    """
+    from ._catalog import Catalog
+
+    def motor(m: Motor) -> Motor:
+        big = "EC 90" in m.name
+        values = {
+            "coulomb_friction": coulomb_fraction * m.viscous_friction * m.no_load_speed,
+            "thermal_resistance": 2.0 if big else 9.2,
+            "thermal_time_constant": 60.0 if big else 43.0,
+            "max_winding_temperature": 125.0,
+        }
+        keep: dict[str, Any] = {k: v for k, v in values.items() if getattr(m, k) is None}
+        return replace(m, **keep, source=f"{m.source}; illustrative physics")
+
+    def gear(g: Gearhead) -> Gearhead:
+        if g.coulomb_friction is not None:
+            return g
+        return replace(g, coulomb_friction=2e-3, source=f"{g.source}; illustrative physics")
+
+    return Catalog(
+        tuple(motor(m) for m in catalog.motors),
+        tuple(gear(g) for g in catalog.gearheads),
+        catalog.springs,
+    )
