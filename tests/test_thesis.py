@@ -66,3 +66,21 @@ def test_compare_arm_at_thesis_settings_reports_ratios(thesis_results):
             res.energy()["total_J"] / jl.THESIS_ENERGY_4_5_S[kind]["total_J"]
         )
     assert table["reduction_vs_dd"].iloc[3] == pytest.approx(0.682, abs=0.01)  # Table 5.3
+
+
+def test_compare_arm_passes_its_controller_options_on():
+    """torque_alpha, derivative and position reach the simulated cases (they once did not)."""
+    opts = jl.SimOptions(duration=1.0, steady_from=0.5)
+    kinds = ("dd", "sea")
+    base, _ = jl.compare_arm(kinds=kinds, options=opts)
+    stiff, results = jl.compare_arm(kinds=kinds, options=opts, torque_alpha=20.0)
+    loop = results["sea"].case.joints[0].controller.torque
+    sea = jl.thesis_actuator("sea")
+    assert loop == jl.TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, 20.0)
+    assert stiff["total_J"].iloc[1] != pytest.approx(base["total_J"].iloc[1], rel=1e-6)
+    assert stiff["total_J"].iloc[0] == base["total_J"].iloc[0]  # the DD has no torque loop
+    _, results = jl.compare_arm(kinds=kinds, options=opts, derivative="error")
+    assert results["sea"].case.joints[0].controller.torque.derivative == "error"
+    softer = jl.thesis_position_pd(alpha=10.0)
+    _, results = jl.compare_arm(kinds=kinds, options=opts, position=softer)
+    assert all(r.case.joints[0].controller.position == softer for r in results.values())
