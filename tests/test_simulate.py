@@ -397,3 +397,22 @@ def test_nonlinear_rows_are_found_by_probing(catalog):
     # a reference offset is a constant input: it shows wherever the demand goes
     offset = replace(sea, reference=jl.Sinusoid(1.0, 2.0, offset=0.3))
     assert rows(offset, locked_link=True) == {"omega"}
+
+
+def test_auto_uses_etdab4_for_slow_time_inputs_only(catalog):
+    """The squat (a slow input of time) goes to ETDAB4 and matches a fine RK4; a 100-Hz
+    chirp stays with RK4."""
+    from jointlab._leg import leg_case
+
+    profile = jl.SquatProfile(cycle=1.5, moves=(0.5,))
+    case = replace(leg_case("redundant"), reference=profile)
+    opts = jl.SimOptions(duration=1.5, steady_from=0.0, initial_angle="reference", record=False)
+    auto = jl.simulate(case, opts)
+    fine = jl.simulate(case, replace(opts, method="rk4", max_step=1e-3 / 8))
+    assert auto.method[0] == "etdab4"
+    total = auto.total_loss("full")[0]
+    assert total == pytest.approx(fine.total_loss("full")[0], rel=1e-5)
+    np.testing.assert_allclose(auto.final_state[0, :6], fine.final_state[0, :6], atol=1e-8)
+    chirp = jl.thesis_case("sea", catalog=catalog, reference=jl.Chirp(1.0, 0.1, 100.0, 1.0))
+    res = jl.simulate(chirp, jl.SimOptions(duration=0.1, steady_from=0.0, demand="torque"))
+    assert res.method[0] == "rk4"

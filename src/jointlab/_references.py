@@ -93,6 +93,11 @@ class _SinusoidArrays:
         """dr/dt from the generator states."""
         return z[:, self.amplitude.shape[1] :]
 
+    @property
+    def bandwidth_hz(self) -> float:
+        """The highest frequency. [Hz]"""
+        return float(self.omega.max() / (2 * np.pi))
+
 
 @dataclass(frozen=True)
 class Chirp:
@@ -174,3 +179,8 @@ class _TimeArrays:
 
     def rate(self, t, z: np.ndarray) -> np.ndarray:
         return self._column([r.derivative(t) for r in self.references])
+
+    @property
+    def bandwidth_hz(self) -> float:
+        """The highest frequency any chirp reaches. [Hz]"""
+        return float(max(max(r.f0, r.f1) for r in self.references))

@@ -27,9 +27,15 @@ Method = Literal["auto", "rk4", "etdrk4", "etdab4"]
 """Integrator: classical RK4 with a step from the fastest pole; the exponential ETDRK4
 or the exponential Adams–Bashforth ETDAB4 (stiff linear part exact, one step per output
 sample; ETDAB4 costs one field evaluation a step, ETDRK4 four); or "auto": ETDAB4 where
-no motor saturates and the reference is a generator (a sinusoid), RK4 elsewhere."""
+no motor saturates, there is no Coulomb friction or noise, and the reference is a
+generator (a sinusoid) or a slow input of time (see SMOOTH_INPUT), RK4 elsewhere."""
 
 EXPONENTIAL = ("etdrk4", "etdab4")
+
+SMOOTH_INPUT = 0.01
+"""A time-based reference whose bandwidth × output step is at most this (100 samples per
+period or more) counts as smooth: "auto" may then use ETDAB4 (e.g. the squat, not a
+100-Hz chirp)."""
 
 DIVERGENCE_LIMIT = 1e8
 """A dynamic state beyond this magnitude (rad, rad/s, N·m) counts as diverged."""
@@ -191,6 +197,9 @@ def simulate_chunk(
     # smoothed Coulomb sign is steep at rest only: N = f − L x would not be smooth, so
     # those cases go to RK4 (and an explicit ETD request is refused for the inputs).
     generated = params.reference.n_states > 0
+    # a time-based input slow against the samples is as good: its polynomial
+    # extrapolation over one step is accurate to (2π f h)⁴ / 24
+    smooth = generated or params.reference.bandwidth_hz * options.output_step <= SMOOTH_INPUT
     bandwidth = max((c.disturbances.bandwidth_hz for c in cases if c.disturbances), default=0.0)
     if bandwidth > 0 and options.method in EXPONENTIAL:
         raise ValueError(
@@ -199,7 +208,7 @@ def simulate_chunk(
         )
     if options.method in EXPONENTIAL:
         chosen = np.full(len(cases), options.method)
-    elif options.method == "auto" and generated and not params.physics.coulomb:
+    elif options.method == "auto" and smooth and not params.physics.coulomb:
         chosen = np.where(saturating | (bandwidth > 0), "rk4", "etdab4")
     else:
         chosen = np.full(len(cases), "rk4")

@@ -122,3 +122,9 @@ class _ProfileArrays:
 
     def rate(self, t: float, z: np.ndarray) -> np.ndarray:
         return self._each("derivative", t)
+
+    @property
+    def bandwidth_hz(self) -> float:
+        """2 / (shortest move) [Hz]: a minimum-jerk move of length T has almost all of its
+        spectrum below 1.5 / T."""
+        return 2.0 / min(min(p.moves) for p in self.profiles)

@@ -67,6 +67,11 @@ class ReferenceArrays(Protocol):
 
     def rate(self, t: float, z: np.ndarray) -> np.ndarray: ...
 
+    @property
+    def bandwidth_hz(self) -> float:
+        """Highest frequency the reference contains, as an input of time [Hz]."""
+        ...
+
 
 @dataclass(frozen=True)
 class Joint:
