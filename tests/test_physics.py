@@ -6,6 +6,7 @@ import math
 from dataclasses import replace
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import jointlab as jl
@@ -285,7 +286,10 @@ def test_robustness_is_reproducible_per_seed():
     assert runs.loc[("qdd", 0), "total_J"] != runs.loc[("qdd", -1), "total_J"]
     summary = first.summary.set_index("actuator")
     assert summary.loc["qdd", "runs"] == 2 and summary.loc["qdd", "total_std_J"] > 0
-    json.dumps(first.to_dict())
+    # the QDD has no SEA: its SEA error is missing, never NaN, in tables and JSON
+    assert summary.loc["qdd", "rms_sea_error_mean_Nm"] is pd.NA
+    json.dumps(first.to_dict(), allow_nan=False)
+    assert first.to_dict()["summary"][0]["rms_sea_error_mean_Nm"] is None
     with pytest.raises(ValueError, match="seeds must be >= 1"):
         jl.robustness(0)
 
@@ -293,7 +297,11 @@ def test_robustness_is_reproducible_per_seed():
 def test_cli_robustness_and_physics_flags(capsys):
     argv = ["robustness", "--seeds", "2", "--duration", "0.6", "--steady-from", "0.3"]
     assert main([*argv, "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
+
+    def strict(token):
+        raise AssertionError(f"{token} in the JSON")
+
+    out = json.loads(capsys.readouterr().out, parse_constant=strict)
     assert out["settings"]["seeds"] == [0, 1] and len(out["runs"]) == 3 * 3
     argv = ["simulate", "arm", "--actuator", "dd", "--duration", "0.6", "--steady-from", "0.3"]
     assert main([*argv, "--thermal", "--json"]) == 0

@@ -134,7 +134,7 @@ def compare_arm(
                 row[f"thesis_{key}"] = thesis
                 row[f"ratio_{key[:-2]}"] = e[key] / thesis
         rows.append(row)
-    return pd.DataFrame(rows), results
+    return _nullable(pd.DataFrame(rows)), results
 
 
 def _physics_columns(res: SimulationResult) -> dict[str, Any]:
@@ -250,7 +250,7 @@ def physics_comparison(
             out["checks_skipped"] = row["checks_skipped"]
             out["parameters"] = "illustrative" if illustrative else "catalogue"
             rows.append(out)
-    return pd.DataFrame(rows)
+    return _nullable(pd.DataFrame(rows))
 
 
 ROBUSTNESS_KINDS: tuple[ActuatorKind, ...] = ("qdd", "sea", "redundant")
@@ -280,9 +280,26 @@ class RobustnessResult:
         """The JSON object of ``jointlab robustness --json``."""
         return {
             "settings": self.settings,
-            "summary": self.summary.to_dict(orient="records"),
-            "runs": self.runs.to_dict(orient="records"),
+            "summary": _records(self.summary),
+            "runs": _records(self.runs),
         }
+
+
+def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
+    """Rows as JSON-ready dicts: missing values (no SEA, a diverged run) become None."""
+    import pandas as pd
+
+    def clean(value):
+        if value is pd.NA or (isinstance(value, float) and not math.isfinite(value)):
+            return None
+        return value.item() if hasattr(value, "item") else value
+
+    return [{k: clean(v) for k, v in row.items()} for row in frame.to_dict(orient="records")]
+
+
+def _nullable(frame: pd.DataFrame) -> pd.DataFrame:
+    """Float columns as pandas' nullable Float64: a missing value shows as <NA>, never NaN."""
+    return frame.astype({c: "Float64" for c in frame.columns if frame[c].dtype.kind == "f"})
 
 
 def _noise(rms: float, bandwidth_hz: float, name: str) -> BandLimitedNoise | None:
@@ -405,4 +422,4 @@ def robustness(
         "disturbance_bandwidth_Hz": disturbance_bandwidth_hz,
         "window": "RMS error over the run; energies over the steady window",
     }
-    return RobustnessResult(runs, pd.DataFrame(summary), settings)
+    return RobustnessResult(_nullable(runs), _nullable(pd.DataFrame(summary)), settings)
