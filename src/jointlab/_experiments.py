@@ -294,7 +294,7 @@ def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
             return None
         return value.item() if hasattr(value, "item") else value
 
-    return [{k: clean(v) for k, v in row.items()} for row in frame.to_dict(orient="records")]
+    return [{str(k): clean(v) for k, v in row.items()} for row in frame.to_dict(orient="records")]
 
 
 def _nullable(frame: pd.DataFrame) -> pd.DataFrame:
