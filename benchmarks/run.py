@@ -39,7 +39,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import jointlab as jl
-from jointlab._integrate import fastest_pole, linearise
+from jointlab._integrate import fastest_pole, linearise, rk4_step
 
 BASELINE = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
 STIFF_BASELINE = {"method": "Radau", "rtol": 1e-8, "atol": 1e-10}
@@ -129,16 +129,10 @@ def numpy_rk4_seconds(cases, options: jl.SimOptions) -> dict:
     h = min(options.output_step, RK4_FACTOR / lam)
     steps_total = math.ceil(options.duration / h)
     steps = min(steps_total, RK4_TIMED_STEPS)
-    f = system.evaluate
     start = time.perf_counter()
     with np.errstate(all="ignore"):
         for k in range(steps):
-            t = k * h
-            k1 = f(t, x)
-            k2 = f(t + h / 2, x + (h / 2) * k1)
-            k3 = f(t + h / 2, x + (h / 2) * k2)
-            k4 = f(t + h, x + h * k3)
-            x = x + (h / 6) * (k1 + 2 * (k2 + k3) + k4)
+            x = rk4_step(system, k * h, x, h)  # four evaluations, the whole batch
     seconds = time.perf_counter() - start
     return {
         "name": f"numpy RK4 over the batch, h = {RK4_FACTOR} / |λ|max = {h:.3g} s",

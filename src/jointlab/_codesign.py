@@ -43,6 +43,7 @@ from ._results import BatchResult, Window
 from ._robots import Arm
 from ._simulate import SimOptions, simulate
 from ._system import Case, Joint
+from ._tables import json_ready, nullable
 from ._thesis import (
     CUTOFF_HZ,
     POSITION_ALPHA,
@@ -903,10 +904,10 @@ class CodesignResult:
             "designs_simulated": len(self.archive),
             "feasible_designs": int(self.archive["feasible"].sum()),
             "runtime_s": self.runtime_s,
-            "runs": [_clean(r) for r in self.runs],
-            "thesis": _clean(self.thesis),
-            "front": [_clean(r) for r in self.front.to_dict("records")],
-            "dominating_thesis": [_clean(r) for r in self.dominating.to_dict("records")],
+            "runs": [json_ready(r) for r in self.runs],
+            "thesis": json_ready(self.thesis),
+            "front": [json_ready(r) for r in self.front.to_dict("records")],
+            "dominating_thesis": [json_ready(r) for r in self.dominating.to_dict("records")],
             "dominance": self.dominance,
         }
 
@@ -917,34 +918,13 @@ class CodesignResult:
         return plot_codesign_front(self, ax=ax)
 
 
-def _clean(row: Mapping[Any, Any]) -> dict[str, Any]:
-    import pandas as pd
-
-    out: dict[str, Any] = {}
-    for key, value in row.items():
-        if isinstance(value, Mapping):
-            value = _clean(value)
-        elif isinstance(value, list | tuple):
-            value = [float(v) if isinstance(v, np.floating) else v for v in value]
-        elif isinstance(value, bool | np.bool_):
-            value = bool(value)
-        elif isinstance(value, int | np.integer):
-            value = int(value)
-        elif isinstance(value, float | np.floating):
-            value = float(value) if math.isfinite(value) else None
-        elif value is None or value is pd.NA:
-            value = None
-        out[key] = value
-    return out
-
-
 def _frame(rows: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
     import pandas as pd
 
     frame = pd.DataFrame(list(rows))
     numeric = [c for c in frame.columns if frame[c].dtype.kind == "f"]
     frame[numeric] = frame[numeric].where(np.isfinite(frame[numeric]))
-    return frame.astype({c: "Float64" for c in numeric})  # missing shows as <NA>
+    return nullable(frame)
 
 
 def _front(archive: pd.DataFrame, thesis: Mapping[str, Any]) -> pd.DataFrame:

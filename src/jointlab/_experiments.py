@@ -19,6 +19,7 @@ from ._references import Sinusoid
 from ._results import SimulationResult
 from ._robots import Arm
 from ._simulate import SimOptions, simulate
+from ._tables import json_ready, nullable
 from ._thesis import (
     CUTOFF_HZ,
     THESIS_ENERGY_4_5_S,
@@ -134,7 +135,7 @@ def compare_arm(
                 row[f"thesis_{key}"] = thesis
                 row[f"ratio_{key[:-2]}"] = e[key] / thesis
         rows.append(row)
-    return _nullable(pd.DataFrame(rows)), results
+    return nullable(pd.DataFrame(rows)), results
 
 
 def _physics_columns(res: SimulationResult) -> dict[str, Any]:
@@ -250,7 +251,7 @@ def physics_comparison(
             out["checks_skipped"] = row["checks_skipped"]
             out["parameters"] = "illustrative" if illustrative else "catalogue"
             rows.append(out)
-    return _nullable(pd.DataFrame(rows))
+    return nullable(pd.DataFrame(rows))
 
 
 ROBUSTNESS_KINDS: tuple[ActuatorKind, ...] = ("qdd", "sea", "redundant")
@@ -280,26 +281,9 @@ class RobustnessResult:
         """The JSON object of ``jointlab robustness --json``."""
         return {
             "settings": self.settings,
-            "summary": _records(self.summary),
-            "runs": _records(self.runs),
+            "summary": json_ready(self.summary.to_dict("records")),
+            "runs": json_ready(self.runs.to_dict("records")),
         }
-
-
-def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
-    """Rows as JSON-ready dicts: missing values (no SEA, a diverged run) become None."""
-    import pandas as pd
-
-    def clean(value):
-        if value is pd.NA or (isinstance(value, float) and not math.isfinite(value)):
-            return None
-        return value.item() if hasattr(value, "item") else value
-
-    return [{str(k): clean(v) for k, v in row.items()} for row in frame.to_dict(orient="records")]
-
-
-def _nullable(frame: pd.DataFrame) -> pd.DataFrame:
-    """Float columns as pandas' nullable Float64: a missing value shows as <NA>, never NaN."""
-    return frame.astype({c: "Float64" for c in frame.columns if frame[c].dtype.kind == "f"})
 
 
 def _noise(rms: float, bandwidth_hz: float, name: str) -> BandLimitedNoise | None:
@@ -422,4 +406,4 @@ def robustness(
         "disturbance_bandwidth_Hz": disturbance_bandwidth_hz,
         "window": "RMS error over the run; energies over the steady window",
     }
-    return RobustnessResult(_nullable(runs), _nullable(pd.DataFrame(summary)), settings)
+    return RobustnessResult(nullable(runs), nullable(pd.DataFrame(summary)), settings)

@@ -53,6 +53,7 @@ from ._selection import Normalisation, normalise, validate_weights
 from ._simulate import SimOptions, simulate
 from ._squat import SquatProfile
 from ._system import Case, Joint
+from ._tables import json_ready
 from ._thesis import TORQUE_ALPHA, thesis_actuator
 
 if TYPE_CHECKING:
@@ -562,16 +563,6 @@ def _violations(row: dict, qdd: QuasiDirectDrive, sea: SeriesElastic, limit) -> 
     return out
 
 
-def _clean(value):
-    if isinstance(value, float | np.floating):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
-
-
 @dataclass(frozen=True, eq=False)
 class LegSelection:
     """Per-joint selection of the leg and its check in the full closed-loop simulation.
@@ -721,8 +712,8 @@ class LegSelection:
                 chosen = self.designs[j].to_dict() | {
                     "rank": int(row["rank"]),
                     "passed_over": int(row["rank"]) - 1,
-                    **{n: _clean(row[n]) for n, _, _ in LEG_SELECTION_COSTS},
-                    "total": _clean(row["total"]),
+                    **{n: json_ready(row[n]) for n, _, _ in LEG_SELECTION_COSTS},
+                    "total": json_ready(row["total"]),
                 }
             entry: dict[str, Any] = {
                 "joint": joint,
@@ -731,7 +722,7 @@ class LegSelection:
                 "chosen": chosen,
                 "screen": None if chosen is None else self._screen_dict("per_joint", joint),
                 "one_design_screen": self._screen_dict("one_design", joint),
-                "top": [_clean_row(r) for r in table.head(_TOP).to_dict("records")],
+                "top": [json_ready(r) for r in table.head(_TOP).to_dict("records")],
             }
             for design, s in summaries.items():
                 entry[design] = s["joints"][j]
@@ -769,10 +760,6 @@ class LegSelection:
         from .plotting import plot_leg_selection
 
         return plot_leg_selection(self, ax=ax)
-
-
-def _clean_row(row: dict) -> dict:
-    return {k: _clean(v) for k, v in row.items()}
 
 
 def _label(frame: pd.DataFrame, qdds, seas) -> pd.DataFrame:

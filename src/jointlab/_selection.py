@@ -9,7 +9,6 @@ the limit they break (Fig. 4.2–4.3).
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
@@ -25,6 +24,7 @@ from ._results import BatchResult, Window
 from ._robots import Arm
 from ._simulate import CHUNK_SIZE, SimOptions, simulate
 from ._system import Case, Joint
+from ._tables import json_ready, nullable
 from ._thesis import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
 
 if TYPE_CHECKING:
@@ -149,19 +149,7 @@ class SelectionResult:
     def to_dict(self) -> dict[str, Any]:
         """The JSON object of ``jointlab select ... --json``."""
 
-        def clean(row):
-            out = {}
-            for key, value in row.items():
-                if isinstance(value, float | np.floating):
-                    value = float(value) if math.isfinite(value) else None
-                elif isinstance(value, np.integer):
-                    value = int(value)
-                elif isinstance(value, np.bool_):
-                    value = bool(value)
-                out[key] = value
-            return out
-
-        rows = [clean(r) for r in self.table.to_dict("records")]
+        rows = [json_ready(r) for r in self.table.to_dict("records")]
         return {
             "kind": self.kind,
             "costs": [{"name": n, "meaning": m, "unit": u} for n, m, u in self.cost_names],
@@ -169,7 +157,7 @@ class SelectionResult:
             "outcome": "chosen" if self.chosen is not None else "none_feasible",
             "reason": self.reason,
             "ranking": rows,
-            "chosen": clean(self.chosen) if self.chosen is not None else None,
+            "chosen": json_ready(self.chosen),
             "passed_over": [r["rank"] for r in self.passed_over],
         }
 
@@ -211,8 +199,7 @@ def _rank(kind, rows, costs, cost_names, weights, normalisation, cases, options,
     # diverged candidates (no total) rank last; ties keep catalogue order
     order = np.lexsort((np.arange(len(frame)), np.where(finite, total, np.inf)))
     frame = frame.iloc[order].reset_index(drop=True)
-    numeric = [c for c in frame.columns if frame[c].dtype.kind == "f"]
-    frame = frame.astype({c: "Float64" for c in numeric})  # missing shows as <NA>
+    frame = nullable(frame)
     frame.insert(0, "rank", np.arange(1, len(frame) + 1))
     ok = frame[frame["feasible"]]
     chosen = ok.to_dict("records")[0] if len(ok) else None

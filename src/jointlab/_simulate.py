@@ -188,17 +188,14 @@ def simulate_chunk(
     system = ClosedLoop(params, options.demand, options.locked_link, options.locked_joints)
     x0 = system.initial_state(options.initial_angle)
     linear = linearise(system, x0)
-    rk4_substeps = substeps(
-        fastest_pole(linear), options.output_step, options.stability_factor, options.max_step
-    )
     saturating = np.array([any(j.controller.saturate for j in c.joints) for c in cases])
-    # exponential integrators want every input inside their exact linear part: a
-    # reference generator.  Noise and load disturbances are fast inputs of time, and the
-    # smoothed Coulomb sign is steep at rest only: N = f − L x would not be smooth, so
-    # those cases go to RK4 (and an explicit ETD request is refused for the inputs).
+    # The exponential integrators treat N = f − L x as a smooth remainder.  Inputs inside
+    # L (a reference generator) are exact; a time-based reference slow against the
+    # samples is fine too (its extrapolation over a step is accurate to (2π f h)⁴ / 24).
+    # Noise and load disturbances are fast inputs of time, and the smoothed Coulomb sign
+    # is steep at rest: those cases go to RK4 (an explicit ETD request is refused for the
+    # inputs).
     generated = params.reference.n_states > 0
-    # a time-based input slow against the samples is as good: its polynomial
-    # extrapolation over one step is accurate to (2π f h)⁴ / 24
     smooth = generated or params.reference.bandwidth_hz * options.output_step <= SMOOTH_INPUT
     bandwidth = max((c.disturbances.bandwidth_hz for c in cases if c.disturbances), default=0.0)
     if bandwidth > 0 and options.method in EXPONENTIAL:
@@ -212,12 +209,13 @@ def simulate_chunk(
         chosen = np.where(saturating | (bandwidth > 0), "rk4", "etdab4")
     else:
         chosen = np.full(len(cases), "rk4")
+    rk4_limit = options.max_step
     if bandwidth > 0:  # ≥ 20 RK4 steps per period of the fastest noise component
         step = 1.0 / (20.0 * bandwidth)
-        limit = step if options.max_step is None else min(step, options.max_step)
-        rk4_substeps = substeps(
-            fastest_pole(linear), options.output_step, options.stability_factor, limit
-        )
+        rk4_limit = step if rk4_limit is None else min(step, rk4_limit)
+    rk4_substeps = substeps(
+        fastest_pole(linear), options.output_step, options.stability_factor, rk4_limit
+    )
     etd_substeps = 1
     if options.max_step is not None:
         etd_substeps = int(substeps(np.zeros(1), options.output_step, 1.0, options.max_step)[0])

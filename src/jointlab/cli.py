@@ -24,6 +24,7 @@ from ._references import Sinusoid
 from ._robots import Arm
 from ._selection import validate_weights
 from ._simulate import CHUNK_SIZE, SimOptions, simulate
+from ._tables import json_ready
 from ._thesis import (
     CUTOFF_HZ,
     POSITION_ALPHA,
@@ -604,14 +605,7 @@ def _select_sea(args) -> int:
         _write_selection(args, result, figures)
         atomic_write_text(args.out / "per_motor.csv", per_motor.to_csv(index=False))
     if args.json:
-        extra["per_motor"] = [
-            {
-                k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                for k, v in row.items()
-                if k != "violated"
-            }
-            for row in json.loads(per_motor.drop(columns="violated").to_json(orient="records"))
-        ]
+        extra["per_motor"] = json_ready(per_motor.drop(columns="violated").to_dict("records"))
         print(json.dumps(result.to_dict() | extra, indent=2))
     else:
         _print_selection(result, extra)
