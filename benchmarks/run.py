@@ -39,7 +39,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import jointlab as jl
-from jointlab._integrate import fastest_pole, linearise, rk4_step
+from jointlab.sim.integrate import fastest_pole, linearise, rk4_step
 
 BASELINE = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
 STIFF_BASELINE = {"method": "Radau", "rtol": 1e-8, "atol": 1e-10}
@@ -280,7 +280,7 @@ def _digest(table) -> str:
 
 def run_map(quick: bool) -> dict:
     """The torque-tracking map (Fig. 5.12) against one-at-a-time simulations of a subset."""
-    from jointlab._redundant import _map_group
+    from jointlab.design.redundant import _map_group
 
     freqs = np.logspace(-2, 2, 9 if quick else 17)
     amps = np.linspace(1, 35, 6 if quick else 18)

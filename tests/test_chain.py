@@ -6,7 +6,8 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 import jointlab as jl
-from jointlab._chain import PlanarChain, thesis_leg
+from jointlab.models.chain import PlanarChain
+from jointlab.thesis.leg import thesis_leg
 
 RNG = np.random.default_rng(7)
 
@@ -135,7 +136,7 @@ def test_chain_validation():
 
 
 def test_squat_profile_inverse_kinematics():
-    from jointlab._squat import SquatProfile
+    from jointlab.models.squat import SquatProfile
 
     prof = SquatProfile()
     t = np.linspace(0, prof.duration, 2701)
@@ -159,7 +160,7 @@ def test_squat_profile_inverse_kinematics():
 def test_leg_through_the_one_core_balances_energy(kind):
     """The 3-joint leg runs through the same ClosedLoop as the arm: motor work equals
     stored-energy change plus friction, to RK4 accuracy."""
-    from jointlab._squat import SquatProfile
+    from jointlab.models.squat import SquatProfile
 
     gains = ((1085.40, 61.59), (499.13, 24.11), (44.67, 3.13))  # Table 6.1, DD, as inputs
     joints = []
@@ -206,7 +207,7 @@ def test_leg_through_the_one_core_balances_energy(kind):
 def test_leg_gains_reproduce_table_6_1(kind, alphas, table):
     """Pole placement per joint, the joints after it fixed, the chain straight; with the
     Appendix A inertia (no kinetic energy for actuator masses) every gain of Table 6.1."""
-    from jointlab._chain import leg_position_gains
+    from jointlab.models.chain import leg_position_gains
 
     actuator = jl.thesis_actuator(kind)
     mass = actuator.mass
@@ -224,8 +225,9 @@ def test_saved_leg_trajectory_is_the_inverse_dynamics_of_its_motion(tmp_path):
     """tau1..tau3 in the CSV equal M(q) q̈ + h(q, q̇) + G(q) of the saved q, q̇, q̈."""
     import pandas as pd
 
-    from jointlab._leg import leg_case, leg_trajectory, simulate_leg
-    from jointlab._squat import SquatProfile
+    from jointlab.design.leg import leg_trajectory, simulate_leg
+    from jointlab.models.squat import SquatProfile
+    from jointlab.thesis.leg import leg_case
 
     case = leg_case("redundant", profile=SquatProfile(moves=(0.5,), cycle=1.5))
     result = simulate_leg(case)
@@ -279,8 +281,8 @@ def test_simulate_leg_command_json(capsys, tmp_path):
 
 
 def test_locked_joints_hold_still_and_marginal_rule():
-    from jointlab._leg import leg_case
-    from jointlab._squat import SquatProfile
+    from jointlab.models.squat import SquatProfile
+    from jointlab.thesis.leg import leg_case
 
     case = leg_case("dd", profile=SquatProfile(moves=(0.5,), cycle=1.5))
     opts = jl.SimOptions(

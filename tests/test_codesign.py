@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 import jointlab as jl
-from jointlab import _codesign
 from jointlab.cli import main
+from jointlab.design import codesign as _codesign
 
 # a design space of 8 designs: 2 QDD pairs × 2 SEA springs × 2 cutoffs, fixed α
 TINY = dict(

@@ -5,7 +5,7 @@ import pytest
 from scipy import signal
 
 import jointlab as jl
-from jointlab._integrate import jacobian
+from jointlab.sim.integrate import jacobian
 
 
 def test_position_gains_reproduce_section_3_1(catalog):

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import jointlab as jl
-from jointlab._parallel import map_chunks
-from jointlab._simulate import simulate_chunk
+from jointlab.sim.parallel import map_chunks
+from jointlab.sim.simulate import simulate_chunk
 
 distributed = pytest.importorskip("distributed")
 cloudpickle = pytest.importorskip("cloudpickle")

@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from jointlab._io import atomic_write_text
+from jointlab.files import atomic_write_text
 
 
 def test_atomic_write_gives_the_usual_mode_and_leaves_nothing_on_failure(tmp_path):

@@ -15,7 +15,8 @@ import pytest
 
 import jointlab as jl
 from jointlab import cli
-from jointlab._leg_selection import _lowpass
+from jointlab.design.leg_screen import _lowpass
+from jointlab.thesis.leg import JOINT_NAMES
 
 SHORT = jl.SquatProfile(cycle=2.0, moves=(0.6,))
 _THESIS = jl.thesis_joint_design(1.0)
@@ -93,7 +94,7 @@ def test_per_joint_case_puts_each_actuator_and_its_mass_on_its_joint(catalog):
 
 def test_screen_agrees_with_the_closed_loop_for_the_thesis_design(selection):
     sim = selection.summaries()["one_design"]
-    for j, joint in enumerate(jl._leg.JOINT_NAMES):
+    for j, joint in enumerate(JOINT_NAMES):
         screen = selection.screen_one_design[joint]
         simulated = sim["joints"][j]
         assert screen["heat_J"] == pytest.approx(simulated["heat_J"], rel=SCREEN_TOLERANCE)
@@ -108,7 +109,7 @@ def test_chosen_designs_are_feasible_in_the_full_simulation(selection):
     assert all(joint["feasible"] for joint in s["joints"])
     assert all(d.mass <= jl.LEG_MASS_LIMIT for d in selection.designs)
     # the chosen rows are feasible in the screen too, and the screen was honest there
-    for j, joint in enumerate(jl._leg.JOINT_NAMES):
+    for j, joint in enumerate(JOINT_NAMES):
         row = selection.chosen_row(joint)
         assert row["feasible"]
         assert row["heat_J"] == pytest.approx(s["joints"][j]["heat_J"], rel=SCREEN_TOLERANCE)
@@ -122,7 +123,7 @@ def test_per_joint_losses_come_from_the_simulation(selection):
     friction = batch.friction("full")[1]
     assert mine.loc["total", "heat_J"] == pytest.approx(heat.sum(), rel=1e-12)
     assert mine.loc["total", "loss_J"] == pytest.approx(heat.sum() + friction.sum(), rel=1e-12)
-    for j, joint in enumerate(jl._leg.JOINT_NAMES):
+    for j, joint in enumerate(JOINT_NAMES):
         motors = [m for m, name in enumerate(batch.motor_names) if name.endswith(str(j + 1))]
         assert mine.loc[joint, "heat_J"] == pytest.approx(heat[motors].sum(), rel=1e-12)
         # the screen's estimate is reported beside it, and is a different number
@@ -144,7 +145,7 @@ def test_selection_ranks_by_normalised_weighted_costs(selection):
 
 
 def test_cli_json_schema_and_out_files(tmp_path, monkeypatch, capsys):
-    import jointlab._leg as leg
+    import jointlab.thesis.leg as leg
 
     monkeypatch.setattr(leg, "squat_profile", lambda speed: SHORT)  # keep the test short
     out = tmp_path / "sel"

@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 
 import jointlab as jl
-from jointlab._catalog import load_gearheads, load_motors
-from jointlab._noise import NoiseArrays
 from jointlab.cli import main
+from jointlab.components.catalog import load_gearheads, load_motors
+from jointlab.models.noise import NoiseArrays
 
 SHORT = dict(duration=1.0, steady_from=0.5)
 
@@ -313,7 +313,7 @@ def test_cli_robustness_and_physics_flags(capsys):
 
 
 def test_reproduce_has_the_appendices_in_its_report(tmp_path):
-    import jointlab._reproduce as rep
+    import jointlab.report.reproduce as rep
 
     keys = {e.key: e for e in rep.EXPERIMENTS}
     assert keys["physics"].quick and keys["robustness"].quick

@@ -8,8 +8,8 @@ import pytest
 from scipy import signal
 
 import jointlab as jl
-from jointlab._integrate import jacobian
-from jointlab._redundant import (
+from jointlab.cli import main
+from jointlab.design.redundant import (
     TorqueMap,
     bandwidth_3db,
     frequency_response,
@@ -17,7 +17,7 @@ from jointlab._redundant import (
     sea_torque_loop_tf,
     torque_map,
 )
-from jointlab.cli import main
+from jointlab.sim.integrate import jacobian
 
 
 def test_chirp_instantaneous_frequency_and_value():

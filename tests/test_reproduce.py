@@ -5,8 +5,9 @@ import re
 import pandas as pd
 import pytest
 
-import jointlab._reproduce as rep
+import jointlab.report.reproduce as rep
 from jointlab.cli import main
+from jointlab.report.experiments import Experiment
 
 
 def test_reproduce_chapter_3_writes_a_self_contained_report(tmp_path):
@@ -48,7 +49,7 @@ def test_an_interrupted_run_leaves_nothing(tmp_path, monkeypatch):
         raise RuntimeError("interrupted")
 
     monkeypatch.setattr(
-        rep, "EXPERIMENTS", (rep.EXPERIMENTS[0], rep.Experiment("x", "3", "x", (), broken))
+        rep, "EXPERIMENTS", (rep.EXPERIMENTS[0], Experiment("x", "3", "x", (), broken))
     )
     out = tmp_path / "report"
     with pytest.raises(RuntimeError, match="interrupted"):

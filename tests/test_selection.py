@@ -3,7 +3,7 @@ import pytest
 
 import jointlab as jl
 from jointlab import select_qdd, select_sea
-from jointlab._selection import normalise, validate_weights, weighted_total
+from jointlab.design.selection import normalise, validate_weights, weighted_total
 
 
 def test_normalise_and_weight_hand_computed():
@@ -121,7 +121,7 @@ def test_sea_batched_costs_equal_one_at_a_time(sea_selection):
 
 
 def test_mass_budget_of_the_thesis_pair(catalog):
-    from jointlab._selection import mass_budget
+    from jointlab.design.selection import mass_budget
 
     budget = mass_budget(jl.thesis_actuator("qdd"), jl.thesis_actuator("sea"), 0.988)
     assert budget["pair_kg"] == pytest.approx(0.8842) and budget["within"]

@@ -104,7 +104,7 @@ def test_sea_tends_to_the_rigid_joint_as_stiffness_grows(catalog):
     real part of +18 1/s at every k.  A damper on the deflection rate, Kd = c / (n k)
     with c = 1 N·m·s/rad at the link, keeps it stable and vanishes with the deflection.
     """
-    from jointlab._integrate import jacobian
+    from jointlab.sim.integrate import jacobian
 
     motor, gear = catalog.motor("M4.3-1"), catalog.gearhead("G4.4-1")
     pd = jl.PositionPD(60.0, 2.0)
@@ -350,7 +350,7 @@ def test_exponential_adams_weights_are_exact_for_polynomial_forcing(order):
     """ẋ = λ x + t^m is integrated exactly by ETD-AB of order p for every m < p."""
     from scipy.integrate import quad
 
-    from jointlab._integrate import adams_weights, phi_functions
+    from jointlab.sim.integrate import adams_weights, phi_functions
 
     lam, h = np.array([[[-30.0]]]), 0.05
     phis = phi_functions(h * lam, order)
@@ -382,7 +382,7 @@ def test_exponential_adams_converges_at_fourth_order(catalog):
 
 
 def test_nonlinear_rows_are_found_by_probing(catalog):
-    from jointlab._integrate import jacobian, nonlinear_rows
+    from jointlab.sim.integrate import jacobian, nonlinear_rows
 
     def rows(case, **kw):
         system = jl.ClosedLoop(jl.pack([case]), **kw)
@@ -402,7 +402,7 @@ def test_nonlinear_rows_are_found_by_probing(catalog):
 def test_auto_uses_etdab4_for_slow_time_inputs_only(catalog):
     """The squat (a slow input of time) goes to ETDAB4 and matches a fine RK4; a 100-Hz
     chirp stays with RK4."""
-    from jointlab._leg import leg_case
+    from jointlab.thesis.leg import leg_case
 
     profile = jl.SquatProfile(cycle=1.5, moves=(0.5,))
     case = replace(leg_case("redundant"), reference=profile)

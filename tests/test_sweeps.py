@@ -29,7 +29,7 @@ def test_synthetic_catalog_is_seeded_and_plausible():
     assert a != jl.synthetic_catalog(50, 30, 5, seed=8)
     assert (len(a.motors), len(a.gearheads), len(a.springs)) == (50, 30, 5)
     power = np.array([m.power for m in a.motors])
-    assert power.min() >= jl._synthetic.POWER_RANGE[0] and power.max() <= 600
+    assert power.min() >= jl.components.synthetic.POWER_RANGE[0] and power.max() <= 600
     # the power laws are fitted to the thesis's motors: at their powers they predict
     # them within a factor 1.7 (those motors scatter that much: the 60-120 W EC 45 flat
     # share one rotor, so inertia does not follow power among them)

@@ -5,7 +5,7 @@ component catalogues, DD / QDD / SEA / QDD+SEA actuators, pole-placement control
 and one batched simulator for all of them.
 """
 
-from ._actuators import (
+from jointlab.components.actuators import (
     AbstractActuator,
     Actuator,
     ActuatorKind,
@@ -15,7 +15,7 @@ from ._actuators import (
     Redundant,
     SeriesElastic,
 )
-from ._catalog import (
+from jointlab.components.catalog import (
     Catalog,
     load_catalog,
     load_gearheads,
@@ -23,21 +23,7 @@ from ._catalog import (
     load_springs,
     thesis_catalog,
 )
-from ._chain import PlanarChain, leg_position_gains, thesis_leg
-from ._codesign import (
-    CODESIGN_OBJECTIVES,
-    CODESIGN_WEIGHTS,
-    THESIS_DESIGN,
-    CodesignConfig,
-    CodesignResult,
-    Levels,
-    codesign,
-    codesign_case,
-    codesign_exhaustive,
-    pareto_mask,
-    scalarise,
-)
-from ._components import (
+from jointlab.components.parts import (
     Gearhead,
     Motor,
     Spring,
@@ -48,72 +34,36 @@ from ._components import (
     viscous_loss_power,
     winding_resistance,
 )
-from ._control import (
-    JointController,
-    LowPassSplit,
-    PositionPD,
-    TorqueDerivative,
-    TorqueLoop,
-    position_gains,
-    torque_gains,
+from jointlab.components.synthetic import motor_scaling, synthetic_catalog, write_catalog
+from jointlab.design.codesign import CodesignResult, codesign, codesign_case, codesign_exhaustive
+from jointlab.design.codesign_config import (
+    CODESIGN_OBJECTIVES,
+    CODESIGN_WEIGHTS,
+    THESIS_DESIGN,
+    CodesignConfig,
+    Levels,
 )
-from ._errors import (
-    CatalogError,
-    ConfigError,
-    InfeasibleDesignError,
-    JointlabError,
-    UnknownComponentError,
-)
-from ._experiments import (
-    EXTENSIONS,
-    ROBUSTNESS_KINDS,
-    RobustnessResult,
-    compare_arm,
-    physics_comparison,
-    robustness,
-)
-from ._leg import (
-    LEG_ALPHAS,
-    LEG_CUTOFFS,
-    THESIS_TABLE_6_2,
-    leg_case,
-    leg_summary,
-    leg_trajectory,
-    simulate_leg,
-    squat_profile,
-    tune_leg,
-)
-from ._leg_selection import (
-    LEG_MASS_LIMIT,
-    LEG_SELECTION_COSTS,
+from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg, tune_leg
+from jointlab.design.leg_screen import (
     LEG_SELECTION_CUTOFFS,
-    LEG_SELECTION_WEIGHTS,
-    JointDesign,
     JointLoad,
-    LegSelection,
     joint_loads,
     leg_bandwidths,
-    per_joint_leg_case,
     screen_joint,
+)
+from jointlab.design.leg_selection import (
+    LEG_MASS_LIMIT,
+    LEG_SELECTION_COSTS,
+    LEG_SELECTION_WEIGHTS,
+    JointDesign,
+    LegSelection,
+    per_joint_leg_case,
     select_leg,
     thesis_joint_design,
     thesis_leg_candidates,
 )
-from ._metrics import moving_average, phase_lag
-from ._noise import BandLimitedNoise, Disturbances
-from ._parallel import dask_client, dask_executor, map_chunks
-from ._periodic import PeriodicResult, simulate_periods
-from ._physics import (
-    ILLUSTRATIVE_SOURCE,
-    EnvelopeQuadrants,
-    MissingPolicy,
-    Physics,
-    coulomb_friction_torque,
-    envelope_margin,
-    illustrative_catalog,
-    thermal_step,
-)
-from ._redundant import (
+from jointlab.design.pareto import pareto_mask, scalarise
+from jointlab.design.redundant import (
     MAP_CUTOFFS,
     MAP_LEVELS,
     BandwidthStudy,
@@ -128,11 +78,7 @@ from ._redundant import (
     sea_torque_loop_tf,
     torque_map,
 )
-from ._references import Chirp, Sinusoid
-from ._reproduce import EXPERIMENTS, Artifacts, Experiment, reproduce
-from ._results import BatchResult, SimulationResult, Window
-from ._robots import GRAVITY, Arm, LoadModel
-from ._selection import (
+from jointlab.design.selection import (
     QDD_COSTS,
     QDD_WEIGHTS,
     SEA_COSTS,
@@ -147,24 +93,15 @@ from ._selection import (
     validate_weights,
     weighted_total,
 )
-from ._simulate import CHUNK_SIZE, Method, SimOptions, simulate, simulate_chunk
-from ._squat import SquatProfile
-from ._synthetic import motor_scaling, synthetic_catalog, write_catalog
-from ._system import Case, ClosedLoop, Demand, Joint, pack
-from ._thesis import (
-    CUTOFF_HZ,
-    POSITION_ALPHA,
-    SELECTION_TORQUE_ALPHA,
-    THESIS_ENERGY_4_5_S,
-    THESIS_GAINS,
-    TORQUE_ALPHA,
-    thesis_actuator,
-    thesis_case,
-    thesis_joint,
-    thesis_position_pd,
-    thesis_reference,
+from jointlab.design.studies import (
+    EXTENSIONS,
+    ROBUSTNESS_KINDS,
+    RobustnessResult,
+    compare_arm,
+    physics_comparison,
+    robustness,
 )
-from ._tuning import (
+from jointlab.design.tuning import (
     POSITION_ALPHAS,
     TORQUE_ALPHAS,
     propose_alpha,
@@ -172,6 +109,59 @@ from ._tuning import (
     sweep_torque_alpha,
     thesis_tuning_seas,
 )
+from jointlab.errors import (
+    CatalogError,
+    ConfigError,
+    InfeasibleDesignError,
+    JointlabError,
+    UnknownComponentError,
+)
+from jointlab.models.arm import GRAVITY, Arm, LoadModel
+from jointlab.models.case import Case, Demand, Joint
+from jointlab.models.chain import PlanarChain, leg_position_gains
+from jointlab.models.control import (
+    JointController,
+    LowPassSplit,
+    PositionPD,
+    TorqueDerivative,
+    TorqueLoop,
+    position_gains,
+    torque_gains,
+)
+from jointlab.models.noise import BandLimitedNoise, Disturbances
+from jointlab.models.physics import (
+    ILLUSTRATIVE_SOURCE,
+    EnvelopeQuadrants,
+    MissingPolicy,
+    Physics,
+    coulomb_friction_torque,
+    envelope_margin,
+    illustrative_catalog,
+    thermal_step,
+)
+from jointlab.models.references import Chirp, Sinusoid
+from jointlab.models.squat import SquatProfile
+from jointlab.report.experiments import EXPERIMENTS, Artifacts, Experiment
+from jointlab.report.reproduce import reproduce
+from jointlab.sim.metrics import moving_average, phase_lag
+from jointlab.sim.parallel import dask_client, dask_executor, map_chunks
+from jointlab.sim.periodic import PeriodicResult, simulate_periods
+from jointlab.sim.results import BatchResult, SimulationResult, Window
+from jointlab.sim.simulate import CHUNK_SIZE, Method, SimOptions, simulate, simulate_chunk
+from jointlab.sim.system import ClosedLoop, pack
+from jointlab.thesis.designs import (
+    CUTOFF_HZ,
+    POSITION_ALPHA,
+    SELECTION_TORQUE_ALPHA,
+    TORQUE_ALPHA,
+    thesis_actuator,
+    thesis_case,
+    thesis_joint,
+    thesis_position_pd,
+    thesis_reference,
+)
+from jointlab.thesis.leg import LEG_ALPHAS, LEG_CUTOFFS, leg_case, squat_profile, thesis_leg
+from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S, THESIS_GAINS, THESIS_TABLE_6_2
 
 __version__ = "0.1.0"
 

@@ -1,5 +1,5 @@
 """`python -m jointlab` runs the command-line interface."""
 
-from .cli import main
+from jointlab.cli import main
 
 raise SystemExit(main())

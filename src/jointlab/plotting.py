@@ -76,7 +76,7 @@ def save_figure(fig, path) -> None:
     import tempfile
     from pathlib import Path
 
-    from ._io import default_mode
+    from jointlab.files import default_mode
 
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)

@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ._metrics import moving_average, phase_lag
-from ._physics import Physics, physics_notes
+from jointlab.models.physics import Physics, physics_notes
+from jointlab.sim.metrics import moving_average, phase_lag
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -265,7 +265,7 @@ class SimulationResult:
 
         NaN without recorded series, a non-sinusoidal reference or a non-position demand.
         """
-        from ._references import Sinusoid
+        from jointlab.models.references import Sinusoid
 
         b = self.batch
         ref = self.case.reference
@@ -470,6 +470,6 @@ class SimulationResult:
 
     def plot(self, ax=None):
         """Tracking, torques and power; see :func:`jointlab.plotting.plot_simulation`."""
-        from .plotting import plot_simulation
+        from jointlab.plotting import plot_simulation
 
         return plot_simulation(self, ax=ax)

@@ -24,8 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._references import Sinusoid
-from ._system import Case, ClosedLoop, Demand, pack
+from jointlab.models.case import Case, Demand
+from jointlab.models.references import Sinusoid
+from jointlab.sim.system import ClosedLoop, pack
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 """γ of ROS2: L-stable, second order."""

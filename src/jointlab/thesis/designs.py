@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Literal, overload
 
-from ._actuators import (
+from jointlab.components.actuators import (
     Actuator,
     ActuatorKind,
     DirectDrive,
@@ -18,17 +18,17 @@ from ._actuators import (
     Redundant,
     SeriesElastic,
 )
-from ._catalog import Catalog, thesis_catalog
-from ._control import (
+from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.models.arm import Arm
+from jointlab.models.case import Case, Joint
+from jointlab.models.control import (
     JointController,
     LowPassSplit,
     PositionPD,
     TorqueDerivative,
     TorqueLoop,
 )
-from ._references import Sinusoid
-from ._robots import Arm
-from ._system import Case, Joint
+from jointlab.models.references import Sinusoid
 
 POSITION_ALPHA = 17.1
 """α of the 1-DOF position loop (Sec. 3.1)."""
@@ -42,23 +42,6 @@ CUTOFF_HZ = 5.0
 DD_MOTOR = "M3.1-1"
 QDD_MOTOR, QDD_GEARHEAD = "M4.1-5", "G4.1-3"
 SEA_MOTOR, SEA_GEARHEAD, SEA_SPRING = "M4.3-1", "G4.4-1", "S4.4-10"
-
-THESIS_ENERGY_4_5_S = {
-    # Tables 5.2 and 5.3: heat and friction loss over 4.5 s [J]
-    "dd": {"heat_J": 2001.0, "friction_J": 0.53, "total_J": 2001.53},
-    "qdd": {"heat_J": 1261.0, "friction_J": 9.15, "total_J": 1270.15},
-    "sea": {"heat_J": 261.25, "friction_J": 154.86, "total_J": 416.11},
-    "redundant": {"heat_J": 472.52, "friction_J": 163.94, "total_J": 636.46},
-}
-"""Energy figures the thesis prints for the 1-DOF comparison (reference data only)."""
-
-THESIS_GAINS = {
-    "position_kp": 428.81,
-    "position_kd": 7.25,
-    "torque_kp": 0.96,
-    "torque_kd": 1.3e-3,
-}
-"""Gains the thesis's text prints (Sec. 3.1, 4.2.4) — reference data only."""
 
 
 def thesis_reference() -> Sinusoid:

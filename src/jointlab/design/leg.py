@@ -4,91 +4,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
-from ._chain import leg_position_gains, thesis_leg
-from ._control import JointController
-from ._results import BatchResult
-from ._simulate import SimOptions, simulate
-from ._squat import SquatProfile
-from ._system import Case, Joint
-from ._thesis import thesis_actuator, thesis_joint
-
-JOINT_NAMES = ("ankle", "knee", "hip")
-LEG_ALPHAS = {"dd": (7.1, 7.6, 5.6), "redundant": (7.1, 7.1, 7.1)}
-"""α per joint chosen in Sec. 3.3.1 (DD) and 6.1 (redundant)."""
-LEG_CUTOFFS = (1.0, 1.0, 3.0)
-"""Low-pass cutoffs per joint of the redundant leg (Sec. 6.3). [Hz]"""
-SPEEDS = {"low": 1.5, "medium": 1.0, "high": 0.5}
-"""Duration of the descent and the rise in each speed's cycle. [s]"""
-
-THESIS_TABLE_6_2: dict[str, dict[str, Any]] = {
-    # Table 6.2: heat and friction per joint over 13.5 s [J]
-    "dd": {
-        "heat_J": (4509.41, 4041.67, 72.59),
-        "friction_J": (1.76e-3, 7.06e-3, 3.97e-3),
-        "total_J": 8623.68,
-    },
-    "redundant": {
-        "heat_J": (444.62, 405.02, 29.96),
-        "friction_J": (1.10, 4.45, 2.62),
-        "total_J": 887.76,
-    },
-}
-"""The thesis's leg energies (reference data only)."""
-
-LegKind = Literal["dd", "redundant"]
-
-
-def leg_case(
-    kind: LegKind,
-    *,
-    profile: SquatProfile | None = None,
-    cutoffs: Sequence[float] = LEG_CUTOFFS,
-    alphas: Sequence[float] | None = None,
-    inertia_model: str = "appendix",
-    energy_model: str = "consistent",
-    saturate: bool = False,
-) -> Case:
-    """The leg of Ch. 6 with DD or redundant joints and the thesis's gains.
-
-    The position gains come from :func:`leg_position_gains` at the thesis's α with the
-    Appendix A inertia, which reproduces Table 6.1; the dynamics are the physically
-    consistent chain (SPEC-NOTES).  Actuator masses sit at knee and hip.
-    """
-    if kind not in ("dd", "redundant"):
-        raise ValueError(f"the leg takes actuator 'dd' or 'redundant', got {kind!r}")
-    actuator = thesis_actuator(kind)
-    leg = replace(thesis_leg((0.0, actuator.mass, actuator.mass)), energy_model=energy_model)
-    rigid = actuator.rigid
-    if rigid is None:
-        raise ValueError("the leg's joints need a rigid drive for their position gains")
-    gains = leg_position_gains(
-        leg, [rigid] * 3, alphas or LEG_ALPHAS[kind], inertia_model=inertia_model
-    )
-    if kind == "dd":
-        joints = tuple(Joint(actuator, JointController(g, saturate=saturate)) for g in gains)
-    else:
-        if len(cutoffs) != 3:
-            raise ValueError(f"need 3 cutoffs (ankle, knee, hip), got {len(cutoffs)}")
-        joints = tuple(
-            thesis_joint("redundant", cutoff_hz=c, position=g, saturate=saturate)
-            for g, c in zip(gains, cutoffs, strict=True)
-        )
-    return Case(leg, joints, profile or SquatProfile())
-
-
-def squat_profile(speed: str = "all", **overrides: Any) -> SquatProfile:
-    """The three-speed squat, or one speed's cycle ("low", "medium", "high")."""
-    if speed == "all":
-        moves = tuple(SPEEDS.values())
-    elif speed in SPEEDS:
-        moves = (SPEEDS[speed],)
-    else:
-        raise ValueError(f"speed must be all, {', '.join(SPEEDS)}; got {speed!r}")
-    return replace(SquatProfile(), moves=moves, **overrides)
+from jointlab.models.case import Case
+from jointlab.models.squat import SquatProfile
+from jointlab.sim.results import BatchResult
+from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.thesis.leg import JOINT_NAMES, LEG_ALPHAS, LEG_CUTOFFS, LegKind, leg_case
 
 
 def simulate_leg(case: Case, *, record: bool = True) -> BatchResult:
@@ -197,7 +121,7 @@ def tune_leg(
     """
     import pandas as pd
 
-    from ._tuning import propose_alpha
+    from jointlab.design.tuning import propose_alpha
 
     profile = profile or SquatProfile()
     chosen = list(LEG_ALPHAS[kind])

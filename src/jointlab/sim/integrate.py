@@ -9,7 +9,7 @@ import numpy as np
 from numpy.polynomial import polynomial as P
 from scipy.linalg import expm
 
-from ._system import ClosedLoop
+from jointlab.sim.system import ClosedLoop
 
 RK4_REAL_AXIS_LIMIT = 2.785
 """|λ h| at which classical RK4 loses stability on the negative real axis."""

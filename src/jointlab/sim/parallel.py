@@ -7,7 +7,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, as_completed
 from typing import Any, TypeVar
 
-from ._errors import SchedulerError
+from jointlab.errors import SchedulerError
 
 _R = TypeVar("_R")
 

@@ -12,7 +12,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Literal
 
-from ._components import Gearhead, Motor, Spring, gearbox_viscous_friction
+from jointlab.components.parts import Gearhead, Motor, Spring, gearbox_viscous_friction
 
 ActuatorKind = Literal["dd", "qdd", "sea", "redundant"]
 

@@ -9,14 +9,14 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._actuators import DirectDrive, QuasiDirectDrive, SeriesElastic
-from ._catalog import thesis_catalog
-from ._control import JointController, PositionPD, TorqueLoop
-from ._references import Sinusoid
-from ._robots import Arm
-from ._simulate import SimOptions, simulate
-from ._system import Case, Joint
-from ._thesis import DD_MOTOR, thesis_position_pd, thesis_reference
+from jointlab.components.actuators import DirectDrive, QuasiDirectDrive, SeriesElastic
+from jointlab.components.catalog import thesis_catalog
+from jointlab.models.arm import Arm
+from jointlab.models.case import Case, Joint
+from jointlab.models.control import JointController, PositionPD, TorqueLoop
+from jointlab.models.references import Sinusoid
+from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.thesis.designs import DD_MOTOR, thesis_position_pd, thesis_reference
 
 if TYPE_CHECKING:
     import pandas as pd

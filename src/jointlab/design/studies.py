@@ -10,24 +10,24 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._actuators import ActuatorKind
-from ._catalog import Catalog
-from ._control import PositionPD, TorqueDerivative
-from ._noise import BandLimitedNoise, Disturbances
-from ._physics import Physics, illustrative_catalog
-from ._references import Sinusoid
-from ._results import SimulationResult
-from ._robots import Arm
-from ._simulate import SimOptions, simulate
-from ._tables import json_ready, nullable
-from ._thesis import (
+from jointlab.components.actuators import ActuatorKind
+from jointlab.components.catalog import Catalog
+from jointlab.models.arm import Arm
+from jointlab.models.control import PositionPD, TorqueDerivative
+from jointlab.models.noise import BandLimitedNoise, Disturbances
+from jointlab.models.physics import Physics, illustrative_catalog
+from jointlab.models.references import Sinusoid
+from jointlab.sim.results import SimulationResult
+from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.tables import json_ready, nullable
+from jointlab.thesis.designs import (
     CUTOFF_HZ,
-    THESIS_ENERGY_4_5_S,
     TORQUE_ALPHA,
     thesis_case,
     thesis_position_pd,
     thesis_reference,
 )
+from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -215,7 +215,7 @@ def physics_comparison(
             raise ValueError(f"extensions: unknown {name!r}; valid: {', '.join(EXTENSIONS)}")
     base_catalog = catalog
     if illustrative:
-        from ._catalog import thesis_catalog
+        from jointlab.components.catalog import thesis_catalog
 
         catalog = illustrative_catalog(catalog or thesis_catalog())
     if baseline is None:

@@ -13,15 +13,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import optimize, signal
 
-from ._actuators import Redundant, SeriesElastic
-from ._control import JointController, LowPassSplit, PositionPD, TorqueLoop
-from ._periodic import simulate_periods
-from ._references import Chirp, Sinusoid
-from ._results import BatchResult
-from ._robots import Arm
-from ._simulate import SimOptions, simulate
-from ._system import Case, Joint
-from ._thesis import TORQUE_ALPHA, thesis_actuator, thesis_position_pd
+from jointlab.components.actuators import Redundant, SeriesElastic
+from jointlab.models.arm import Arm
+from jointlab.models.case import Case, Joint
+from jointlab.models.control import JointController, LowPassSplit, PositionPD, TorqueLoop
+from jointlab.models.references import Chirp, Sinusoid
+from jointlab.sim.periodic import simulate_periods
+from jointlab.sim.results import BatchResult
+from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.thesis.designs import TORQUE_ALPHA, thesis_actuator, thesis_position_pd
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -319,7 +319,7 @@ def torque_map(
     import os
     from concurrent.futures import ProcessPoolExecutor
 
-    from ._parallel import map_chunks
+    from jointlab.sim.parallel import map_chunks
 
     f = np.asarray(frequencies if frequencies is not None else np.logspace(-2, 2, 17))
     a = np.asarray(amplitudes if amplitudes is not None else np.linspace(1, 35, 18))
@@ -390,7 +390,7 @@ def bandwidth_study(
     progress: Callable[[float], None] | None = None,
 ) -> BandwidthStudy:
     """Run the whole bandwidth and cutoff study of Sec. 5.3.1 (Fig. 5.4–5.6)."""
-    from ._thesis import thesis_case
+    from jointlab.thesis.designs import thesis_case
 
     sea = thesis_actuator("sea")
     loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, alpha)

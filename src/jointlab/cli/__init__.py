@@ -14,20 +14,21 @@ from pathlib import Path
 
 import numpy as np
 
-from ._actuators import QuasiDirectDrive, SeriesElastic
-from ._catalog import Catalog, load_catalog, thesis_catalog
-from ._errors import JointlabError
-from ._experiments import compare_arm, robustness
-from ._io import atomic_write_text
-from ._parallel import dask_client
-from ._references import Sinusoid
-from ._robots import Arm
-from ._selection import validate_weights
-from ._simulate import CHUNK_SIZE, SimOptions, simulate
-from ._tables import json_ready
-from ._thesis import (
+from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
+from jointlab.components.catalog import Catalog, load_catalog, thesis_catalog
+from jointlab.design.selection import validate_weights
+from jointlab.design.studies import compare_arm, robustness
+from jointlab.errors import JointlabError
+from jointlab.files import atomic_write_text
+from jointlab.models.arm import Arm
+from jointlab.models.references import Sinusoid
+from jointlab.sim.parallel import dask_client
+from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
+from jointlab.tables import json_ready
+from jointlab.thesis.designs import (
     CUTOFF_HZ,
     POSITION_ALPHA,
+    SEA_MOTOR,
     SELECTION_TORQUE_ALPHA,
     TORQUE_ALPHA,
     thesis_case,
@@ -167,7 +168,7 @@ def _add_physics_options(p: argparse.ArgumentParser) -> None:
 
 
 def _physics(args):
-    from ._physics import Physics
+    from jointlab.models.physics import Physics
 
     return Physics(
         coulomb=args.coulomb,
@@ -195,7 +196,7 @@ def _arm_setup(args):
     reference, options = _motion(args)
     catalog = _catalog(args)
     if getattr(args, "illustrative_physics", False):
-        from ._physics import illustrative_catalog
+        from jointlab.models.physics import illustrative_catalog
 
         catalog = illustrative_catalog(catalog)
     link = dict(
@@ -228,7 +229,7 @@ def _simulate_arm(args) -> int:
     if args.save_trajectory:
         atomic_write_text(args.save_trajectory, result.to_pandas().to_csv(index=False))
     if args.plot:
-        from .plotting import save_figure
+        from jointlab.plotting import save_figure
 
         save_figure(result.plot(), args.plot)
     summary = {
@@ -275,7 +276,7 @@ def _compare_arm(args) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "arm_comparison.csv", table.to_csv(index=False))
         atomic_write_text(args.out / "arm_comparison.json", table.to_json(orient="records"))
-        from .plotting import plot_load_comparison, save_figure
+        from jointlab.plotting import plot_load_comparison, save_figure
 
         save_figure(plot_load_comparison(results), args.out / "arm_comparison.png")
     if args.json:
@@ -457,7 +458,7 @@ def _selection_options(args):
 
 def _write_selection(args, result, figures) -> None:
     """Ranking, JSON and figures into --out; the chosen candidate's feasibility always."""
-    from .plotting import plot_feasibility, save_figure
+    from jointlab.plotting import plot_feasibility, save_figure
 
     if result.chosen is not None:
         rank = result.chosen["rank"]
@@ -508,8 +509,8 @@ def _print_selection(result, extra: dict) -> None:
 
 
 def _select_qdd(args) -> int:
-    from ._selection import QDD_WEIGHTS, mass_budget, select_qdd
-    from ._thesis import thesis_actuator
+    from jointlab.design.selection import QDD_WEIGHTS, mass_budget, select_qdd
+    from jointlab.thesis.designs import thesis_actuator
 
     user = _user_parts(args)
     base = thesis_catalog().from_table("4.1")
@@ -536,7 +537,7 @@ def _select_qdd(args) -> int:
             chosen, thesis_actuator("sea"), thesis_actuator("dd").mass
         )
     if args.out:
-        from .plotting import plot_cost_maps, plot_feasibility
+        from jointlab.plotting import plot_cost_maps, plot_feasibility
 
         figures = [("cost_maps.png", lambda: plot_cost_maps(result))]
         if result.chosen is None or result.chosen["rank"] != 1:
@@ -555,8 +556,8 @@ def _select_qdd(args) -> int:
 
 
 def _select_sea(args) -> int:
-    from ._selection import SEA_WEIGHTS, mass_budget, select_sea
-    from ._thesis import SEA_MOTOR, thesis_actuator
+    from jointlab.design.selection import SEA_WEIGHTS, mass_budget, select_sea
+    from jointlab.thesis.designs import thesis_actuator
 
     user = _user_parts(args)
     full = thesis_catalog()
@@ -597,7 +598,7 @@ def _select_sea(args) -> int:
         )
     per_motor = result.per_motor()
     if args.out:
-        from .plotting import plot_cost_maps, plot_total_by_motor
+        from jointlab.plotting import plot_cost_maps, plot_total_by_motor
 
         figures = [("cost_maps.png", lambda: plot_cost_maps(result))]
         if len(motors) > 1:
@@ -639,8 +640,8 @@ def _mass_limit(text: str) -> float | None:
 
 
 def _select_leg(args) -> int:
-    from ._leg import squat_profile
-    from ._leg_selection import LEG_SELECTION_WEIGHTS, select_leg
+    from jointlab.design.leg_selection import LEG_SELECTION_WEIGHTS, select_leg
+    from jointlab.thesis.leg import squat_profile
 
     cutoffs = _parse_leg_cutoffs(args.cutoffs)
     weights = _parse_weights(args.weights)
@@ -654,7 +655,7 @@ def _select_leg(args) -> int:
     data = result.to_dict() | {"speed": args.speed}
     table = result.to_pandas()
     if args.out:
-        from .plotting import save_figure
+        from jointlab.plotting import save_figure
 
         texts = {  # everything is computed before the first file is written
             "leg_selection.json": json.dumps(data, indent=2),
@@ -716,7 +717,7 @@ def _parse_alphas(text: str) -> list[float]:
 
 
 def _tune_position(args) -> int:
-    from ._tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
+    from jointlab.design.tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
 
     alphas = _parse_alphas(args.alphas) if args.alphas else list(POSITION_ALPHAS)
     with _progress(args, "position α sweep") as progress:
@@ -736,7 +737,7 @@ def _tune_position(args) -> int:
         "sweep": json.loads(sweep.to_json(orient="records")),
     }
     if args.out:
-        from .plotting import plot_position_sweep, save_figure
+        from jointlab.plotting import plot_position_sweep, save_figure
 
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "position_alpha_sweep.csv", sweep.to_csv(index=False))
@@ -750,7 +751,12 @@ def _tune_position(args) -> int:
 
 
 def _tune_torque(args) -> int:
-    from ._tuning import TORQUE_ALPHAS, propose_alpha, sweep_torque_alpha, thesis_tuning_seas
+    from jointlab.design.tuning import (
+        TORQUE_ALPHAS,
+        propose_alpha,
+        sweep_torque_alpha,
+        thesis_tuning_seas,
+    )
 
     catalog = _user_parts(args)
     full = thesis_catalog()
@@ -806,7 +812,7 @@ def _tune_torque(args) -> int:
         "sweep": json.loads(sweep.to_json(orient="records")),
     }
     if args.out:
-        from .plotting import plot_torque_sweep, save_figure
+        from jointlab.plotting import plot_torque_sweep, save_figure
 
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "torque_alpha_sweep.csv", sweep.to_csv(index=False))
@@ -835,8 +841,8 @@ def _float_list(text: str, name: str) -> list[float]:
 
 
 def _bandwidth(args) -> int:
-    from ._redundant import bandwidth_study
-    from ._references import Chirp
+    from jointlab.design.redundant import bandwidth_study
+    from jointlab.models.references import Chirp
 
     cutoffs = _float_list(args.cutoffs, "--cutoffs")
     with _progress(args, "SEA chirp and cutoff sweep") as progress:
@@ -869,7 +875,7 @@ def _bandwidth(args) -> int:
         ],
     }
     if args.out:
-        from .plotting import (
+        from jointlab.plotting import (
             plot_chirp_tracking,
             plot_cutoff_sweep,
             plot_frequency_response,
@@ -910,7 +916,7 @@ def _bandwidth(args) -> int:
 
 
 def _map(args) -> int:
-    from ._redundant import MAP_LEVELS, torque_map
+    from jointlab.design.redundant import MAP_LEVELS, torque_map
 
     if args.fmin >= args.fmax or args.amin >= args.amax:
         raise ValueError("need --fmin < --fmax and --amin < --amax")
@@ -952,7 +958,7 @@ def _map(args) -> int:
         "recommendation": recommendation,
     }
     if args.out:
-        from .plotting import plot_torque_map, save_figure
+        from jointlab.plotting import plot_torque_map, save_figure
 
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "torque_map.csv", result.to_pandas().to_csv(index=False))
@@ -980,7 +986,8 @@ def _map(args) -> int:
 
 
 def _codesign(args) -> int:
-    from ._codesign import CodesignConfig, codesign
+    from jointlab.design.codesign import codesign
+    from jointlab.design.codesign_config import CodesignConfig
 
     if args.plot and not args.plot.parent.is_dir():
         raise FileNotFoundError(f"--plot {args.plot}: folder does not exist")
@@ -997,7 +1004,7 @@ def _codesign(args) -> int:
         result = codesign(config, progress=progress)
     summary = result.to_dict()
     if args.out or args.plot:
-        from .plotting import plot_codesign_front, save_figure
+        from jointlab.plotting import plot_codesign_front, save_figure
 
         targets = [args.out / "front.png"] if args.out else []
         targets += [args.plot] if args.plot else []
@@ -1048,14 +1055,9 @@ def _print_codesign(result) -> None:
 
 
 def _simulate_leg(args) -> int:
-    from ._leg import (
-        THESIS_TABLE_6_2,
-        leg_case,
-        leg_summary,
-        leg_trajectory,
-        simulate_leg,
-        squat_profile,
-    )
+    from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg
+    from jointlab.thesis.leg import leg_case, squat_profile
+    from jointlab.thesis.numbers import THESIS_TABLE_6_2
 
     cutoffs = _float_list(args.cutoffs, "--cutoffs")
     if len(cutoffs) != 3:
@@ -1071,7 +1073,7 @@ def _simulate_leg(args) -> int:
     if args.save_trajectory:
         atomic_write_text(args.save_trajectory, leg_trajectory(result).to_csv(index=False))
     if args.plot:
-        from .plotting import plot_leg, save_figure
+        from jointlab.plotting import plot_leg, save_figure
 
         save_figure(plot_leg(result[0]), args.plot)
     summary = {
@@ -1108,7 +1110,8 @@ def _simulate_leg(args) -> int:
 
 
 def _tune_leg(args) -> int:
-    from ._leg import LEG_ALPHAS, LEG_TUNING_ALPHAS, squat_profile, tune_leg
+    from jointlab.design.leg import LEG_TUNING_ALPHAS, tune_leg
+    from jointlab.thesis.leg import LEG_ALPHAS, squat_profile
 
     alphas = _parse_alphas(args.alphas) if args.alphas else list(LEG_TUNING_ALPHAS)
     with _progress(args, "leg α sweeps") as progress:
@@ -1176,7 +1179,7 @@ def _robustness(args) -> int:
 
 
 def _reproduce(args) -> int:
-    from ._reproduce import reproduce
+    from jointlab.report.reproduce import reproduce
 
     def log(line: str) -> None:
         if not args.json:
@@ -1195,7 +1198,7 @@ def _reproduce(args) -> int:
 
 def _catalog_command(args) -> int:
     if args.synthetic:
-        from ._synthetic import synthetic_catalog, write_catalog
+        from jointlab.components.synthetic import synthetic_catalog, write_catalog
 
         counts = _float_list(args.synthetic, "--synthetic")
         if len(counts) != 3 or any(c != int(c) or c < 1 for c in counts):

@@ -16,16 +16,16 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ._actuators import QuasiDirectDrive, SeriesElastic
-from ._components import Gearhead, Motor, Spring
-from ._control import JointController, PositionPD, TorqueLoop
-from ._references import Sinusoid
-from ._results import BatchResult, Window
-from ._robots import Arm
-from ._simulate import CHUNK_SIZE, SimOptions, simulate
-from ._system import Case, Joint
-from ._tables import json_ready, nullable
-from ._thesis import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
+from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
+from jointlab.components.parts import Gearhead, Motor, Spring
+from jointlab.models.arm import Arm
+from jointlab.models.case import Case, Joint
+from jointlab.models.control import JointController, PositionPD, TorqueLoop
+from jointlab.models.references import Sinusoid
+from jointlab.sim.results import BatchResult, Window
+from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
+from jointlab.tables import json_ready, nullable
+from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -10,7 +10,9 @@ from typing import Literal
 
 import numpy as np
 
-from ._integrate import (
+from jointlab.models.case import Case, Demand
+from jointlab.models.physics import envelope_margin, thermal_step
+from jointlab.sim.integrate import (
     ClassicalRK4,
     ExponentialAdams,
     ExponentialRK4,
@@ -18,10 +20,9 @@ from ._integrate import (
     linearise,
     substeps,
 )
-from ._parallel import map_chunks
-from ._physics import envelope_margin, thermal_step
-from ._results import BatchResult
-from ._system import Case, ClosedLoop, Demand, check_structure, pack
+from jointlab.sim.parallel import map_chunks
+from jointlab.sim.results import BatchResult
+from jointlab.sim.system import ClosedLoop, check_structure, pack
 
 Method = Literal["auto", "rk4", "etdrk4", "etdab4"]
 """Integrator: classical RK4 with a step from the fastest pole; the exponential ETDRK4

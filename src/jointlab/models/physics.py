@@ -33,9 +33,9 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 if TYPE_CHECKING:
-    from ._actuators import Drive
-    from ._catalog import Catalog
-    from ._components import Gearhead, Motor
+    from jointlab.components.actuators import Drive
+    from jointlab.components.catalog import Catalog
+    from jointlab.components.parts import Gearhead, Motor
 
 EnvelopeQuadrants = Literal["symmetric", "four-quadrant"]
 """Reading of the voltage limit: "symmetric", |ω| ≤ (V − R|τ|/Kt)/Kt in every quadrant
@@ -242,7 +242,7 @@ def illustrative_catalog(catalog: Catalog, coulomb_fraction: float = 0.5) -> Cat
     Motors that already give a value keep it.  Every touched row's ``source`` says
     "illustrative".
     """
-    from ._catalog import Catalog
+    from jointlab.components.catalog import Catalog
 
     def motor(m: Motor) -> Motor:
         big = "EC 90" in m.name

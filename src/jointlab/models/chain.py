@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._robots import GRAVITY
+from jointlab.models.arm import GRAVITY
 
 
 @dataclass(frozen=True)
@@ -212,16 +212,6 @@ class _ChainArrays:
         )
 
 
-def thesis_leg(joint_masses: tuple[float, float, float] = (0.0, 0.988, 0.988)) -> PlanarChain:
-    """The 3-DOF leg of Ch. 6 with the 1-DOF link for every segment (SPEC-NOTES).
-
-    Ankle, knee, hip; each link 1 kg, 0.03 kg·m² about its joint, d = 0.15 m, L = 0.3 m.
-    The default point masses are the DD motor's 0.988 kg at knee and hip; the ankle's
-    actuator sits on the ground.
-    """
-    return PlanarChain((1.0,) * 3, (0.03,) * 3, (0.15,) * 3, (0.3,) * 3, joint_masses)
-
-
 def leg_position_gains(
     chain: PlanarChain,
     drives: Sequence,
@@ -256,7 +246,7 @@ def leg_position_gains(
     -------
     list of PositionPD
     """
-    from ._control import PositionPD
+    from jointlab.models.control import PositionPD
 
     n = chain.n_joints
     if len(drives) != n or len(alphas) != n:

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-from ._actuators import Drive
+from jointlab.components.actuators import Drive
 
 TorqueDerivative = Literal["measured", "error"]
 """Where the SEA loop's derivative acts: on the measured elastic torque (default,

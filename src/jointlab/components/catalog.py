@@ -15,8 +15,14 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ._components import Gearhead, Motor, Spring, motor_viscous_friction, torque_constant
-from ._errors import CatalogError, UnknownComponentError
+from jointlab.components.parts import (
+    Gearhead,
+    Motor,
+    Spring,
+    motor_viscous_friction,
+    torque_constant,
+)
+from jointlab.errors import CatalogError, UnknownComponentError
 
 _Check = Callable[[float], str | None]
 

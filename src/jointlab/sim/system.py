@@ -19,128 +19,16 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Literal, Protocol, TypeVar
+from typing import Literal, TypeVar
 
 import numpy as np
 
-from ._actuators import Actuator, Drive
-from ._chain import PlanarChain
-from ._control import JointController
-from ._noise import Disturbances, NoiseArrays
-from ._physics import Physics, coulomb_friction_torque, drive_coulomb
-from ._references import Chirp, Sinusoid
-from ._robots import Arm
-from ._squat import SquatProfile
+from jointlab.components.actuators import Drive
+from jointlab.models.case import Case, Demand, ReferenceArrays, RobotArrays
+from jointlab.models.noise import NoiseArrays
+from jointlab.models.physics import Physics, coulomb_friction_torque, drive_coulomb
 
 _T = TypeVar("_T")
-
-Demand = Literal["position", "torque", "zero"]
-"""Where the joint-torque demand τ* comes from: the position PD tracking the reference,
-the reference itself read as a torque [N·m], or zero (the transparency test)."""
-
-
-class RobotArrays(Protocol):
-    """What a packed robot gives the core, batched: arrays of shape (batch, joints)."""
-
-    @property
-    def joint_friction(self) -> np.ndarray: ...
-
-    def mass_matrix(self, q: np.ndarray) -> np.ndarray: ...
-
-    def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray: ...
-
-    def potential_energy(self, q: np.ndarray) -> np.ndarray: ...
-
-
-class ReferenceArrays(Protocol):
-    """What a packed reference gives the core: its value and rate, from time and/or its
-    own generator states (an exosystem, integrated with the loop)."""
-
-    @property
-    def n_states(self) -> int: ...
-
-    def initial_states(self) -> np.ndarray: ...
-
-    def state_derivative(self, z: np.ndarray) -> np.ndarray: ...
-
-    def signal(self, t: float, z: np.ndarray) -> np.ndarray: ...
-
-    def rate(self, t: float, z: np.ndarray) -> np.ndarray: ...
-
-    @property
-    def bandwidth_hz(self) -> float:
-        """Highest frequency the reference contains, as an input of time [Hz]."""
-        ...
-
-
-@dataclass(frozen=True)
-class Joint:
-    """One joint: its actuator and what commands it."""
-
-    actuator: Actuator
-    controller: JointController
-
-    def __post_init__(self) -> None:
-        a, c = self.actuator, self.controller
-        if a.elastic is not None and c.torque is None:
-            raise ValueError(f"a {a.kind} joint needs controller.torque (a TorqueLoop)")
-        if a.elastic is None and c.torque is not None:
-            raise ValueError(f"controller.torque is set but a {a.kind} joint has no SEA")
-        both = a.elastic is not None and a.rigid is not None
-        if both and c.split is None:
-            raise ValueError("a redundant joint needs controller.split (a LowPassSplit)")
-        if not both and c.split is not None:
-            raise ValueError(f"controller.split is set but a {a.kind} joint has one drive")
-
-
-@dataclass(frozen=True)
-class Case:
-    """Everything one simulation needs except timing.
-
-    Parameters
-    ----------
-    robot : Arm
-        The robot.
-    joints : tuple of Joint
-        One per robot joint.
-    reference : Sinusoid or Chirp
-        Joint-angle reference [rad] (or torque demand [N·m] under ``demand="torque"``).
-    physics : Physics
-        Motor physics beyond the thesis (Coulomb friction, voltage envelope, winding
-        temperature); all off by default.
-    disturbances : Disturbances or None
-        Seeded torque-sensor noise and load disturbance (integrated with RK4).
-    """
-
-    robot: Arm | PlanarChain
-    joints: tuple[Joint, ...]
-    reference: Sinusoid | Chirp | SquatProfile = field(default_factory=Sinusoid)
-    physics: Physics = field(default_factory=Physics)
-    disturbances: Disturbances | None = None
-
-    def __post_init__(self) -> None:
-        if len(self.joints) != self.robot.n_joints:
-            raise ValueError(
-                f"robot has {self.robot.n_joints} joint(s), got {len(self.joints)} Joint(s)"
-            )
-
-    @property
-    def motors(self) -> tuple[tuple[str, Drive], ...]:
-        """(name, drive) of every motor: all rigid drives by joint, then all elastic ones."""
-        return _motor_list(self)
-
-
-def _motor_list(case: Case) -> tuple[tuple[str, Drive], ...]:
-    nj = len(case.joints)
-    out = []
-    for part in ("rigid", "elastic"):
-        for j, joint in enumerate(case.joints):
-            drive = getattr(joint.actuator, part)
-            if drive is None:
-                continue
-            name = ("dd" if drive.gearhead is None else "qdd") if part == "rigid" else "sea"
-            out.append((name if nj == 1 else f"{name}{j + 1}", drive))
-    return tuple(out)
 
 
 def _col(values) -> np.ndarray:

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ._catalog import Catalog, thesis_catalog
-from ._components import Gearhead, Motor, Spring
-from ._io import atomic_write_text
+from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.components.parts import Gearhead, Motor, Spring
+from jointlab.files import atomic_write_text
 
 VOLTAGES = (12.0, 18.0, 24.0, 36.0, 48.0, 60.0)
 """Nominal voltages drawn from. [V]"""

@@ -1,54 +1,14 @@
-"""`jointlab reproduce`: the thesis's experiments, declared as data, written as a report.
-
-Each :class:`Experiment` names the thesis figures and tables it feeds and runs on the
-library alone; the report is a thin layer that collects their figures, tables and
-thesis comparisons.  It is built in a temporary folder and moved into place at the end.
-"""
+"""The report's experiments, declared as data: each names the thesis figures and tables it
+feeds and runs on the built-in thesis catalogue."""
 
 from __future__ import annotations
 
-import base64
 import functools
-import html
-import math
-import os
-import shutil
-import tempfile
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-MARKER = ".jointlab-report"
-
-CAPTIONS = {
-    # the thesis's captions, by the prefix of jointlab's figure files
-    "fig3_2": "Figure 3.2: Test Results of Gain Tuning Simulations",
-    "fig3_4": "Figure 3.4: Gain Tuning Simulations, with Different Gearboxes and Springs",
-    "fig4_7": "Figure 4.7: Test Results of Gain Tuning Simulations",
-    "fig4_1": "Figure 4.1: Colormaps of Scaled Costs of QDD Optimization",
-    "fig4_2": "Figure 4.2: Feasibility Check of the Minimal Choice",
-    "fig4_3": "Figure 4.3: Feasibility Check of the Alternative Choice",
-    "fig4_5": "Figure 4.5: Colormaps of Scaled Costs of SEA Optimization",
-    "fig4_6": "Figure 4.6: Feasibility Check of the Minimal Choice",
-    "fig5_9": "Figure 5.8 / 5.9: Position Tracking and Joint Torque, with an Additional Load;"
-    " Torque Tracking Check of Redundant Actuator",
-    "fig4_8": "Figure 4.8: Colormaps of Total Costs of SEA Optimization, with Motors",
-    "fig5_1_5_2": "Figure 5.1: Position Tracking and Joint Torque; Figure 5.2: Power Loss of "
-    "Actuators (for QDD+SEA: Figures 5.7, 5.13 and 5.14)",
-    "fig5_10_5_11": "Figure 5.10: QDD Motor Torques, of Single and Redundant Actuators; "
-    "Figure 5.11: Power Loss of Actuators, with an Additional Load",
-    "fig5_4": "Figure 5.4: Torque Tracking of Single SEA, with a Chirp Signal",
-    "fig5_5": "Figure 5.5: Torque Distribution, with 5Hz of Cutoff Frequency",
-    "fig5_6": "Figure 5.6: Distributed and Actual Joint Torques of SEA, with ωc = 5Hz",
-    "fig5_12": "Figure 5.12: Torque Tracking Performance Check for Redundant Actuator",
-    "fig6_2_6_4": "Figure 3.7 / 6.2: Position Tracking and Joint Torques; Figure 6.3: Torque "
-    "Distribution, SEA Torque Tracking and Motor Torques; Figure 6.4: Power Loss",
-    "fig3_6_6_1": "Figure 3.6 / 6.1: Test Results of Gain Tuning Simulations",
-}
 
 
 @dataclass
@@ -88,9 +48,9 @@ class Experiment:
 
 
 def _ch3_position(quick: bool) -> Artifacts:
-    from ._thesis import THESIS_GAINS
-    from ._tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
-    from .plotting import plot_position_sweep
+    from jointlab.design.tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
+    from jointlab.plotting import plot_position_sweep
+    from jointlab.thesis.numbers import THESIS_GAINS
 
     alphas = POSITION_ALPHAS[::4] + (17.1,) if quick else POSITION_ALPHAS
     sweep = sweep_position_alpha(sorted(set(alphas)))
@@ -113,9 +73,15 @@ def _ch3_position(quick: bool) -> Artifacts:
 
 
 def _ch3_torque(quick: bool) -> Artifacts:
-    from ._thesis import THESIS_GAINS, thesis_actuator
-    from ._tuning import TORQUE_ALPHAS, propose_alpha, sweep_torque_alpha, thesis_tuning_seas
-    from .plotting import plot_torque_sweep
+    from jointlab.design.tuning import (
+        TORQUE_ALPHAS,
+        propose_alpha,
+        sweep_torque_alpha,
+        thesis_tuning_seas,
+    )
+    from jointlab.plotting import plot_torque_sweep
+    from jointlab.thesis.designs import thesis_actuator
+    from jointlab.thesis.numbers import THESIS_GAINS
 
     alphas = TORQUE_ALPHAS[::10] + (5.1,) if quick else TORQUE_ALPHAS
     alphas = tuple(sorted(set(alphas)))
@@ -142,9 +108,9 @@ def _ch3_torque(quick: bool) -> Artifacts:
 
 
 def _ch4_qdd(quick: bool) -> Artifacts:
-    from ._catalog import thesis_catalog
-    from ._selection import select_qdd
-    from .plotting import plot_cost_maps, plot_feasibility
+    from jointlab.components.catalog import thesis_catalog
+    from jointlab.design.selection import select_qdd
+    from jointlab.plotting import plot_cost_maps, plot_feasibility
 
     t41 = thesis_catalog().from_table("4.1")
     result = select_qdd(t41.motors, t41.gearheads)
@@ -176,9 +142,9 @@ def _ch4_qdd(quick: bool) -> Artifacts:
 
 
 def _ch4_sea(quick: bool) -> Artifacts:
-    from ._catalog import thesis_catalog
-    from ._selection import select_sea
-    from .plotting import plot_cost_maps, plot_feasibility, plot_total_by_motor
+    from jointlab.components.catalog import thesis_catalog
+    from jointlab.design.selection import select_sea
+    from jointlab.plotting import plot_cost_maps, plot_feasibility, plot_total_by_motor
 
     cat = thesis_catalog()
     t44 = cat.from_table("4.4")
@@ -234,14 +200,14 @@ def _ch4_sea(quick: bool) -> Artifacts:
 @functools.lru_cache(maxsize=1)
 def _thesis_arm_comparison():
     """The 1-DOF comparison at the thesis's settings, shared by the experiments."""
-    from ._experiments import compare_arm
+    from jointlab.design.studies import compare_arm
 
     return compare_arm()
 
 
 def _ch5_arm(quick: bool) -> Artifacts:
-    from ._thesis import THESIS_ENERGY_4_5_S
-    from .plotting import plot_simulation
+    from jointlab.plotting import plot_simulation
+    from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
     table, results = _thesis_arm_comparison()
     art = Artifacts()
@@ -262,9 +228,9 @@ def _ch5_arm(quick: bool) -> Artifacts:
 
 
 def _ch5_load(quick: bool) -> Artifacts:
-    from ._experiments import compare_arm
-    from ._robots import Arm
-    from .plotting import plot_load_comparison, plot_simulation
+    from jointlab.design.studies import compare_arm
+    from jointlab.models.arm import Arm
+    from jointlab.plotting import plot_load_comparison, plot_simulation
 
     table, results = compare_arm(arm=Arm(load_mass=3.5), kinds=("qdd", "redundant"))
     art = Artifacts()
@@ -277,9 +243,9 @@ def _ch5_load(quick: bool) -> Artifacts:
 def _ch5_bandwidth(quick: bool) -> Artifacts:
     import pandas as pd
 
-    from ._redundant import bandwidth_study
-    from ._references import Chirp
-    from .plotting import plot_chirp_tracking, plot_cutoff_sweep, plot_frequency_response
+    from jointlab.design.redundant import bandwidth_study
+    from jointlab.models.references import Chirp
+    from jointlab.plotting import plot_chirp_tracking, plot_cutoff_sweep, plot_frequency_response
 
     study = bandwidth_study(chirp=Chirp(1.0, 0.01, 20.0, 10.0) if quick else Chirp())
     cutoffs, errors = list(study.cutoffs), study.sweep.rms_error
@@ -310,8 +276,8 @@ def _ch5_bandwidth(quick: bool) -> Artifacts:
 
 
 def _ch5_map(quick: bool) -> Artifacts:
-    from ._redundant import MAP_LEVELS, torque_map
-    from .plotting import plot_torque_map
+    from jointlab.design.redundant import MAP_LEVELS, torque_map
+    from jointlab.plotting import plot_torque_map
 
     f = np.logspace(-1, 2, 6) if quick else np.logspace(-2, 2, 17)
     a = np.linspace(1, 35, 6 if quick else 18)
@@ -325,15 +291,10 @@ def _ch5_map(quick: bool) -> Artifacts:
 def _ch6_leg(quick: bool) -> Artifacts:
     import pandas as pd
 
-    from ._leg import (
-        LEG_ALPHAS,
-        THESIS_TABLE_6_2,
-        leg_case,
-        leg_summary,
-        simulate_leg,
-        squat_profile,
-    )
-    from .plotting import plot_leg
+    from jointlab.design.leg import leg_summary, simulate_leg
+    from jointlab.plotting import plot_leg
+    from jointlab.thesis.leg import LEG_ALPHAS, leg_case, squat_profile
+    from jointlab.thesis.numbers import THESIS_TABLE_6_2
 
     art = Artifacts()
     table61 = {
@@ -396,7 +357,7 @@ def _ch6_leg(quick: bool) -> Artifacts:
 def _catalogue(quick: bool) -> Artifacts:
     import pandas as pd
 
-    from ._catalog import thesis_catalog
+    from jointlab.components.catalog import thesis_catalog
 
     cat = thesis_catalog()
     art = Artifacts()
@@ -425,7 +386,7 @@ def _design_targets(quick: bool) -> Artifacts:
     """Sec. 2.1, 7.2, Table 5.1: mass against the DD's, torque capacity, energy saved."""
     import pandas as pd
 
-    from ._thesis import thesis_actuator
+    from jointlab.thesis.designs import thesis_actuator
 
     table, _ = _thesis_arm_comparison()
     losses = dict(zip(table["actuator"], table["total_J"], strict=True))
@@ -469,7 +430,7 @@ def _design_targets(quick: bool) -> Artifacts:
 
 def _physics_appendix(quick: bool) -> Artifacts:
     """Sec. 7.3: Table 5.3 with each physics extension (illustrative parameters)."""
-    from ._experiments import physics_comparison
+    from jointlab.design.studies import physics_comparison
 
     baseline, _ = _thesis_arm_comparison()
     table = physics_comparison(baseline=baseline)
@@ -482,7 +443,7 @@ def _physics_appendix(quick: bool) -> Artifacts:
 
 def _robustness_appendix(quick: bool) -> Artifacts:
     """Sec. 7.3: QDD, SEA and QDD+SEA under torque-sensor noise and load disturbance."""
-    from ._experiments import robustness
+    from jointlab.design.studies import robustness
 
     result = robustness(2 if quick else 5)
     art = Artifacts()
@@ -494,7 +455,8 @@ def _robustness_appendix(quick: bool) -> Artifacts:
 def _leg_tuning(quick: bool) -> Artifacts:
     import pandas as pd
 
-    from ._leg import LEG_ALPHAS, LEG_TUNING_ALPHAS, squat_profile, tune_leg
+    from jointlab.design.leg import LEG_TUNING_ALPHAS, tune_leg
+    from jointlab.thesis.leg import LEG_ALPHAS, squat_profile
 
     art = Artifacts()
     for kind in ("dd", "redundant"):
@@ -519,7 +481,7 @@ def _leg_tuning(quick: bool) -> Artifacts:
 
 
 def _plot_leg_tuning(sweeps, alphas):
-    from .plotting import _pyplot
+    from jointlab.plotting import _pyplot
 
     plt = _pyplot()
     fig, ax = plt.subplots(1, 3, figsize=(12, 3.5))
@@ -629,163 +591,3 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         show_tables=True,
     ),
 )
-
-
-def _relative(row: dict[str, Any]) -> float:
-    thesis, value = row["thesis"], row["jointlab"]
-    return abs(value - thesis) / abs(thesis) if thesis else math.inf
-
-
-def _img(path: Path) -> str:
-    data = base64.b64encode(path.read_bytes()).decode()
-    keys = [k for k in CAPTIONS if path.stem.startswith(k)]
-    caption = CAPTIONS[max(keys, key=len)] if keys else path.stem
-    return (
-        f'<figure><img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
-        f"<figcaption>Thesis: <i>{html.escape(caption)}</i> — jointlab: "
-        f"{html.escape(path.name)}</figcaption></figure>"
-    )
-
-
-def _index_html(sections, comparison, summary) -> str:
-    parts = [
-        "<!doctype html><html><head><meta charset='utf-8'><title>jointlab report"
-        "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
-        "img{max-width:100%;border:1px solid #ddd;margin:8px 0}"
-        "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
-        "padding:2px 6px}.bad{background:#fdd}.ok{background:#dfd}</style>"
-        # count script errors where the browser test can read them
-        "<script>window.onerror=function(){var d=document.documentElement.dataset;"
-        "d.errors=String(Number(d.errors||0)+1)}</script></head><body>",
-        "<h1>jointlab: the thesis, reproduced</h1>",
-        f"<p>{html.escape(summary)}</p>",
-    ]
-    for chapter in sorted({s[0].chapter for s in sections}):
-        parts.append(f"<h2>Chapter {chapter}</h2>")
-        for exp, figures, seconds, tables in sections:
-            if exp.chapter != chapter:
-                continue
-            parts.append(
-                f"<h3>{html.escape(exp.title)}</h3><p>feeds "
-                f"{html.escape(', '.join(exp.feeds))}; {seconds:.1f} s</p>"
-            )
-            parts += [_img(p) for p in figures]
-            for name, frame in tables.items():
-                parts.append(f"<p><b>{html.escape(name)}</b> ({html.escape(name)}.csv)</p>")
-                parts.append(frame.to_html(index=False, float_format=lambda v: f"{v:.4g}"))
-    parts.append(
-        "<h2>Every thesis number</h2><table><tr><th>table</th><th>row</th>"
-        "<th>column</th><th>thesis</th><th>jointlab</th><th>ratio</th>"
-        "<th>note</th></tr>"
-    )
-    for row in comparison:
-        rel = row["relative_difference"]
-        cls = "ok" if rel <= 0.05 else "bad"
-        ratio = row["jointlab"] / row["thesis"] if row["thesis"] else float("nan")
-        parts.append(
-            f"<tr class='{cls}'><td>{html.escape(row['table'])}</td>"
-            f"<td>{html.escape(row['row'])}</td><td>{html.escape(row['column'])}</td>"
-            f"<td>{row['thesis']:.6g}</td><td>{row['jointlab']:.6g}</td>"
-            f"<td>{ratio:.4f}</td><td>{html.escape(row['note'])}</td></tr>"
-        )
-    parts.append(
-        "</table><script>document.body.dataset.images=String("
-        "Array.from(document.images).filter(i=>i.complete&&i.naturalWidth>0).length)"
-        "</script></body></html>"
-    )
-    return "\n".join(parts)
-
-
-def reproduce(
-    out: Path | str = "jointlab-report",
-    *,
-    only: Sequence[str] | None = None,
-    quick: bool = False,
-    force: bool = False,
-    log: Callable[[str], None] | None = None,
-) -> dict[str, Any]:
-    """Run the experiments and write the report into `out`; returns the summary.
-
-    `only` takes chapter numbers ("3"–"6") or experiment keys.  An existing `out` that
-    is not a jointlab report is refused unless `force`; the report is built in a
-    temporary folder beside `out` and moved into place only when complete.
-    """
-    import pandas as pd
-
-    from .plotting import save_figure
-
-    out = Path(out)
-    if out.exists() and not (out / MARKER).exists() and not force:
-        raise FileExistsError(f"{out} exists and is not a jointlab report; use --force")
-    chosen = [
-        e
-        for e in EXPERIMENTS
-        if (not only or e.chapter in only or e.key in only)
-        and (e.quick or not quick or bool(only and e.key in only))
-    ]
-    if not chosen:
-        valid = sorted({e.chapter for e in EXPERIMENTS} | {e.key for e in EXPERIMENTS})
-        raise ValueError(f"--only matches no experiment; valid: {', '.join(valid)}")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        sections, comparison, timings = [], [], {}
-        for i, exp in enumerate(chosen, start=1):
-            if log:
-                log(f"[{i}/{len(chosen)}] {exp.title} ...")
-            start = time.perf_counter()
-            art = exp.run(quick)
-            figures = []
-            for name, make in art.figures.items():
-                path = tmp / f"{name}.png"
-                save_figure(make(), path)
-                figures.append(path)
-            for name, frame in art.tables.items():
-                frame.to_csv(tmp / f"{name}.csv", index=False)
-                (tmp / f"{name}.md").write_text(frame.to_markdown(index=False), "utf-8")
-            for row in art.comparisons:
-                comparison.append(row | {"relative_difference": _relative(row)})
-            seconds = time.perf_counter() - start
-            timings[exp.key] = seconds
-            sections.append((exp, figures, seconds, art.tables if exp.show_tables else {}))
-            if log:
-                log(f"[{i}/{len(chosen)}] {exp.title}: {seconds:.1f} s")
-        frame = pd.DataFrame(
-            comparison,
-            columns=[
-                "table",
-                "row",
-                "column",
-                "thesis",
-                "jointlab",
-                "relative_difference",
-                "note",
-            ],
-        )
-        frame.to_csv(tmp / "comparison.csv", index=False)
-        rel = frame["relative_difference"]
-        counts = {
-            "within_1pct": int((rel <= 0.01).sum()),
-            "within_5pct": int(((rel > 0.01) & (rel <= 0.05)).sum()),
-            "beyond_5pct": int((rel > 0.05).sum()),
-        }
-        summary_text = (
-            f"{len(frame)} thesis numbers: {counts['within_1pct']} within 1 %, "
-            f"{counts['within_5pct']} within 5 %, {counts['beyond_5pct']} beyond"
-            f"{' (quick run)' if quick else ''}."
-        )
-        (tmp / "index.html").write_text(_index_html(sections, comparison, summary_text), "utf-8")
-        (tmp / MARKER).write_text("jointlab report\n", "utf-8")
-        if out.exists():
-            shutil.rmtree(out)
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return {
-        "out": str(out),
-        "experiments": timings,
-        "numbers": len(frame),
-        **counts,
-        "summary": summary_text,
-    }

@@ -1,0 +1,1 @@
+"""Parts, actuators and catalogues: the bottom layer."""

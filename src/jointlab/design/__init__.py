@@ -1,0 +1,1 @@
+"""Design algorithms: tuning, selection, co-design, studies."""

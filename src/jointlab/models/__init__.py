@@ -1,0 +1,1 @@
+"""Robots, references, controllers and physics: what a case is made of."""

@@ -1,0 +1,1 @@
+"""The report: experiments registry, HTML and `jointlab reproduce`."""

@@ -1,0 +1,116 @@
+"""`jointlab reproduce`: the thesis's experiments, declared as data, written as a report.
+
+Each :class:`Experiment` names the thesis figures and tables it feeds and runs on the
+library alone; the report is a thin layer that collects their figures, tables and
+thesis comparisons.  It is built in a temporary folder and moved into place at the end.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from jointlab.report.experiments import EXPERIMENTS
+from jointlab.report.html import _index_html, _relative
+
+MARKER = ".jointlab-report"
+
+
+def reproduce(
+    out: Path | str = "jointlab-report",
+    *,
+    only: Sequence[str] | None = None,
+    quick: bool = False,
+    force: bool = False,
+    log: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Run the experiments and write the report into `out`; returns the summary.
+
+    `only` takes chapter numbers ("3"–"6") or experiment keys.  An existing `out` that
+    is not a jointlab report is refused unless `force`; the report is built in a
+    temporary folder beside `out` and moved into place only when complete.
+    """
+    import pandas as pd
+
+    from jointlab.plotting import save_figure
+
+    out = Path(out)
+    if out.exists() and not (out / MARKER).exists() and not force:
+        raise FileExistsError(f"{out} exists and is not a jointlab report; use --force")
+    chosen = [
+        e
+        for e in EXPERIMENTS
+        if (not only or e.chapter in only or e.key in only)
+        and (e.quick or not quick or bool(only and e.key in only))
+    ]
+    if not chosen:
+        valid = sorted({e.chapter for e in EXPERIMENTS} | {e.key for e in EXPERIMENTS})
+        raise ValueError(f"--only matches no experiment; valid: {', '.join(valid)}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        sections, comparison, timings = [], [], {}
+        for i, exp in enumerate(chosen, start=1):
+            if log:
+                log(f"[{i}/{len(chosen)}] {exp.title} ...")
+            start = time.perf_counter()
+            art = exp.run(quick)
+            figures = []
+            for name, make in art.figures.items():
+                path = tmp / f"{name}.png"
+                save_figure(make(), path)
+                figures.append(path)
+            for name, frame in art.tables.items():
+                frame.to_csv(tmp / f"{name}.csv", index=False)
+                (tmp / f"{name}.md").write_text(frame.to_markdown(index=False), "utf-8")
+            for row in art.comparisons:
+                comparison.append(row | {"relative_difference": _relative(row)})
+            seconds = time.perf_counter() - start
+            timings[exp.key] = seconds
+            sections.append((exp, figures, seconds, art.tables if exp.show_tables else {}))
+            if log:
+                log(f"[{i}/{len(chosen)}] {exp.title}: {seconds:.1f} s")
+        frame = pd.DataFrame(
+            comparison,
+            columns=[
+                "table",
+                "row",
+                "column",
+                "thesis",
+                "jointlab",
+                "relative_difference",
+                "note",
+            ],
+        )
+        frame.to_csv(tmp / "comparison.csv", index=False)
+        rel = frame["relative_difference"]
+        counts = {
+            "within_1pct": int((rel <= 0.01).sum()),
+            "within_5pct": int(((rel > 0.01) & (rel <= 0.05)).sum()),
+            "beyond_5pct": int((rel > 0.05).sum()),
+        }
+        summary_text = (
+            f"{len(frame)} thesis numbers: {counts['within_1pct']} within 1 %, "
+            f"{counts['within_5pct']} within 5 %, {counts['beyond_5pct']} beyond"
+            f"{' (quick run)' if quick else ''}."
+        )
+        (tmp / "index.html").write_text(_index_html(sections, comparison, summary_text), "utf-8")
+        (tmp / MARKER).write_text("jointlab report\n", "utf-8")
+        if out.exists():
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return {
+        "out": str(out),
+        "experiments": timings,
+        "numbers": len(frame),
+        **counts,
+        "summary": summary_text,
+    }

@@ -1,0 +1,1 @@
+"""The one simulation core: packing, integrators, results, sweeps."""

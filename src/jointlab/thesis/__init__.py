@@ -1,0 +1,1 @@
+"""The thesis's designs, leg and printed numbers."""
