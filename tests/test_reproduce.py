@@ -91,13 +91,13 @@ def test_report_renders_in_headless_chromium(tmp_path):
     dom = subprocess.run(
         [browser, *flags, "--dump-dom", page], capture_output=True, text=True, timeout=120
     ).stdout
-    shot = out / "screenshot.png"
+    shot = out.with_name(f"{out.name}-screenshot.png")  # beside the report, not in it
     subprocess.run(
         [browser, *flags, "--window-size=1200,1600", f"--screenshot={shot}", page],
         capture_output=True,
         timeout=120,
     )
-    figures = len(list(out.glob("*.png"))) - 1  # all but the screenshot
+    figures = len(list(out.glob("*.png")))
     assert f'data-images="{figures}"' in dom  # every <img> complete with a width
     assert "data-errors" not in dom
     assert shot.read_bytes()[:4] == b"\x89PNG"

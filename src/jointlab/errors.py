@@ -47,3 +47,13 @@ class ConfigError(JointlabError, ValueError):
         self.problem = problem
         where = str(path) if key is None else f"{path}, key '{key}'"
         super().__init__(f"{where}: {problem}")
+
+
+class OutputPathError(JointlabError, ValueError):
+    """An output path the user named cannot or must not be written; names the argument."""
+
+    def __init__(self, argument: str, value: str, problem: str) -> None:
+        self.argument = argument
+        self.value = value
+        self.problem = problem
+        super().__init__(f"{argument} {value!r}: {problem}")

@@ -70,24 +70,29 @@ def plot_simulation(result, ax=None):
     return fig
 
 
+FIGURE_FORMATS = ("png", "pdf", "svg")
+"""File suffixes a figure may be saved under; the format follows the suffix."""
+
+
 def save_figure(fig, path) -> None:
-    """Save a figure as PNG through a temporary file, then close it."""
-    import os
-    import tempfile
+    """Save a figure in the format its suffix names (PNG, PDF or SVG), then close it.
+
+    Written through :func:`jointlab.files.atomic_write`: never half-written, a special
+    file is written in place and a symlink is followed.
+    """
     from pathlib import Path
 
-    from jointlab.files import default_mode
+    from jointlab.files import atomic_write
 
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
+    fmt = path.suffix.lower().lstrip(".") or "png"
     try:
-        fig.savefig(tmp, dpi=110)
-        default_mode(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        if fmt not in FIGURE_FORMATS:
+            raise ValueError(
+                f"cannot save a figure as {path.name!r}: the suffix must be one of "
+                + ", ".join(f".{f}" for f in FIGURE_FORMATS)
+            )
+        atomic_write(path, lambda target: fig.savefig(target, dpi=110, format=fmt))
     finally:
         _pyplot().close(fig)
 

@@ -7,18 +7,22 @@ thesis comparisons.  It is built in a temporary folder and moved into place at t
 
 from __future__ import annotations
 
-import os
-import shutil
 import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from jointlab.files import (
+    REPORT_MARKER,
+    check_report_folder,
+    publish_report_folder,
+    remove_build_folder,
+)
 from jointlab.report.experiments import EXPERIMENTS
 from jointlab.report.html import _index_html, _relative
 
-MARKER = ".jointlab-report"
+MARKER = REPORT_MARKER
 
 
 def reproduce(
@@ -31,17 +35,18 @@ def reproduce(
 ) -> dict[str, Any]:
     """Run the experiments and write the report into `out`; returns the summary.
 
-    `only` takes chapter numbers ("3"–"6") or experiment keys.  An existing `out` that
-    is not a jointlab report is refused unless `force`; the report is built in a
-    temporary folder beside `out` and moved into place only when complete.
+    `only` takes chapter numbers ("3"–"6") or experiment keys.  `out` is checked before
+    any experiment runs (:func:`jointlab.files.check_report_folder`): it may be new or
+    empty, or a jointlab report holding only the files it wrote, which is replaced.  The
+    report is built in a temporary folder beside `out` and moved into place only when
+    complete.  `force` is kept for compatibility and never widens that: a folder with
+    anything jointlab did not write is refused, with or without it.
     """
     import pandas as pd
 
     from jointlab.plotting import save_figure
 
-    out = Path(out)
-    if out.exists() and not (out / MARKER).exists() and not force:
-        raise FileExistsError(f"{out} exists and is not a jointlab report; use --force")
+    out = check_report_folder(out)
     chosen = [
         e
         for e in EXPERIMENTS
@@ -51,7 +56,6 @@ def reproduce(
     if not chosen:
         valid = sorted({e.chapter for e in EXPERIMENTS} | {e.key for e in EXPERIMENTS})
         raise ValueError(f"--only matches no experiment; valid: {', '.join(valid)}")
-    out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
         sections, comparison, timings = [], [], {}
@@ -100,12 +104,9 @@ def reproduce(
             f"{' (quick run)' if quick else ''}."
         )
         (tmp / "index.html").write_text(_index_html(sections, comparison, summary_text), "utf-8")
-        (tmp / MARKER).write_text("jointlab report\n", "utf-8")
-        if out.exists():
-            shutil.rmtree(out)
-        os.replace(tmp, out)
+        publish_report_folder(tmp, out)
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        remove_build_folder(tmp)
         raise
     return {
         "out": str(out),
