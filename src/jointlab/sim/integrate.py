@@ -1,4 +1,10 @@
-"""Fixed-step batched integration with a step chosen from the closed-loop poles."""
+"""Batched fixed-step integrators (steppers) and the helpers that choose their steps.
+
+Every stepper has ``step(t, x, f, signals) -> (x⁺, f⁺, signals⁺)``, f being the field at
+(t, x): classical RK4, the exponential ETDRK4 and ETDAB4, and the Rosenbrock ROS2 with a
+step per candidate (periodic sweeps).  Divergence is flagged by the callers, all through
+:func:`escaped`.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +19,23 @@ from jointlab.sim.system import ClosedLoop
 
 RK4_REAL_AXIS_LIMIT = 2.785
 """|λ h| at which classical RK4 loses stability on the negative real axis."""
+
+DIVERGENCE_LIMIT = 1e8
+"""A dynamic state beyond this magnitude (rad, rad/s, N·m) counts as diverged."""
+
+
+def escaped(x: np.ndarray, n_dynamic: int) -> np.ndarray:
+    """Candidates whose dynamic state is not finite or beyond :data:`DIVERGENCE_LIMIT`.
+
+    One pass: NaN and inf fail the comparison too (accumulators follow the dynamic
+    states).  Shape (batch,), boolean.
+    """
+    return ~(np.abs(x[:, :n_dynamic]) <= DIVERGENCE_LIMIT).all(axis=1)
+
+
+def divergence_message(t: float) -> str:
+    """The status message of a candidate flagged by :func:`escaped` at time t [s]."""
+    return f"diverged at t = {t:.4g} s: state not finite or beyond {DIVERGENCE_LIMIT:g}"
 
 
 def rk4_step(
@@ -298,4 +321,66 @@ class ExponentialAdams:
         out[:, :n] = np.einsum("bij,bj->bi", matrix, np.concatenate([xd, *self.history], axis=1))
         f_out, sig = _end(self.system, t + h, out, signals)
         out[:, n:] = x[:, n:] + (0.5 * h) * (f[:, n:] + f_out[:, n:])
+        return out, f_out, sig
+
+
+ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
+"""γ of ROS2: L-stable, second order."""
+
+
+class Rosenbrock2:
+    """ROS2, the L-stable linearly implicit Rosenbrock method, batched, a step per candidate.
+
+    With W = I − γ h J and γ = 1 + 1/√2 (Verwer et al. 1999):
+    W k1 = f(x), W k2 = f(x + h k1) − 2 k1, x⁺ = x + h (3/2 k1 + 1/2 k2).  ROS2 is of
+    second order for any W (a W-method), so J is the Jacobian of the dynamic states at
+    the initial state and W is inverted once: exact while the loop is linear.  It is
+    stable at any h, so each candidate may take its own step: `h` is a float or one step
+    per candidate, shape (batch,) [s] (:func:`jointlab.sim.periodic.simulate_periods`
+    takes h = 1 / (N f) from each candidate's own reference).
+
+    The field is autonomous, ẋ = f(x): every evaluation is made at the `t` given to
+    :meth:`step`, which a caller holds fixed (the candidates have no common clock).  So
+    the closed loop may have no input of time: the reference runs as its generator
+    (exosystem) and there are no disturbances; those are refused.  Not for saturating
+    motors: a saturated loop changes J, which is formed once.  Accumulators are
+    integrated by the trapezoidal rule on the step's end points, as in ETDRK4.
+    """
+
+    def __init__(
+        self,
+        system: ClosedLoop,
+        x0: np.ndarray,
+        h: float | np.ndarray,
+        linear: np.ndarray | None = None,
+    ) -> None:
+        p = system.params
+        if p.reference.n_states == 0 or p.torque_noise is not None or p.load is not None:
+            raise ValueError(
+                "Rosenbrock2 needs an autonomous closed loop: a generated reference "
+                "(Sinusoid) and no torque-sensor noise or load disturbance"
+            )
+        self.system = system
+        self.n = system.n_dynamic
+        self.h = np.broadcast_to(np.asarray(h, dtype=float), (x0.shape[0],))
+        self._h = self.h[:, None]
+        if linear is None:
+            with np.errstate(all="ignore"):
+                linear = jacobian(system, x0)
+        w = np.eye(self.n) - (ROS2_GAMMA * self.h)[:, None, None] * linear
+        self.inverse = np.linalg.inv(w)
+
+    def step(self, t: float, x: np.ndarray, f: np.ndarray, signals: bool = False) -> Step:
+        """Advance every candidate by its own h; `f` is the field at x (evaluated at t)."""
+        n, h = self.n, self._h
+        k1 = np.einsum("bij,bj->bi", self.inverse, f[:, :n])
+        x1 = x.copy()
+        x1[:, :n] += h * k1
+        f1 = self.system.evaluate(t, x1, dynamics_only=True)
+        k2 = np.einsum("bij,bj->bi", self.inverse, f1 - 2.0 * k1)
+        out = x.copy()
+        out[:, :n] += h * (1.5 * k1 + 0.5 * k2)
+        # the accumulators' rates do not depend on the accumulators: f is right at `out`
+        f_out, sig = _end(self.system, t, out, signals)
+        out[:, n:] += 0.5 * h * (f[:, n:] + f_out[:, n:])
         return out, f_out, sig

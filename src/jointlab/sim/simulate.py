@@ -13,9 +13,12 @@ import numpy as np
 from jointlab.models.case import Case, Demand
 from jointlab.models.physics import envelope_margin, thermal_step
 from jointlab.sim.integrate import (
+    DIVERGENCE_LIMIT,  # noqa: F401  (re-exported: its home was here)
     ClassicalRK4,
     ExponentialAdams,
     ExponentialRK4,
+    divergence_message,
+    escaped,
     fastest_pole,
     linearise,
     substeps,
@@ -37,9 +40,6 @@ SMOOTH_INPUT = 0.01
 """A time-based reference whose bandwidth × output step is at most this (100 samples per
 period or more) counts as smooth: "auto" may then use ETDAB4 (e.g. the squat, not a
 100-Hz chirp)."""
-
-DIVERGENCE_LIMIT = 1e8
-"""A dynamic state beyond this magnitude (rad, rad/s, N·m) counts as diverged."""
 
 
 @dataclass(frozen=True)
@@ -269,10 +269,7 @@ def _run(system, x, linear, nsub, method, options, collector, index, report=None
                 for j in range(nsub):
                     x, f, got = stepper.step(t - dt + j * h, x, f, signals=j == nsub - 1)
                 sig = got if got is not None else sig
-                # one pass: NaN and inf fail the comparison too (accumulators follow the
-                # dynamic states)
-                bad = ~(np.abs(x[:, : system.n_dynamic]) <= DIVERGENCE_LIMIT).all(axis=1)
-                new = bad & ~dead
+                new = escaped(x, system.n_dynamic) & ~dead
                 if new.any():
                     collector.diverged(index[new], t)
                     dead |= new
@@ -348,9 +345,7 @@ class _Collector:
     def diverged(self, index: np.ndarray, t: float) -> None:
         for i in index:
             self.status[i] = "diverged"
-            self.message[i] = (
-                f"diverged at t = {t:.4g} s: state not finite or beyond {DIVERGENCE_LIMIT:g}"
-            )
+            self.message[i] = divergence_message(t)
 
     def sample(self, index: np.ndarray, i: int, t: float, x, sig: dict) -> None:
         """Take sample i (at time t) of the group `index`: state x, its signals `sig`."""
