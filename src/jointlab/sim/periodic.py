@@ -4,10 +4,12 @@ Frequency sweeps (the torque-tracking map of Fig. 5.12, the simulated frequency 
 of the SEA loop) cover 0.01–100 Hz: a period of 100 s against a torque loop with a
 sub-millisecond time constant.  No shared time grid fits both.  Here each candidate takes
 the same number of steps per period of *its own* sinusoid, h_b = 1 / (N f_b), with the
-L-stable linearly implicit Rosenbrock method ROS2 (Verwer et al. 1999), which stays
-stable at any h and follows saturation; the reference runs as the closed loop's linear
-exosystem, so the model is autonomous and each candidate can keep its own clock.
-The model is the same :class:`ClosedLoop` as everywhere else.
+L-stable linearly implicit Rosenbrock method ROS2 (Verwer et al. 1999,
+:class:`~jointlab.sim.integrate.Rosenbrock2`), which stays stable at any h; the
+reference runs as the closed loop's linear exosystem, so the model is autonomous and
+each candidate can keep its own clock.  The model is the same :class:`ClosedLoop` as
+everywhere else, divergence is flagged as in :func:`~jointlab.sim.simulate.simulate`,
+and this module only schedules the periods and measures over the last ones.
 
 For linear loops (the SEA torque loop with the link locked, no saturation) the Jacobian
 is constant, so W = I − γhJ is formed and inverted once.  Saturating cases are refused:
@@ -18,7 +20,6 @@ results (tried with the Jacobian re-formed every step, too).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -26,10 +27,8 @@ import numpy as np
 
 from jointlab.models.case import Case, Demand
 from jointlab.models.references import Sinusoid
+from jointlab.sim.integrate import Rosenbrock2, divergence_message, escaped
 from jointlab.sim.system import ClosedLoop, pack
-
-GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
-"""γ of ROS2: L-stable, second order."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,17 +72,6 @@ class PeriodicResult:
         return self.rms_torque_error[:, 0] / np.abs(self.amplitude)
 
 
-def _jacobian(system: ClosedLoop, x: np.ndarray, f0: np.ndarray) -> np.ndarray:
-    n = system.n_dynamic
-    out = np.empty((x.shape[0], n, n))
-    for j in range(n):
-        eps = 1e-7 * np.maximum(1.0, np.abs(x[:, j]))
-        xp = x.copy()
-        xp[:, j] += eps
-        out[:, :, j] = (system.evaluate(0.0, xp, dynamics_only=True) - f0) / eps[:, None]
-    return out
-
-
 def simulate_periods(
     cases: Sequence[Case],
     *,
@@ -118,6 +106,12 @@ def simulate_periods(
                 f"cases[{i}] saturates its motors: a saturated SEA rings on its spring and "
                 "large implicit steps cannot follow it; use simulate()"
             )
+        d = case.disturbances
+        if d is not None and (d.torque_noise is not None or d.load is not None):
+            raise ValueError(
+                f"cases[{i}] has disturbances: they are inputs of time, and the candidates "
+                "of a periodic run have no common clock; use simulate()"
+            )
         sines.append(ref)
     if not (0 <= settle < periods):
         raise ValueError(f"need 0 <= settle < periods, got settle={settle}, periods={periods}")
@@ -130,10 +124,10 @@ def simulate_periods(
     steps = int(round(periods * steps_per_period))
     first = int(round(settle * steps_per_period))
     n = system.n_dynamic
-    eye = np.eye(n)
     x = system.initial_state()
+    stepper = Rosenbrock2(system, x, h)
     nb, nj = x.shape[0], system.params.n_joints
-    f_full, sig = system.evaluate(0.0, x, signals=True)
+    f, sig = system.evaluate(0.0, x, signals=True)
     acc_start = np.zeros((nb, system.n_state - n))
     c_sin = np.zeros((nb, nj))
     c_cos = np.zeros((nb, nj))
@@ -143,7 +137,6 @@ def simulate_periods(
     dead = np.zeros(nb, dtype=bool)
     message = np.array([""] * nb, dtype=object)
     w_h = (2 * np.pi * frequency * h)[:, None]
-    hb = h[:, None]
 
     def fourier(k, sig, weight):
         phase = w_h * k
@@ -160,27 +153,16 @@ def simulate_periods(
             if k >= first:
                 fourier(k, sig, 0.5 if k == first else 1.0)
                 peak = np.maximum(peak, np.abs(sig["motor_torque"]))
-            f0 = f_full[:, :n]
-            if k == 0:  # W = I − γhJ once: exact while the loop is linear (see above)
-                jac = _jacobian(system, x, f0)
-                w = eye - (GAMMA * h)[:, None, None] * jac
-                lu = np.linalg.inv(w)
-            k1 = np.einsum("bij,bj->bi", lu, f0)
-            x1 = x.copy()
-            x1[:, :n] += hb * k1
-            f1 = system.evaluate(0.0, x1, dynamics_only=True)
-            k2 = np.einsum("bij,bj->bi", lu, f1 - 2.0 * k1)
-            new = x.copy()
-            new[:, :n] += hb * (1.5 * k1 + 0.5 * k2)
-            f_new, sig = system.evaluate(0.0, new, signals=True)
-            new[:, n:] += 0.5 * hb * (f_full[:, n:] + f_new[:, n:])  # trapezoidal integrals
-            bad = ~np.isfinite(new).all(axis=1) & ~dead
-            if bad.any():
-                message[bad] = f"diverged in step {k + 1} of {steps}"
-                dead |= bad
-            new[dead] = 0.0
-            f_new[dead] = 0.0
-            x, f_full = new, f_new
+            # the loop is autonomous (the reference is its generator): no common clock
+            x, f, got = stepper.step(0.0, x, f, signals=True)
+            sig = got if got is not None else sig
+            new = escaped(x, n) & ~dead
+            for b in np.flatnonzero(new):
+                message[b] = divergence_message((k + 1) * h[b])
+            dead |= new
+            if dead.any():  # as simulate(): a diverged candidate rests at 0 from now on
+                x[dead] = 0.0
+                f, sig = system.evaluate(0.0, x, signals=True)
             if progress is not None and k % max(1, steps // 100) == 0:
                 progress(k / steps)
     fourier(steps, sig, 0.5)
@@ -196,10 +178,10 @@ def simulate_periods(
         return acc[:, sl.start - n : sl.stop - n]
 
     ok = ~dead[:, None]
-    torque_rms = np.where(ok, np.sqrt(integral("torque_err2") / span), np.nan)
+    torque_rms = np.sqrt(np.where(ok, integral("torque_err2") / span, np.nan))
     sea_rms = None
     if system.params.elastic is not None:
-        sea_rms = np.where(ok, np.sqrt(integral("sea_err2") / span), np.nan)
+        sea_rms = np.sqrt(np.where(ok, integral("sea_err2") / span, np.nan))
     delivered = c_sin + 1j * c_cos
     demanded = d_sin + 1j * d_cos
     with np.errstate(all="ignore"):
