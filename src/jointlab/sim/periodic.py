@@ -87,13 +87,23 @@ def simulate_periods(
     Parameters
     ----------
     cases : sequence of Case
-        One structure, each with a :class:`Sinusoid` reference of frequency > 0.
+        One structure, each with a :class:`Sinusoid` reference of frequency > 0, no
+        saturating motor and no disturbances.
     demand, locked_link
         The test scenario (default: a torque demand with the link locked).
     periods, settle : float
         Simulated and discarded length, in periods of each case's own reference.
     steps_per_period : int
         ROS2 steps per period (h = 1 / (N f)).
+    progress : callable, optional
+        Called with the fraction of steps done, in [0, 1].
+
+    Returns
+    -------
+    PeriodicResult
+        A candidate whose state leaves the common bound
+        (:data:`~jointlab.sim.integrate.DIVERGENCE_LIMIT`) is marked "diverged", with
+        NaN metrics; the others are unaffected.
     """
     cases = list(cases)
     sines: list[Sinusoid] = []
