@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -249,11 +249,43 @@ class Catalog:
     ----------
     motors, gearheads, springs : tuple
         The components, in file order.
+    compatible : frozenset of (str, str) or None
+        The (motor id, gearhead id) pairs that fit together, e.g. from an MGDB
+        compatibility file; None (the thesis's catalogue): every motor fits every gearhead.
     """
 
     motors: tuple[Motor, ...] = ()
     gearheads: tuple[Gearhead, ...] = ()
     springs: tuple[Spring, ...] = ()
+    compatible: frozenset[tuple[str, str]] | None = None
+
+    def pairs(self) -> Iterator[tuple[Motor, Gearhead]]:
+        """The candidate (motor, gearhead) pairs, in motor then gearhead file order.
+
+        Only compatible pairs when `compatible` is given, else every motor × gearhead.
+        """
+        if self.compatible is None:
+            for motor in self.motors:
+                for gearhead in self.gearheads:
+                    yield motor, gearhead
+            return
+        order = {g.id: index for index, g in enumerate(self.gearheads)}
+        fits: dict[str, list[int]] = {}
+        for motor_id, gearhead_id in self.compatible:
+            if gearhead_id in order:
+                fits.setdefault(motor_id, []).append(order[gearhead_id])
+        for motor in self.motors:
+            for index in sorted(fits.get(motor.id, ())):
+                yield motor, self.gearheads[index]
+
+    def counts(self) -> dict[str, int]:
+        """How many motors, gearheads, springs and compatible (motor, gearhead) pairs."""
+        return {
+            "motors": len(self.motors),
+            "gearheads": len(self.gearheads),
+            "springs": len(self.springs),
+            "compatible_pairs": sum(1 for _ in self.pairs()),
+        }
 
     def motor(self, component_id: str) -> Motor:
         """The motor with this id (the error lists the valid ids)."""
@@ -278,7 +310,10 @@ class Catalog:
             return tuple(i for i in items if i.source.startswith(f"Table {wanted},"))
 
         return Catalog(
-            pick(self.motors, table), pick(self.gearheads, shared), pick(self.springs, shared)
+            pick(self.motors, table),
+            pick(self.gearheads, shared),
+            pick(self.springs, shared),
+            self.compatible,
         )
 
 
@@ -306,4 +341,5 @@ def thesis_catalog() -> Catalog:
     ):
         resource = data / name
         parts.append(_load(f"jointlab/data/{name}", resource.read_text("utf-8"), columns, build))
-    return Catalog(*parts)
+    motors, gearheads, springs = parts
+    return Catalog(motors, gearheads, springs)

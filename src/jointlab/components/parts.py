@@ -6,7 +6,31 @@ and forward to them.  Everything is SI: N·m, rad/s, kg, kg·m², N·m·s/rad, �
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+from jointlab.errors import CatalogError
+
+
+def _check_optional(owner: str, fields: dict[str, tuple[float | None, str]]) -> None:
+    """Validate optional datasheet fields: each None (not given) or a number of its kind.
+
+    Kinds: ``"limit"`` > 0 and may be ``math.inf`` (no limit); ``"positive"`` finite and
+    > 0; ``"non_negative"`` finite and >= 0.  The error names the part and the field.
+    """
+    for name, (value, kind) in fields.items():
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, int | float) or math.isnan(value):
+            raise CatalogError(owner, None, name, f"must be a number or None, got {value!r}")
+        if kind == "limit":
+            ok, want = value > 0, "> 0 (inf: no limit)"
+        elif kind == "positive":
+            ok, want = math.isfinite(value) and value > 0, "finite and > 0"
+        else:
+            ok, want = math.isfinite(value) and value >= 0, "finite and >= 0"
+        if not ok:
+            raise CatalogError(owner, None, name, f"must be {want}, got {value!r}")
 
 
 def torque_constant(nominal_voltage: float, no_load_speed: float) -> float:
@@ -151,6 +175,27 @@ class Motor:
         Time constant τ_th of the first-order winding model. [s]
     max_winding_temperature : float or None
         Highest permissible winding temperature. [°C]
+    nominal_current : float or None
+        Largest continuous (RMS) current I_nom; ``math.inf``: no limit. [A]
+    no_load_current : float or None
+        Current I_nl at no-load speed (the source of Eq. 2.1). [A]
+    max_intermittent_torque : float or None
+        Largest intermittent shaft torque; ``math.inf``: no limit. [N·m]
+    max_intermittent_speed, max_continuous_speed : float or None
+        Speed limits; ``math.inf``: no limit. [rad/s]
+    max_continuous_power : float or None
+        Largest continuous mechanical power; ``math.inf``: no limit. [W]
+    inductance : float or None
+        Terminal inductance. [H]
+    thermal_resistance_winding_housing : float or None
+        Rth1 of a two-node model (MGDB: or a lumped resistance when Rth2 is None). [K/W]
+    thermal_resistance_housing_ambient : float or None
+        Rth2 of a two-node model. [K/W]
+    derived : tuple of str
+        The fields the datasheet lacked and the loader derived, each as
+        ``"field: formula"`` (e.g. ``"viscous_friction: B = k_t I_nl / ω_nl (Eq. 2.1)"``).
+
+    Every optional field defaults to None, meaning "not given".
     """
 
     id: str
@@ -169,6 +214,34 @@ class Motor:
     thermal_resistance: float | None = None
     thermal_time_constant: float | None = None
     max_winding_temperature: float | None = None
+    nominal_current: float | None = None
+    no_load_current: float | None = None
+    max_intermittent_torque: float | None = None
+    max_intermittent_speed: float | None = None
+    max_continuous_speed: float | None = None
+    max_continuous_power: float | None = None
+    inductance: float | None = None
+    thermal_resistance_winding_housing: float | None = None
+    thermal_resistance_housing_ambient: float | None = None
+    derived: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        rth1 = self.thermal_resistance_winding_housing
+        rth2 = self.thermal_resistance_housing_ambient
+        _check_optional(
+            f"motor {self.id!r}",
+            {
+                "nominal_current": (self.nominal_current, "limit"),
+                "no_load_current": (self.no_load_current, "non_negative"),
+                "max_intermittent_torque": (self.max_intermittent_torque, "limit"),
+                "max_intermittent_speed": (self.max_intermittent_speed, "limit"),
+                "max_continuous_speed": (self.max_continuous_speed, "limit"),
+                "max_continuous_power": (self.max_continuous_power, "limit"),
+                "inductance": (self.inductance, "non_negative"),
+                "thermal_resistance_winding_housing": (rth1, "positive"),
+                "thermal_resistance_housing_ambient": (rth2, "positive"),
+            },
+        )
 
     @property
     def torque_constant(self) -> float:
@@ -206,6 +279,11 @@ class Gearhead:
     coulomb_friction : float or None
         Coulomb friction torque referred to the input (motor) shaft, for
         ``Physics(coulomb=True)``; None: not given. [N·m]
+    max_continuous_torque, max_intermittent_torque : float or None
+        Largest continuous and intermittent output torque; ``math.inf``: no limit;
+        None: not given. [N·m]
+    derived : tuple of str
+        What the loader derived, as ``"field: formula"`` (see `Motor`).
     """
 
     id: str
@@ -216,6 +294,18 @@ class Gearhead:
     efficiency: float
     source: str = ""
     coulomb_friction: float | None = None
+    max_continuous_torque: float | None = None
+    max_intermittent_torque: float | None = None
+    derived: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        _check_optional(
+            f"gearhead {self.id!r}",
+            {
+                "max_continuous_torque": (self.max_continuous_torque, "limit"),
+                "max_intermittent_torque": (self.max_intermittent_torque, "limit"),
+            },
+        )
 
     def viscous_friction(self, motor: Motor) -> float:
         """Friction referred to the motor shaft when driven by `motor` (Eq. 2.2). [N·m·s/rad]"""
