@@ -359,6 +359,14 @@ def test_an_unreadable_file_or_an_empty_result_is_an_error(tmp_path):
         load_mgdb(unpaired)
 
 
+def test_mgdb_sources_are_told_from_jointlab_folders(tmp_path):
+    assert mgdb.is_mgdb("maxon") and mgdb.is_mgdb("TMotor")
+    assert not mgdb.is_mgdb(tmp_path) and not mgdb.is_mgdb(tmp_path / "absent")
+    (tmp_path / "motors.csv").write_text("id\n")  # jointlab's own catalogue layout
+    assert not mgdb.is_mgdb(tmp_path)
+    assert mgdb.is_mgdb(_folder(tmp_path))
+
+
 def test_without_compatibility_every_pair_fits_and_springs_can_be_given(tmp_path):
     folder = _folder(tmp_path, gearboxes=(GOOD_GEARBOX,))
     springs = tmp_path / "springs.csv"

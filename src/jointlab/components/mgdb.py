@@ -75,11 +75,8 @@ def _efficiency(value: float) -> str | None:
 
 
 def _stages(value: float) -> str | None:
-    return (
-        None
-        if math.isfinite(value) and value >= 1 and value == int(value)
-        else ("must be a whole number >= 1")
-    )
+    whole = math.isfinite(value) and value >= 1 and value == int(value)
+    return None if whole else "must be a whole number >= 1"
 
 
 def _direction(value: float) -> str | None:
@@ -261,8 +258,10 @@ class _RowError(Exception):
         self.column, self.reason, self.detail = column, reason, detail
 
 
-def _table(path: str, text: str, columns: dict[str, _Column]) -> Iterable[tuple[int, list[str]]]:
-    """Check the header; yield (row number, cells in `columns` order)."""
+def _table(
+    path: str, text: str, columns: dict[str, _Column]
+) -> Iterable[tuple[int, list[str] | None, str]]:
+    """Check the header; yield (row number, cells in `columns` order or None, problem)."""
     lines = csv.reader(text.splitlines())
     header = [h.strip() for h in next(lines, [])]
     if not any(header):
@@ -283,15 +282,13 @@ def _table(path: str, text: str, columns: dict[str, _Column]) -> Iterable[tuple[
         if not any(c.strip() for c in cells):
             continue  # a blank line
         if len(cells) != len(header):
-            yield number, [f"\0{len(cells)} cells, the header has {len(header)}"]
+            yield number, None, f"{len(cells)} cells, the header has {len(header)}"
             continue
-        yield number, [cells[i].strip() if i is not None else "" for i in where]
+        yield number, [cells[i].strip() if i is not None else "" for i in where], ""
 
 
 def _parse(cells: list[str], columns: dict[str, _Column]) -> dict[str, Any]:
     """One row's values: text, or float (NaN: not given); raise _RowError at a bad cell."""
-    if len(cells) == 1 and cells[0].startswith("\0"):
-        raise _RowError("*", "wrong number of cells", cells[0][1:])
     row: dict[str, Any] = {}
     for (name, column), cell in zip(columns.items(), cells, strict=True):
         if column.check is None:
@@ -413,9 +410,11 @@ def _parts(
     rejected: set[str] = set()
     for path, text in files:
         file_name = Path(path).name
-        for number, cells in _table(path, text, columns):
-            key = cells[0] if cells and not cells[0].startswith("\0") else ""
+        for number, cells, problem in _table(path, text, columns):
+            key = cells[0] if cells else ""
             try:
+                if cells is None:
+                    raise _RowError("*", "wrong number of cells", problem)
                 row = _parse(cells, columns)
                 if key in first:
                     where = f"{Path(first[key][0]).name} row {first[key][1]}"
@@ -539,6 +538,17 @@ def _folder_files(name_or_dir: str | Path) -> tuple[str, list[tuple[str, str, st
                 raise CatalogError(str(file), None, None, f"cannot read file: {error}") from None
             files.append((kind, str(file), text))
     return str(path), files
+
+
+def is_mgdb(name_or_dir: str | Path) -> bool:
+    """Whether `load_mgdb` reads this: a built-in name, or a folder with ``*_motors.csv``.
+
+    A jointlab catalogue folder (``motors.csv``, ``gearheads.csv``, ``springs.csv``) is not.
+    """
+    if str(name_or_dir).lower() in BUILTIN and not Path(name_or_dir).is_dir():
+        return True
+    path = Path(name_or_dir).expanduser()
+    return path.is_dir() and any(_kind(f.name) == "motors" for f in path.iterdir())
 
 
 def _kind(file_name: str) -> str | None:
