@@ -145,9 +145,9 @@ def test_selection_ranks_by_normalised_weighted_costs(selection):
 
 
 def test_cli_json_schema_and_out_files(tmp_path, monkeypatch, capsys):
-    import jointlab.thesis.leg as leg
+    import jointlab.cli.select as select_command
 
-    monkeypatch.setattr(leg, "squat_profile", lambda speed: SHORT)  # keep the test short
+    monkeypatch.setattr(select_command, "squat_profile", lambda speed: SHORT)  # keep it short
     out = tmp_path / "sel"
     code = cli.main(["select", "leg", "--cutoffs", "1,5", "--json", "--out", str(out)])
     data = json.loads(capsys.readouterr().out)

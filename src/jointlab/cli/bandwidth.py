@@ -1,0 +1,112 @@
+"""``jointlab bandwidth``: the SEA torque bandwidth and the redundant cutoff (Sec. 5.3.1)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from jointlab.cli.options import float_list, path, positive, progress
+from jointlab.cli.output import emit, records
+from jointlab.design.redundant import BandwidthStudy, bandwidth_study
+from jointlab.models.references import Chirp
+from jointlab.plotting import plot_chirp_tracking, plot_cutoff_sweep, plot_frequency_response
+from jointlab.thesis.designs import TORQUE_ALPHA
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    """Add ``bandwidth``."""
+    bw = commands.add_parser("bandwidth", help="SEA torque bandwidth and cutoff (Sec. 5.3.1)")
+    bw.add_argument("--torque-alpha", type=positive, default=TORQUE_ALPHA)
+    bw.add_argument("--f0", type=positive, default=0.01, help="chirp start [Hz]")
+    bw.add_argument("--f1", type=positive, default=100.0, help="chirp end [Hz]")
+    bw.add_argument("--sweep-time", type=positive, default=100.0, help="chirp length [s]")
+    bw.add_argument("--chirp", choices=("linear", "logarithmic"), default="linear")
+    bw.add_argument(
+        "--cutoffs",
+        default="0.5,1,2,3,5,8,12,20",
+        help="cutoffs of the redundant joint's chirp test [Hz]",
+    )
+    bw.add_argument("--out", type=path, metavar="DIR")
+    bw.add_argument("--json", action="store_true")
+    bw.set_defaults(handler=run)
+
+
+def cutoff_table(study: BandwidthStudy) -> pd.DataFrame:
+    """The redundant joint's chirp error per cutoff: cutoff_Hz, rms_error_per_amplitude."""
+    return pd.DataFrame(
+        {
+            "cutoff_Hz": [float(c) for c in study.cutoffs],
+            "rms_error_per_amplitude": [float(e) for e in study.sweep.rms_error],
+        }
+    )
+
+
+def to_dict(args: argparse.Namespace, study: BandwidthStudy) -> dict[str, Any]:
+    """The JSON object of ``jointlab bandwidth --json``."""
+    return {
+        "torque_alpha": args.torque_alpha,
+        "bandwidth_3dB_Hz": study.bandwidth_hz,
+        "frequency_response": records(study.response),
+        "chirp": {
+            "f0_Hz": args.f0,
+            "f1_Hz": args.f1,
+            "sweep_time_s": args.sweep_time,
+            "method": args.chirp,
+        },
+        "sea_chirp_rms_error": float(study.single.rms_error[0]),
+        "sea_chirp_error_by_frequency": records(
+            study.single.table.rename(columns={"case0": "rms_error_per_amplitude"})
+        ),
+        "cutoff_sweep": records(cutoff_table(study)),
+    }
+
+
+def format_text(args: argparse.Namespace, study: BandwidthStudy) -> str:
+    """The readable bandwidth, frequency response and chirp errors."""
+    lines = [
+        f"SEA torque loop at α = {args.torque_alpha:g}: -3 dB bandwidth "
+        f"{study.bandwidth_hz:.1f} Hz (analytic, link locked)",
+        study.response.to_string(index=False, float_format=lambda v: f"{v:.4g}"),
+        f"\nchirp {args.f0:g}-{args.f1:g} Hz over {args.sweep_time:g} s: SEA alone "
+        f"RMS error {study.single.rms_error[0]:.2%} of the amplitude",
+    ]
+    for c, e in zip(study.cutoffs, study.sweep.rms_error, strict=True):
+        lines.append(f"  redundant, cutoff {c:g} Hz: RMS error {e:.2%}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the bandwidth study: analytic response, SEA chirp, redundant cutoff sweep."""
+    cutoffs = float_list(args.cutoffs, "--cutoffs")
+    with progress(args, "SEA chirp and cutoff sweep") as update:
+        study = bandwidth_study(
+            args.torque_alpha,
+            Chirp(1.0, args.f0, args.f1, args.sweep_time, args.chirp),
+            cutoffs,
+            progress=update,
+        )
+    pick = int(np.argmin(np.abs(np.asarray(cutoffs) - 5.0)))
+    emit(
+        args,
+        to_dict(args, study),
+        lambda: format_text(args, study),
+        files={
+            "frequency_response.csv": study.response,
+            "sea_chirp_error.csv": study.single.table,
+            "cutoff_sweep.csv": cutoff_table(study),
+        },
+        figures={
+            "frequency_response.png": lambda: plot_frequency_response(
+                study.response, study.bandwidth_hz
+            ),
+            "sea_chirp.png": lambda: plot_chirp_tracking(study.single, labels=["SEA"]),
+            "cutoff_sweep.png": lambda: plot_cutoff_sweep(cutoffs, study.sweep.rms_error),
+            "redundant_chirp.png": lambda: plot_chirp_tracking(
+                study.sweep, index=pick, labels=[f"{c:g} Hz" for c in cutoffs]
+            ),
+        },
+    )
+    return 0

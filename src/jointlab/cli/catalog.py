@@ -1,0 +1,77 @@
+"""``jointlab catalog``: list a component catalogue, or write a synthetic one."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from jointlab.cli.options import arm_catalog, float_list, path
+from jointlab.cli.output import emit
+from jointlab.components.catalog import Catalog
+from jointlab.components.synthetic import synthetic_catalog, write_catalog
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    """Add ``catalog``."""
+    cat = commands.add_parser("catalog", help="list a component catalogue")
+    cat.add_argument("--table", help="only the components of one thesis table, e.g. 4.1")
+    cat.add_argument("--motors", type=path)
+    cat.add_argument("--gearheads", type=path)
+    cat.add_argument("--springs", type=path)
+    cat.add_argument("--json", action="store_true")
+    cat.add_argument(
+        "--synthetic",
+        metavar="M,G,S",
+        help="write a seeded synthetic catalogue of M motors, G gearheads, S springs to --out",
+    )
+    cat.add_argument("--seed", type=int, default=0, help="seed of --synthetic")
+    cat.add_argument("--out", type=path, metavar="DIR", help="folder for --synthetic's CSVs")
+    cat.set_defaults(handler=run)
+
+
+def to_dict(catalog: Catalog) -> dict[str, list[dict[str, Any]]]:
+    """The JSON object of ``jointlab catalog --json``: every part's fields (SI units)."""
+    return {
+        "motors": [
+            vars(m)
+            | {"torque_constant": m.torque_constant, "winding_resistance": m.winding_resistance}
+            for m in catalog.motors
+        ],
+        "gearheads": [vars(g) for g in catalog.gearheads],
+        "springs": [vars(s) for s in catalog.springs],
+    }
+
+
+def format_text(rows: dict[str, list[dict[str, Any]]]) -> str:
+    """One line per part: id, name, source."""
+    lines = []
+    for part, items in rows.items():
+        lines.append(f"{part} ({len(items)})")
+        lines += [f"  {i['id']:<10} {i['name']:<34} {i['source']}" for i in items]
+    return "\n".join(lines)
+
+
+def write_synthetic(args: argparse.Namespace) -> int:
+    """Write a seeded synthetic catalogue into --out; print the files written."""
+    counts = float_list(args.synthetic, "--synthetic")
+    if len(counts) != 3 or any(c != int(c) or c < 1 for c in counts):
+        raise ValueError("--synthetic takes MOTORS,GEARHEADS,SPRINGS, positive integers")
+    if args.out is None:
+        raise ValueError("--synthetic needs --out DIR for the CSV files")
+    args.out.mkdir(parents=True, exist_ok=True)
+    made = synthetic_catalog(*(int(c) for c in counts), seed=args.seed)
+    for written in write_catalog(made, args.out):
+        print(written)
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    """List the catalogue (or one thesis table of it), or write a synthetic one."""
+    if args.synthetic:
+        return write_synthetic(args)
+    catalog = arm_catalog(args)
+    if args.table:
+        catalog = catalog.from_table(args.table)
+    rows = to_dict(catalog)
+    emit(args, rows, lambda: format_text(rows))
+    return 0

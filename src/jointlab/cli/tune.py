@@ -1,0 +1,235 @@
+"""``jointlab tune position|torque|leg``: α sweeps for gain tuning (Sec. 3.1, 3.2)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import pandas as pd
+
+from jointlab.cli.options import (
+    SPEEDS,
+    non_negative,
+    parse_alphas,
+    path,
+    positive,
+    progress,
+    user_parts,
+)
+from jointlab.cli.output import emit, records
+from jointlab.components.actuators import SeriesElastic
+from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.design.leg import LEG_TUNING_ALPHAS, tune_leg
+from jointlab.design.tuning import (
+    POSITION_ALPHAS,
+    TORQUE_ALPHAS,
+    propose_alpha,
+    sweep_position_alpha,
+    sweep_torque_alpha,
+    thesis_tuning_seas,
+)
+from jointlab.plotting import plot_position_sweep, plot_torque_sweep
+from jointlab.thesis.leg import LEG_ALPHAS, squat_profile
+
+
+def add_parser(commands: argparse._SubParsersAction) -> None:
+    """Add ``tune position``, ``tune leg`` and ``tune torque``."""
+    tune = commands.add_parser("tune", help="α sweeps for gain tuning (Sec. 3.1, 3.2)")
+    loops = tune.add_subparsers(dest="loop", required=True)
+    pos = loops.add_parser("position", help="position loop of the DD arm (Fig. 3.2)")
+    pos.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:49.1:1)")
+    pos.add_argument(
+        "--rule",
+        choices=("lag", "within"),
+        default="lag",
+        help="propose by phase lag below --bound, or error within --tolerance",
+    )
+    pos.add_argument("--bound", type=positive, default=0.020, help="phase-lag bound [s]")
+    pos.add_argument(
+        "--tolerance", type=non_negative, default=0.05, help="relative slack over the best error"
+    )
+    pos.add_argument("--out", type=path, metavar="DIR")
+    pos.add_argument("--json", action="store_true")
+    tleg = loops.add_parser("leg", help="three-step per-joint tuning of the leg (Fig. 3.6, 6.1)")
+    tleg.add_argument("--actuator", choices=("dd", "redundant"), required=True)
+    tleg.add_argument("--speed", choices=SPEEDS, default="all")
+    tleg.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:10.1:1)")
+    tleg.add_argument(
+        "--tolerance",
+        type=positive,
+        default=0.15,
+        help="stop where the next α improves the error by less than this",
+    )
+    tleg.add_argument("--json", action="store_true")
+    tq = loops.add_parser("torque", help="SEA torque loop, link locked (Fig. 3.4, 4.7)")
+    tq.add_argument(
+        "--sea",
+        action="append",
+        metavar="MOTOR,GEARHEAD,SPRING",
+        help="an SEA by ids (repeatable; default: Table 4.4 min/median/max pairs)",
+    )
+    tq.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:149.1:2)")
+    tq.add_argument(
+        "--rule",
+        choices=("relative", "within"),
+        default="relative",
+        help="propose by error below --bound × RMS demand, or within --tolerance",
+    )
+    tq.add_argument("--bound", type=positive, default=0.02, help="relative RMS error bound [-]")
+    tq.add_argument("--tolerance", type=non_negative, default=0.05)
+    tq.add_argument("--catalog", type=path, metavar="DIR")
+    tq.add_argument("--motors", type=path)
+    tq.add_argument("--gearheads", type=path)
+    tq.add_argument("--springs", type=path)
+    tq.add_argument("--out", type=path, metavar="DIR")
+    tq.add_argument("--json", action="store_true")
+    tune.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``tune position``, ``tune torque`` or ``tune leg``."""
+    return {"position": run_position, "torque": run_torque, "leg": run_leg}[args.loop](args)
+
+
+def run_position(args: argparse.Namespace) -> int:
+    """Sweep the position loop's α and propose one by --rule."""
+    alphas = parse_alphas(args.alphas) if args.alphas else list(POSITION_ALPHAS)
+    with progress(args, "position α sweep") as update:
+        sweep = sweep_position_alpha(alphas, progress=update)
+    if args.rule == "lag":
+        rule = f"smallest α with phase lag <= {args.bound:g} s"
+        alpha = propose_alpha(sweep["alpha"], sweep["phase_lag_s"], rule="below", bound=args.bound)
+    else:
+        rule = f"smallest α with RMS error within {args.tolerance:.0%} of the best"
+        alpha = propose_alpha(sweep["alpha"], sweep["rms_error_rad"], tolerance=args.tolerance)
+    row = sweep[sweep["alpha"] == alpha].iloc[0]
+    out = {
+        "rule": rule,
+        "proposed_alpha": alpha,
+        "kp": float(row["kp"]),
+        "kd": float(row["kd"]),
+        "sweep": records(sweep),
+    }
+    emit(
+        args,
+        out,
+        sweep.to_string(index=False, float_format=lambda v: f"{v:.4g}")
+        + f"\n\nproposed α = {alpha:g} ({rule}): Kp = {row['kp']:.2f}, Kd = {row['kd']:.3f}",
+        files={"position_alpha_sweep.csv": sweep},
+        figures={"position_alpha_sweep.png": lambda: plot_position_sweep(sweep, alpha)},
+    )
+    return 0
+
+
+def _seas(args: argparse.Namespace) -> list[SeriesElastic]:
+    """The SEAs of --sea (ids in the user's and the built-in catalogue), or the thesis's."""
+    catalog = user_parts(args)  # read (and checked) even without --sea
+    if not args.sea:
+        return thesis_tuning_seas()
+    full = thesis_catalog()
+    merged = Catalog(
+        catalog.motors or full.motors,
+        catalog.gearheads or full.gearheads,
+        catalog.springs or full.springs,
+    )
+    seas = []
+    for text in args.sea:
+        parts = text.split(",")
+        if len(parts) != 3:
+            raise ValueError(f"--sea takes MOTOR,GEARHEAD,SPRING ids, got {text!r}")
+        seas.append(
+            SeriesElastic(
+                merged.motor(parts[0]), merged.gearhead(parts[1]), merged.spring(parts[2])
+            )
+        )
+    return seas
+
+
+def torque_proposals(
+    args: argparse.Namespace, sweep: pd.DataFrame
+) -> tuple[str, list[dict[str, Any]]]:
+    """The rule of --rule, and the α it proposes for each SEA of the sweep."""
+    proposals = []
+    keys = ["motor_id", "gearhead_id", "spring_id"]
+    rule = ""
+    for ids, part in sweep.groupby(keys, sort=False):
+        if args.rule == "relative":
+            rule = f"smallest α with RMS error <= {args.bound:.1%} of the RMS demand"
+            alpha = propose_alpha(
+                part["alpha"], part["relative_error"], rule="below", bound=args.bound
+            )
+        else:
+            rule = f"smallest α with RMS error within {args.tolerance:.0%} of the best"
+            alpha = propose_alpha(
+                part["alpha"], part["rms_torque_error_Nm"], tolerance=args.tolerance
+            )
+        row = part[part["alpha"] == alpha].iloc[0]
+        proposals.append(
+            dict(zip(keys, ids, strict=True))
+            | {
+                "gear_ratio": float(row["gear_ratio"]),
+                "stiffness_Nm_rad": float(row["stiffness_Nm_rad"]),
+                "alpha": alpha,
+                "kp": float(row["kp"]),
+                "kd": float(row["kd"]),
+                "relative_error": float(row["relative_error"]),
+            }
+        )
+    return rule, proposals
+
+
+def run_torque(args: argparse.Namespace) -> int:
+    """Sweep the SEA torque loop's α (link locked) and propose one per SEA by --rule."""
+    seas = _seas(args)
+    alphas = parse_alphas(args.alphas) if args.alphas else list(TORQUE_ALPHAS)
+    with progress(args, "torque α sweep") as update:
+        sweep = sweep_torque_alpha(seas, alphas, progress=update)
+    rule, proposals = torque_proposals(args, sweep)
+    lines = [f"proposed α ({rule}):"]
+    for p in proposals:
+        lines.append(
+            f"  n = {p['gear_ratio']:g}, k = {p['stiffness_Nm_rad']:g}: α = {p['alpha']:g}"
+            f" (Kp {p['kp']:.3g}, Kd {p['kd']:.3g}, error {p['relative_error']:.2%})"
+        )
+    chosen = proposals[0]["alpha"] if len(proposals) == 1 else None
+    emit(
+        args,
+        {"rule": rule, "proposed": proposals, "sweep": records(sweep)},
+        "\n".join(lines),
+        files={"torque_alpha_sweep.csv": sweep},
+        figures={"torque_alpha_sweep.png": lambda: plot_torque_sweep(sweep, chosen)},
+    )
+    return 0
+
+
+def run_leg(args: argparse.Namespace) -> int:
+    """Tune the leg joint by joint (ankle, then knee, then hip)."""
+    alphas = parse_alphas(args.alphas) if args.alphas else list(LEG_TUNING_ALPHAS)
+    with progress(args, "leg α sweeps") as update:
+        out = tune_leg(
+            args.actuator,
+            alphas,
+            profile=squat_profile(args.speed),
+            tolerance=args.tolerance,
+            progress=update,
+        )
+    rule = f"smallest α after which the next improves the RMS error by < {args.tolerance:.0%}"
+    data = {
+        "actuator": args.actuator,
+        "rule": rule,
+        "alphas": out["alphas"],
+        "thesis_alphas": list(LEG_ALPHAS[args.actuator]),
+        "gains": out["gains"],
+        "sweeps": [records(s) for s in out["sweeps"]],
+    }
+    lines = []
+    for name, sweep in zip(
+        ("ankle (knee, hip held)", "knee (hip held)", "hip"), out["sweeps"], strict=True
+    ):
+        lines.append(f"{name}:")
+        lines.append(sweep.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    lines.append(f"chosen α {out['alphas']} (thesis {list(LEG_ALPHAS[args.actuator])}); {rule}")
+    for g in out["gains"]:
+        lines.append(f"  {g['joint']}: Kp {g['kp']:.2f}, Kd {g['kd']:.3f}")
+    emit(args, data, "\n".join(lines))
+    return 0
