@@ -1,8 +1,10 @@
 """The CLI's one output helper and its boundary: null for NaN, exit 130 and exit 2."""
 
 import argparse
+import errno
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -113,3 +115,15 @@ def test_an_empty_path_is_refused_naming_the_option(capsys, flag):
     with pytest.raises(SystemExit) as info:
         main(["catalog", "--synthetic", "1,1,1", flag, ""])
     assert info.value.code == 2 and f"argument {flag}: must be a path" in capsys.readouterr().err
+
+
+def test_path_error_names_the_option_of_the_file_or_its_temporary():
+    args = argparse.Namespace(out=Path("a/rep"), motors=Path("m.csv"), json=False)
+    denied = OSError(errno.EACCES, "Permission denied", "a/.repint.x1")
+    assert output.path_error(args, denied) == "--out a/rep: Permission denied: a/.repint.x1"
+    inside = OSError(errno.EISDIR, "Is a directory", "a/rep/index.html")
+    assert output.path_error(args, inside).startswith("--out a/rep: Is a directory")
+    read = OSError(errno.EACCES, "Permission denied", "m.csv")
+    assert output.path_error(args, read) == "--motors m.csv: Permission denied"
+    assert output.path_error(args, OSError(errno.EACCES, "Permission denied", "/etc/x")) is None
+    assert output.path_error(args, OSError(errno.ENOSPC, "No space left on device")) is None

@@ -69,17 +69,22 @@ def writing(option: str, path: Path | str) -> Iterator[None]:
 
 
 def path_error(args: argparse.Namespace, error: OSError) -> str | None:
-    """The one-line message of an OSError on a path the user gave, or None if it is not one."""
-    names = [n for n in (error.filename, error.filename2) if n is not None]
-    if not names:
-        return None
-    for dest, value in vars(args).items():
-        if not isinstance(value, Path):
-            continue
-        for name in names:
-            target = Path(name)
-            if target == value or value in target.parents:
-                return describe(option_name(dest), value, error)
+    """The one-line message of an OSError on a path the user gave, or None if it is not one.
+
+    The error's file is matched to a path option: the path itself or a file under it
+    first, then a temporary file beside it (atomic writes make one in the same folder).
+    """
+    names = [Path(n) for n in (error.filename, error.filename2) if n is not None]
+    given = [(dest, v) for dest, v in vars(args).items() if isinstance(v, Path)]
+    for near in (False, True):
+        for dest, value in given:
+            for target in names:
+                if near:
+                    hit = target == value.parent or target.parent == value.parent
+                else:
+                    hit = target == value or value in target.parents
+                if hit:
+                    return describe(option_name(dest), value, error)
     return None
 
 
