@@ -1,0 +1,374 @@
+"""jointlab's controllers on MuJoCo's integrator: the exported model, stepped by mj_step.
+
+The plant is MuJoCo's (the MJCF of :func:`jointlab.interop.to_mjcf`, RK4 at a fine step);
+the controller is jointlab's.  The control laws (position PD, SEA torque loop with
+feed-forward, low-pass split, saturation) live only inside
+:meth:`jointlab.sim.system.ClosedLoop.evaluate`, so the runner calls that method — with
+MuJoCo's state written into jointlab's state vector — and reads its signals
+``motor_torque`` and ``demand``.  It is evaluated with ``locked_link=True``, which skips
+jointlab's own M(q) and bias (the laws read only q, q̇, θ, θ̇, the filter and the
+reference); only the error-derivative SEA loop without a split needs q̈, and there the
+full evaluation runs.
+
+The controller is evaluated at every RK4 stage (``mjcb_control``, which MuJoCo calls
+inside each stage's forward pass, with ``data.time`` at the stage), so the control is
+continuous, not held over a step.  The controller's and the energy bookkeeping's own
+states ride in MuJoCo's activations, integrated by the same RK4:
+
+* the low-pass split's state: a ``filter`` actuator of time constant 1/ω_c, zero gain,
+  whose control is the demand τ* (Fig. 5.3);
+* the heat ∫(τ_m/K_t)² R dt and friction ∫ B ω_m² dt of each motor: ``integrator``
+  actuators of zero gain whose controls are those powers (the definitions of
+  :func:`jointlab.components.parts.copper_loss_power` and ``viscous_loss_power``, with
+  ω_m = MuJoCo's ``actuator_velocity``, i.e. n q̇).
+
+They exist only in the runner's copy of the model, not in the exported file.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from jointlab.components.parts import copper_loss_power, viscous_loss_power
+from jointlab.errors import JointlabError
+from jointlab.interop.mjcf import mjcf_joints, to_mjcf
+from jointlab.models.case import Case
+from jointlab.models.references import Sinusoid
+from jointlab.sim.integrate import fastest_pole, linearise, substeps
+from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.sim.system import ClosedLoop, pack
+
+STABILITY_FACTOR = 0.25
+"""Default MuJoCo step h ≤ this / |λ|max of the linearised closed loop (jointlab's RK4
+uses 1.0), rounded down to a power-of-two fraction of the output step."""
+
+
+class MujocoRunError(JointlabError, ValueError):
+    """A case or option the MuJoCo runner does not support; the message names it."""
+
+
+def _mujoco():
+    try:
+        import mujoco
+    except ImportError as error:  # pragma: no cover - the extra is part of [test]
+        raise MujocoRunError(
+            "the MuJoCo runner needs the 'mujoco' package: pip install 'jointlab[mujoco]'"
+        ) from error
+    return mujoco
+
+
+@dataclass(frozen=True, eq=False)
+class MujocoRun:
+    """One closed-loop run on MuJoCo.
+
+    Parameters
+    ----------
+    time : ndarray
+        Output sample times, jointlab's grid. [s]
+    q : ndarray
+        Link angles at those times, shape (n_samples, n_joints). [rad]
+    motor_names : tuple of str
+        Motors in jointlab's order (``Case.motors``).
+    heat_full, heat_steady : ndarray
+        ∫(τ_m/K_t)² R dt per motor over the run and the steady window. [J]
+    friction_full, friction_steady : ndarray
+        ∫(B_m + B_g) ω_m² dt per motor, likewise. [J]
+    timestep : float
+        MuJoCo's RK4 step. [s]
+    options : SimOptions
+        The timing used.
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    motor_names: tuple[str, ...]
+    heat_full: np.ndarray
+    heat_steady: np.ndarray
+    friction_full: np.ndarray
+    friction_steady: np.ndarray
+    timestep: float
+    options: SimOptions
+
+
+def _check(case: Case, options: SimOptions) -> None:
+    if options.locked_link or options.locked_joints is not None:
+        raise MujocoRunError(
+            "options.locked_link / options.locked_joints: the MuJoCo runner moves every joint"
+        )
+    if case.disturbances is not None:
+        raise MujocoRunError("case.disturbances: the MuJoCo runner takes no noise or load")
+    if pack([case]).reference.n_states and not isinstance(case.reference, Sinusoid):
+        raise MujocoRunError(
+            f"case.reference: a {type(case.reference).__name__} with generator states "
+            "that the runner cannot evaluate"
+        )
+
+
+def _generator(case: Case, t: float, n_joints: int) -> np.ndarray:
+    """The sinusoid's exosystem states (A sin ωt, A ω cos ωt) per joint at time t."""
+    ref = case.reference
+    if not isinstance(ref, Sinusoid):
+        return np.zeros(0)
+    s = float(ref.value(t)) - ref.offset
+    c = float(ref.derivative(t))
+    return np.array([s] * n_joints + [c] * n_joints)
+
+
+def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str], list[str]]:
+    """The exported MJCF plus the runner's zero-gain state actuators."""
+    root = ET.fromstring(to_mjcf(case, timestep=timestep))
+    actuators = root.find("actuator")
+    if actuators is None:  # to_mjcf always writes one
+        raise MujocoRunError("the exported model has no <actuator> section")
+    names = [name for name, _ in case.motors]
+    split: list[str] = []
+    heat: list[str] = []
+    friction: list[str] = []
+    for j, joint in enumerate(case.joints):
+        if joint.controller.split is not None:
+            name = f"jointlab_split{j + 1}"
+            split.append(name)
+            tau = 1.0 / joint.controller.split.cutoff_rad_s
+            ET.SubElement(
+                actuators,
+                "general",
+                name=name,
+                joint=f"q{j + 1}",
+                dyntype="filter",
+                dynprm=repr(tau),
+                gaintype="fixed",
+                gainprm="0",
+                biastype="none",
+                ctrllimited="false",
+            )
+    for motor in names:
+        for kind, out in (("heat", heat), ("friction", friction)):
+            name = f"jointlab_{kind}_{motor}"
+            out.append(name)
+            ET.SubElement(
+                actuators,
+                "general",
+                name=name,
+                joint="q1",
+                dyntype="integrator",
+                gaintype="fixed",
+                gainprm="0",
+                biastype="none",
+                ctrllimited="false",
+            )
+    return ET.tostring(root, encoding="unicode"), split, heat, friction
+
+
+def mujoco_timestep(case: Case, options: SimOptions, factor: float = STABILITY_FACTOR) -> float:
+    """RK4 step for MuJoCo: output step / 2^k with h ≤ factor / |λ|max (jointlab's rule).
+
+    Parameters
+    ----------
+    case : Case
+    options : SimOptions
+    factor : float
+        h |λ|max bound. [-]
+    """
+    system = ClosedLoop(pack([case]), options.demand)
+    linear = linearise(system, system.initial_state(options.initial_angle))
+    n = int(substeps(fastest_pole(linear), options.output_step, factor, options.max_step)[0])
+    return options.output_step / n
+
+
+def simulate_mujoco(
+    case: Case,
+    options: SimOptions | None = None,
+    *,
+    timestep: float | None = None,
+    stability_factor: float = STABILITY_FACTOR,
+) -> MujocoRun:
+    """Run `case`'s controllers on its exported MJCF with ``mujoco.mj_step`` (RK4).
+
+    Parameters
+    ----------
+    case : Case
+        An arm or leg case without disturbances; position, torque or zero demand.
+    options : SimOptions, optional
+        Duration, steady window, output step, initial angle; jointlab's defaults.
+    timestep : float, optional
+        MuJoCo's step; it must divide the output step.  Default :func:`mujoco_timestep`.
+        [s]
+    stability_factor : float
+        h |λ|max bound of the default step (:func:`mujoco_timestep`). [-]
+
+    Returns
+    -------
+    MujocoRun
+    """
+    mujoco = _mujoco()
+    options = options or SimOptions()
+    _check(case, options)
+    if timestep is None:
+        timestep = mujoco_timestep(case, options, stability_factor)
+    nsub = int(round(options.output_step / timestep))
+    if not (timestep > 0 and nsub >= 1 and math.isclose(nsub * timestep, options.output_step)):
+        raise MujocoRunError(
+            f"timestep must divide options.output_step ({options.output_step}), got {timestep!r}"
+        )
+    xml, split_names, heat_names, friction_names = _runner_xml(case, timestep)
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+
+    params = pack([case])
+    full = ClosedLoop(params, options.demand)
+    error_form = params.torque_derivative == "error"
+    uses_accel = error_form and params.cutoff is None and options.demand == "position"
+    law = full if uses_accel else ClosedLoop(params, options.demand, locked_link=True)
+    s = law.slices
+    nj = case.robot.n_joints
+    joints = mjcf_joints(case.robot, [j.actuator for j in case.joints])
+
+    def joint_adr(name: str) -> tuple[int, int]:
+        jid = model.joint(name).id
+        return int(model.jnt_qposadr[jid]), int(model.jnt_dofadr[jid])
+
+    link = [joint_adr(j.name) for j in joints]
+    link_q = np.array([a for a, _ in link])
+    link_v = np.array([b for _, b in link])
+    rotors = [joint_adr(f"{j.elastic[0]}_rotor") for j in joints if j.elastic is not None]
+    rotor_q = np.array([a for a, _ in rotors], dtype=int)
+    rotor_v = np.array([b for _, b in rotors], dtype=int)
+    rotor_ratio = np.array([j.elastic[1] for j in joints if j.elastic is not None])
+
+    def ids(names):
+        return np.array([model.actuator(n).id for n in names], dtype=int)
+
+    motors = ids([name for name, _ in case.motors])
+    split_ids = ids(split_names)
+    split_act = model.actuator_actadr[split_ids] if len(split_ids) else np.zeros(0, int)
+    heat_ids, friction_ids = ids(heat_names), ids(friction_names)
+    heat_act, friction_act = model.actuator_actadr[heat_ids], model.actuator_actadr[friction_ids]
+    drives = [d for _, d in case.motors]
+    kt = np.array([d.motor.torque_constant for d in drives])
+    resistance = np.array([d.motor.winding_resistance for d in drives])
+    damping = np.array([d.damping for d in drives])
+
+    x0 = full.initial_state(options.initial_angle)
+    data.qpos[link_q] = x0[0, full.slices["q"]]
+    if len(rotors):
+        data.qpos[rotor_q] = x0[0, full.slices["theta"]] / rotor_ratio
+    mujoco.mj_forward(model, data)
+    x = np.zeros((1, law.n_state))
+    failure: list[BaseException] = []
+
+    def control(m: Any, d: Any) -> None:
+        try:
+            t = float(d.time)
+            x[0, s["q"]] = d.qpos[link_q]
+            x[0, s["v"]] = d.qvel[link_v]
+            if len(rotors):
+                x[0, s["theta"]] = rotor_ratio * d.qpos[rotor_q]
+                x[0, s["omega"]] = rotor_ratio * d.qvel[rotor_v]
+            if len(split_act):
+                x[0, s["split"]] = d.act[split_act]
+            x[0, s["generator"]] = _generator(case, t, nj)
+            _, sig = law.evaluate(t, x, signals=True)
+            torque = sig["motor_torque"][0]
+            d.ctrl[motors] = torque
+            if len(split_ids):
+                d.ctrl[split_ids] = sig["demand"][0]
+            speed = d.actuator_velocity[motors]
+            d.ctrl[heat_ids] = copper_loss_power(torque, kt, resistance)
+            d.ctrl[friction_ids] = viscous_loss_power(damping, speed)
+        except BaseException as error:  # surfaced after mj_step returns
+            failure.append(error)
+
+    q = np.zeros((options.n_samples, nj))
+    steady_heat = steady_friction = np.zeros(len(drives))
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(control)
+    try:
+        for i in range(options.n_samples):
+            if i > 0:
+                for _ in range(nsub):
+                    mujoco.mj_step(model, data)
+                if failure:
+                    raise failure[0]
+            q[i] = data.qpos[link_q]
+            if not np.isfinite(q[i]).all():
+                raise MujocoRunError(f"MuJoCo run diverged at t = {i * options.output_step:g} s")
+            if i == options.steady_index:
+                steady_heat = data.act[heat_act].copy()
+                steady_friction = data.act[friction_act].copy()
+    finally:
+        mujoco.set_mjcb_control(previous)
+    heat, friction = data.act[heat_act].copy(), data.act[friction_act].copy()
+    return MujocoRun(
+        time=np.arange(options.n_samples) * options.output_step,
+        q=q,
+        motor_names=tuple(name for name, _ in case.motors),
+        heat_full=heat,
+        heat_steady=heat - steady_heat,
+        friction_full=friction,
+        friction_steady=friction - steady_friction,
+        timestep=timestep,
+        options=options,
+    )
+
+
+def _relative(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest |a − b| / |b| over motors. [-]"""
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300)))
+
+
+def cross_check(
+    case: Case,
+    options: SimOptions | None = None,
+    *,
+    label: str = "",
+    timestep: float | None = None,
+    stability_factor: float = STABILITY_FACTOR,
+) -> dict[str, Any]:
+    """Run `case` on MuJoCo and on jointlab's :func:`simulate`; one row of figures.
+
+    Parameters
+    ----------
+    case : Case
+    options : SimOptions, optional
+        Shared timing (jointlab's integrator choice stays its own, ``method="auto"``).
+    label : str
+        The row's name.
+    timestep : float, optional
+        MuJoCo's RK4 step. [s]
+    stability_factor : float
+        h |λ|max bound of the default step. [-]
+
+    Returns
+    -------
+    dict
+        Steady-window heat and friction of both (summed over motors) and the largest
+        relative difference per motor, the RMS and largest link-angle difference over the
+        run, and the two integrators' steps.
+    """
+    options = replace(options or SimOptions(), record=True)
+    ours = simulate(case, options)
+    if ours.status[0] != "ok":
+        raise MujocoRunError(f"jointlab's simulation failed: {ours.message[0]}")
+    run = simulate_mujoco(case, options, timestep=timestep, stability_factor=stability_factor)
+    heat, friction = ours.heat("steady")[0], ours.friction("steady")[0]
+    diff = run.q - ours.series["q"][0]
+    return {
+        "design": label or "+".join(sorted({j.actuator.kind for j in case.joints})),
+        "motors": ", ".join(run.motor_names),
+        "window_s": f"{options.steady_index * options.output_step:g}–{options.duration:g}",
+        "heat_jointlab_J": float(heat.sum()),
+        "heat_mujoco_J": float(run.heat_steady.sum()),
+        "heat_rel_diff": _relative(run.heat_steady, heat),
+        "friction_jointlab_J": float(friction.sum()),
+        "friction_mujoco_J": float(run.friction_steady.sum()),
+        "friction_rel_diff": _relative(run.friction_steady, friction),
+        "rms_q_diff_rad": float(np.sqrt(np.mean(diff**2))),
+        "max_q_diff_rad": float(np.max(np.abs(diff))),
+        "mujoco_step_s": run.timestep,
+        "jointlab_integrator": f"{ours.method[0]}, {int(ours.substeps[0])} step(s) per sample",
+    }
