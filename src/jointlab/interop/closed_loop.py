@@ -43,7 +43,7 @@ from jointlab.sim.integrate import fastest_pole, linearise, substeps
 from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.sim.system import ClosedLoop, pack
 
-STABILITY_FACTOR = 0.25
+STABILITY_FACTOR = 0.5
 """Default MuJoCo step h ≤ this / |λ|max of the linearised closed loop (jointlab's RK4
 uses 1.0), rounded down to a power-of-two fraction of the output step."""
 

@@ -6,7 +6,10 @@ The mapping, term by term (docs/mujoco.md):
   towards +z; with gravity −z and q = 0 horizontal, MuJoCo's gravity torque on the arm is
   m g d cos q (Eq. 2.3).  Link k carries its mass at d_k along its x axis and its
   inertia about the centre of mass, I_k − m_k d_k²; the leg's actuator point masses are
-  folded into the link they ride on (parallel-axis theorem).
+  folded into the link they ride on (parallel-axis theorem).  An arm's tip load is a point
+  mass folded in the same way; a weight-only load (the thesis's reading) becomes an
+  equivalent body with jointlab's joint inertia and weight moment, exact for a fixed
+  hinge.
 * **Rigid drive (DD, QDD, the QDD of the redundant joint).**  On the link hinge:
   ``armature`` = n² (J_m + J_g) and ``damping`` = f_v + n² (B_m + B_g), the reflected
   terms of Eq. 2.4 (DD: n = 1, no gearhead, Eq. 2.3); a ``motor`` actuator with
@@ -94,17 +97,18 @@ def _num(value: float) -> str:
 
 def _robot_links(robot: Arm | PlanarChain) -> list[_Link]:
     if isinstance(robot, Arm):
-        # the load's weight acts at L (thesis reading) or it is a point mass there:
-        # one body with Σm, the joint inertia jointlab uses and the moment it weighs
+        # one body with the joint inertia I jointlab uses and the weight moment K g it
+        # feels (link, plus the load as a point mass or, thesis reading, as a weight only)
+        moment = robot.gravity_stiffness / robot.gravity  # K = m d + m_load L [kg·m]
         total = robot.link_mass + robot.load_mass
-        com = robot.gravity_stiffness / (total * robot.gravity)
+        com = moment / total
         inertia = robot.inertia - total * com**2
         if inertia <= 0:
-            raise MjcfExportError(
-                f"Arm.load_mass={robot.load_mass!r} with load_model={robot.load_model!r}: "
-                "a weight without inertia this large has no rigid-body equivalent "
-                "(inertia about the centre would be <= 0); use load_model='point_mass'"
-            )
+            # a weight without inertia: an equivalent body nearer the axis, exact for the
+            # fixed hinge (only I and K enter): centre c = I / 2K, mass K / c
+            com = robot.inertia / (2.0 * moment)
+            total = moment / com
+            inertia = robot.inertia - total * com**2
         return [_Link(total, com, inertia, robot.length)]
     if not isinstance(robot, PlanarChain):
         raise MjcfExportError(f"robot must be an Arm or a PlanarChain, got {type(robot).__name__}")

@@ -1,0 +1,117 @@
+"""``jointlab export mjcf``: a design as a MuJoCo model (docs/mujoco.md).
+
+A thin command: it builds the thesis's case for the chosen actuator (arm, or the leg with
+``--leg``), asks :func:`jointlab.interop.to_mjcf` for the text and writes it atomically.
+Register it with ``export.add_parser(subparsers)``; the parsed arguments carry
+``handler=run``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from jointlab.errors import JointlabError
+from jointlab.files import atomic_write_text
+from jointlab.interop.mjcf import to_mjcf
+from jointlab.models.case import Case
+
+ACTUATORS = ("dd", "qdd", "sea", "redundant")
+LEG_ACTUATORS = ("dd", "redundant")
+
+
+class ExportArgumentError(JointlabError, ValueError):
+    """A command-line argument of ``jointlab export`` is unusable; the message names it."""
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``export`` (with its ``mjcf`` subcommand) to the ``jointlab`` subparsers.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``jointlab`` command table.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``export mjcf`` parser.
+    """
+    export = subparsers.add_parser("export", help="export a design to another tool's format")
+    formats = export.add_subparsers(dest="format", required=True)
+    mjcf = formats.add_parser(
+        "mjcf",
+        help="MuJoCo MJCF of the arm (or the leg) with the chosen actuators",
+        description="Write the arm, or with --leg the planar 3-DOF leg, carrying the "
+        "thesis's actuator of the chosen kind as MJCF: armature n²(J_m+J_g), damping "
+        "n²(B_m+B_g), motor gear n, SEA as a rotor hinge and a tendon spring.",
+    )
+    mjcf.add_argument("--actuator", choices=ACTUATORS, required=True, help="joint actuator")
+    mjcf.add_argument(
+        "--leg",
+        action="store_true",
+        help="the 3-DOF squatting leg of Ch. 6 (actuator dd or redundant) instead of the arm",
+    )
+    mjcf.add_argument(
+        "--saturate",
+        action="store_true",
+        help="ctrllimited motors: clip each motor torque at its stall torque",
+    )
+    mjcf.add_argument(
+        "--timestep", type=float, default=1e-3, help="MuJoCo option/timestep (RK4) [s]"
+    )
+    mjcf.add_argument("--out", type=Path, required=True, metavar="FILE.xml", help="MJCF file")
+    # hook: --robot FILE and --design FILE come with another issue; they replace the thesis
+    # case built in design_case() below, and nothing else here changes.
+    mjcf.set_defaults(handler=run)
+    return mjcf
+
+
+def design_case(args: argparse.Namespace) -> Case:
+    """The case to export: the thesis's arm or leg with the chosen actuator kind.
+
+    This is the one place that turns arguments into a design (the hook for --robot and
+    --design).
+    """
+    if args.leg:
+        from jointlab.thesis.leg import leg_case
+
+        if args.actuator not in LEG_ACTUATORS:
+            raise ExportArgumentError(
+                f"--actuator {args.actuator} with --leg: the leg takes "
+                f"{' or '.join(LEG_ACTUATORS)}"
+            )
+        return leg_case(args.actuator, saturate=args.saturate)
+    from jointlab.thesis.designs import thesis_case
+
+    return thesis_case(args.actuator, saturate=args.saturate)
+
+
+def _check(args: argparse.Namespace) -> Path:
+    if args.actuator not in ACTUATORS:
+        raise ExportArgumentError(
+            f"--actuator must be one of {', '.join(ACTUATORS)}, got {args.actuator!r}"
+        )
+    if not (math.isfinite(args.timestep) and args.timestep > 0):
+        raise ExportArgumentError(f"--timestep must be a finite number > 0, got {args.timestep}")
+    out = Path(args.out)
+    if out.is_dir():
+        raise ExportArgumentError(f"--out {out} is a folder; name the .xml file to write")
+    if not out.parent.is_dir():
+        raise ExportArgumentError(f"--out {out}: folder {out.parent} does not exist")
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    """Write the MJCF; 0 on success, 2 (with a message naming the argument) on bad input."""
+    try:
+        out = _check(args)
+        text = to_mjcf(design_case(args), timestep=args.timestep)
+        atomic_write_text(out, text)
+    except (JointlabError, ValueError, OSError) as error:
+        print(f"jointlab export mjcf: error: {error}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}")
+    return 0

@@ -1,0 +1,291 @@
+"""MJCF export and the closed loop on MuJoCo against jointlab's own simulator (issue 18)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from jointlab.cli import export as export_cli
+from jointlab.interop import MjcfExportError, MujocoRunError, cross_check, mjcf_joints, to_mjcf
+from jointlab.interop.mjcf import ROTOR_BODY_INERTIA
+from jointlab.models.arm import Arm
+from jointlab.models.chain import PlanarChain
+from jointlab.models.physics import Physics
+from jointlab.models.references import Sinusoid
+from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.thesis.designs import thesis_actuator, thesis_case
+from jointlab.thesis.leg import leg_case, thesis_leg
+
+mujoco = pytest.importorskip("mujoco")
+
+KINDS = ("dd", "qdd", "sea", "redundant")
+
+
+def _model(case, **options):
+    return mujoco.MjModel.from_xml_string(to_mjcf(case, **options))
+
+
+def _mass_matrix(model, data) -> np.ndarray:
+    """MuJoCo's joint-space inertia M(q) (after mj_forward), column by column."""
+    full = np.zeros((model.nv, model.nv))
+    for i in range(model.nv):
+        unit = np.zeros(model.nv)
+        unit[i] = 1.0
+        column = np.zeros(model.nv)
+        mujoco.mj_mulM(model, data, column, unit)
+        full[:, i] = column
+    return full
+
+
+def _dof(model, joint: str) -> int:
+    return int(model.jnt_dofadr[model.joint(joint).id])
+
+
+# --- export structure --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_arm_terms_equal_jointlabs(kind):
+    case = thesis_case(kind)
+    actuator = case.joints[0].actuator
+    model = _model(case)
+    link = _dof(model, "q1")
+    rigid, elastic = actuator.rigid, actuator.elastic
+    if rigid is not None:
+        name = "dd" if kind == "dd" else "qdd"
+        assert model.dof_armature[link] == pytest.approx(rigid.ratio**2 * rigid.inertia, 1e-15)
+        assert model.dof_damping[link] == pytest.approx(rigid.ratio**2 * rigid.damping, 1e-15)
+        motor = model.actuator(name)
+        assert motor.gear[0] == rigid.ratio
+        assert tuple(motor.ctrlrange) == (-rigid.motor.stall_torque, rigid.motor.stall_torque)
+        assert model.jnt_qposadr[motor.trnid[0]] == model.jnt_qposadr[model.joint("q1").id]
+    else:  # a pure SEA puts nothing on the link hinge
+        assert model.dof_armature[link] == 0.0 and model.dof_damping[link] == 0.0
+    if elastic is not None:
+        rotor = _dof(model, "sea_rotor")
+        assert model.dof_armature[rotor] == pytest.approx(elastic.reflected_inertia, 1e-15)
+        assert model.dof_damping[rotor] == pytest.approx(elastic.reflected_damping, 1e-15)
+        assert model.actuator("sea").gear[0] == elastic.ratio
+        spring = model.tendon("sea_spring").id
+        assert model.tendon_stiffness[spring] == actuator.spring.stiffness
+    assert model.nu == len(actuator.drives)
+    assert not model.actuator_ctrllimited.any()
+
+
+def test_dd_is_qdd_with_ratio_one():
+    dd = mjcf_joints(Arm(), [thesis_actuator("dd")])[0]
+    motor = thesis_actuator("dd").motor
+    assert dd.armature == motor.rotor_inertia and dd.damping == motor.viscous_friction
+    assert dd.rigid == ("dd", 1.0, motor.stall_torque)
+
+
+def test_gravity_and_inertia_of_the_arm():
+    """MuJoCo's M and gravity torque equal I_l + n²J and m g d cos q (Eq. 2.3, 2.4)."""
+    case = thesis_case("qdd")
+    arm, drive = case.robot, case.joints[0].actuator.rigid
+    model = _model(case)
+    data = mujoco.MjData(model)
+    for q in (-1.2, 0.0, 0.4, 1.5):
+        data.qpos[0] = q
+        mujoco.mj_forward(model, data)
+        assert data.qfrc_bias[0] == pytest.approx(
+            arm.link_mass * arm.gravity * arm.com_distance * math.cos(q), rel=1e-12, abs=1e-12
+        )
+    full = _mass_matrix(model, data)
+    assert full[0, 0] == pytest.approx(arm.link_inertia + drive.reflected_inertia, rel=1e-12)
+
+
+@pytest.mark.parametrize("load_model", ["gravity", "point_mass"])
+@pytest.mark.parametrize("load", [0.05, 3.5])
+def test_arm_load_weight_and_inertia(load_model, load):
+    """A tip load: its weight always, its inertia m L² only as a point mass (Sec. 5.3.1)."""
+    arm = Arm(load_mass=load, load_model=load_model)
+    model = _model(thesis_actuator("dd"), robot=arm)
+    data = mujoco.MjData(model)
+    data.qpos[0] = 0.3
+    mujoco.mj_forward(model, data)
+    assert data.qfrc_bias[0] == pytest.approx(arm.gravity_stiffness * math.cos(0.3), rel=1e-12)
+    full = _mass_matrix(model, data)
+    expected = arm.inertia + thesis_actuator("dd").rigid.reflected_inertia
+    assert full[0, 0] == pytest.approx(expected, rel=1e-12)
+
+
+def test_sea_spring_torque_is_k_times_deflection():
+    """τ_e = k (θ/n − q) on the link, −(k/n)(θ/n − q) on the motor shaft (Eq. 2.6)."""
+    case = thesis_case("sea")
+    k = case.joints[0].actuator.spring.stiffness
+    n = case.joints[0].actuator.elastic.ratio
+    model = _model(case)
+    data = mujoco.MjData(model)
+    q, theta = 0.2, n * 0.23
+    data.qpos[model.jnt_qposadr[model.joint("q1").id]] = q
+    data.qpos[model.jnt_qposadr[model.joint("sea_rotor").id]] = theta / n
+    mujoco.mj_forward(model, data)
+    tau_e = k * (theta / n - q)
+    assert data.qfrc_passive[_dof(model, "q1")] == pytest.approx(tau_e, rel=1e-12)
+    # −τ_e on the output hinge φ = θ/n, which is −(k/n)(θ/n − q) per motor-shaft radian
+    assert data.qfrc_passive[_dof(model, "sea_rotor")] == pytest.approx(-tau_e, rel=1e-12)
+    full = _mass_matrix(model, data)
+    rotor = _dof(model, "sea_rotor")
+    drive = case.joints[0].actuator.elastic
+    assert full[rotor, rotor] == pytest.approx(
+        drive.reflected_inertia + ROTOR_BODY_INERTIA, rel=1e-15
+    )
+    assert full[rotor, _dof(model, "q1")] == 0.0  # the rotor hangs on the world
+
+
+def test_saturate_sets_ctrllimited_and_clips():
+    model = _model(thesis_case("redundant", saturate=True))
+    assert model.actuator_ctrllimited.all()
+    data = mujoco.MjData(model)
+    data.ctrl[:] = [100.0, -100.0]
+    mujoco.mj_forward(model, data)
+    qdd, sea = thesis_actuator("qdd").rigid, thesis_actuator("sea").elastic
+    assert tuple(data.actuator_force) == (qdd.motor.stall_torque, -sea.motor.stall_torque)
+    link, rotor = _dof(model, "q1"), _dof(model, "sea_rotor")
+    assert data.qfrc_actuator[link] == pytest.approx(qdd.ratio * qdd.motor.stall_torque)
+    assert data.qfrc_actuator[rotor] == pytest.approx(-sea.ratio * sea.motor.stall_torque)
+    assert _model(thesis_case("redundant"), saturate=True).actuator_ctrllimited.all()
+
+
+@pytest.mark.parametrize("kind", ["dd", "redundant"])
+def test_leg_dynamics_equal_jointlabs_chain(kind):
+    """MuJoCo's M(q) − armature and bias equal the consistent chain's (point masses too)."""
+    case = leg_case(kind)
+    model = _model(case)
+    data = mujoco.MjData(model)
+    assert model.nq == (3 if kind == "dd" else 6) and model.nu == len(case.motors)
+    rng = np.random.default_rng(1)
+    chain = PlanarChain.pack([case.robot])
+    links = [_dof(model, f"q{j + 1}") for j in range(3)]
+    for _ in range(3):
+        q, v = rng.uniform(-1.5, 1.5, 3), rng.uniform(-3, 3, 3)
+        data.qpos[[model.jnt_qposadr[model.joint(f"q{j + 1}").id] for j in range(3)]] = q
+        data.qvel[:] = 0.0
+        data.qvel[links] = v
+        if kind == "redundant":  # springs relaxed: no passive spring torque in the bias check
+            for j in range(3):
+                rotor = model.joint(f"sea{j + 1}_rotor").id
+                data.qpos[model.jnt_qposadr[rotor]] = q[j]
+                data.qvel[model.jnt_dofadr[rotor]] = v[j]
+        mujoco.mj_forward(model, data)
+        full = _mass_matrix(model, data)
+        mass = full[np.ix_(links, links)] - np.diag(model.dof_armature[links])
+        np.testing.assert_allclose(mass, chain.mass_matrix(q[None])[0], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(
+            data.qfrc_bias[links], chain.bias(q[None], v[None])[0], rtol=1e-10, atol=1e-10
+        )
+
+
+def test_export_refuses_what_it_cannot_represent():
+    appendix = leg_case("dd", energy_model="appendix")
+    with pytest.raises(MjcfExportError, match="energy_model"):
+        to_mjcf(appendix)
+    with pytest.raises(MjcfExportError, match="coulomb"):
+        to_mjcf(replace(thesis_case("qdd"), physics=Physics(coulomb=True)))
+    with pytest.raises(MjcfExportError, match="timestep"):
+        to_mjcf(thesis_case("dd"), timestep=0.0)
+    with pytest.raises(MjcfExportError, match="robot"):
+        to_mjcf(thesis_case("dd"), robot=thesis_leg())
+
+
+# --- the closed loop on MuJoCo -----------------------------------------------------------
+
+ARM = SimOptions(duration=1.0, steady_from=0.5)
+"""Two periods of the 2-Hz reference; the steady window is the second (one period)."""
+
+
+def _assert_within_targets(row):
+    assert row["heat_jointlab_J"] > 0 and row["friction_jointlab_J"] > 0
+    assert row["heat_rel_diff"] < 0.01, row
+    assert row["friction_rel_diff"] < 0.01, row
+    assert row["rms_q_diff_rad"] < 1e-3, row
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_arm_closed_loop_matches_jointlab(kind):
+    row = cross_check(thesis_case(kind), ARM, stability_factor=1.0)
+    _assert_within_targets(row)
+
+
+def test_saturated_qdd_matches_jointlab():
+    case = thesis_case("qdd", saturate=True, reference=Sinusoid(math.pi / 2, 3.0))
+    ours = simulate(case, ARM)
+    assert ours.peak_torque[0, 0] == pytest.approx(ours.stall_torque[0, 0])  # it saturates
+    _assert_within_targets(cross_check(case, ARM, stability_factor=1.0))
+
+
+def test_mismatched_design_fails_the_targets():
+    """The comparison can fail: MuJoCo's QDD against jointlab's DD differs by far."""
+    from jointlab.interop import simulate_mujoco
+
+    run = simulate_mujoco(thesis_case("qdd"), ARM, stability_factor=1.0)
+    ours = simulate(thesis_case("dd"), ARM)
+    assert abs(run.heat_steady[0] / ours.heat("steady")[0, 0] - 1) > 0.01
+
+
+@pytest.mark.slow
+def test_dd_leg_closed_loop_matches_jointlab():
+    from jointlab.thesis.leg import squat_profile
+
+    profile = squat_profile("high", cycle=1.5)
+    options = SimOptions(duration=profile.duration, steady_from=0.0, initial_angle="reference")
+    _assert_within_targets(cross_check(leg_case("dd", profile=profile), options))
+
+
+def test_runner_refuses_locked_links():
+    with pytest.raises(MujocoRunError, match="locked_link"):
+        cross_check(thesis_case("dd"), SimOptions(duration=0.1, steady_from=0.0, locked_link=True))
+
+
+# --- CLI ---------------------------------------------------------------------------------
+
+
+def _parse(argv):
+    parser = argparse.ArgumentParser(prog="jointlab")
+    export_cli.add_parser(parser.add_subparsers(dest="command", required=True))
+    return parser.parse_args(argv)
+
+
+@pytest.mark.parametrize(
+    ("argv", "nu"),
+    [
+        (["--actuator", "sea"], 1),
+        (["--actuator", "redundant", "--saturate"], 2),
+        (["--actuator", "dd", "--leg"], 3),
+        (["--actuator", "redundant", "--leg"], 6),
+    ],
+)
+def test_cli_writes_a_model_mujoco_loads(tmp_path, argv, nu, capsys):
+    out = tmp_path / "model.xml"
+    args = _parse(["export", "mjcf", *argv, "--out", str(out)])
+    assert args.handler is export_cli.run
+    assert export_cli.run(args) == 0
+    model = mujoco.MjModel.from_xml_path(str(out))
+    assert model.nu == nu
+    assert model.actuator_ctrllimited.all() == ("--saturate" in argv)
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    assert str(out) in capsys.readouterr().out
+
+
+def test_cli_bad_input_exits_2_naming_the_argument(tmp_path, capsys):
+    args = _parse(
+        ["export", "mjcf", "--actuator", "qdd", "--leg", "--out", str(tmp_path / "a.xml")]
+    )
+    assert export_cli.run(args) == 2
+    assert "--actuator" in capsys.readouterr().err
+    args = _parse(["export", "mjcf", "--actuator", "dd", "--out", str(tmp_path / "no" / "a.xml")])
+    assert export_cli.run(args) == 2
+    assert "--out" in capsys.readouterr().err
+    args = _parse(["export", "mjcf", "--actuator", "dd", "--out", str(tmp_path)])
+    assert export_cli.run(args) == 2
+    assert "--out" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing written
+    with pytest.raises(SystemExit) as exit_info:
+        _parse(["export", "mjcf", "--actuator", "xyz", "--out", "a.xml"])
+    assert exit_info.value.code == 2
+    assert "--actuator" in capsys.readouterr().err
