@@ -289,3 +289,14 @@ def test_cli_bad_input_exits_2_naming_the_argument(tmp_path, capsys):
         _parse(["export", "mjcf", "--actuator", "xyz", "--out", "a.xml"])
     assert exit_info.value.code == 2
     assert "--actuator" in capsys.readouterr().err
+
+
+# --- report appendix ---------------------------------------------------------------------
+
+
+def test_appendix_without_mujoco_is_a_note(monkeypatch):
+    from jointlab.report import mujoco_appendix as appendix
+
+    monkeypatch.setattr(appendix.importlib.util, "find_spec", lambda name: None)
+    table = appendix.mujoco_appendix(quick=True).tables["appendix_mujoco_cross_check"]
+    assert "mujoco is not installed" in table.loc[0, "status"]
