@@ -213,10 +213,17 @@ def test_arm_closed_loop_matches_jointlab(kind):
 
 
 def test_saturated_qdd_matches_jointlab():
+    """Clipped motor torque (ctrllimited, saturate=True): the kinks limit both RK4s, so
+    jointlab steps as finely as MuJoCo here (at its default 1-ms step it is ~1e-3 rad off
+    the converged answer; docs/mujoco.md)."""
     case = thesis_case("qdd", saturate=True, reference=Sinusoid(math.pi / 2, 3.0))
-    ours = simulate(case, ARM)
+    options = replace(ARM, max_step=2.5e-4)
+    ours = simulate(case, options)
     assert ours.peak_torque[0, 0] == pytest.approx(ours.stall_torque[0, 0])  # it saturates
-    _assert_within_targets(cross_check(case, ARM, stability_factor=1.0))
+    row = cross_check(case, options, timestep=2.5e-4)
+    _assert_within_targets(row)
+    # the same step on the same equations: the two RK4s agree to round-off
+    assert row["rms_q_diff_rad"] < 1e-7 and row["heat_rel_diff"] < 1e-7
 
 
 def test_mismatched_design_fails_the_targets():

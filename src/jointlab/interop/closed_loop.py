@@ -47,6 +47,10 @@ STABILITY_FACTOR = 0.5
 """Default MuJoCo step h ≤ this / |λ|max of the linearised closed loop (jointlab's RK4
 uses 1.0), rounded down to a power-of-two fraction of the output step."""
 
+SUBSTEPS_MIN = 4
+"""The default MuJoCo step is also at most output step / this (a slow loop such as the DD
+arm's would otherwise step once per 1-ms sample)."""
+
 
 class MujocoRunError(JointlabError, ValueError):
     """A case or option the MuJoCo runner does not support; the message names it."""
@@ -165,7 +169,8 @@ def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str],
 
 
 def mujoco_timestep(case: Case, options: SimOptions, factor: float = STABILITY_FACTOR) -> float:
-    """RK4 step for MuJoCo: output step / 2^k with h ≤ factor / |λ|max (jointlab's rule).
+    """RK4 step for MuJoCo: output step / 2^k with h ≤ factor / |λ|max (jointlab's rule)
+    and h ≤ output step / :data:`SUBSTEPS_MIN`.
 
     Parameters
     ----------
@@ -176,7 +181,10 @@ def mujoco_timestep(case: Case, options: SimOptions, factor: float = STABILITY_F
     """
     system = ClosedLoop(pack([case]), options.demand)
     linear = linearise(system, system.initial_state(options.initial_angle))
-    n = int(substeps(fastest_pole(linear), options.output_step, factor, options.max_step)[0])
+    cap = options.output_step / SUBSTEPS_MIN
+    if options.max_step is not None:
+        cap = min(cap, options.max_step)
+    n = int(substeps(fastest_pole(linear), options.output_step, factor, cap)[0])
     return options.output_step / n
 
 
