@@ -21,6 +21,7 @@ from jointlab.cli import (
     catalog,
     codesign,
     compare,
+    export,
     map,
     reproduce,
     robustness,
@@ -43,6 +44,7 @@ COMMANDS = (
     robustness,
     reproduce,
     catalog,
+    export,
 )
 
 

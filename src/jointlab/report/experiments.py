@@ -47,6 +47,13 @@ class Experiment:
     show_tables: bool = False  # its tables also go into index.html (the appendices)
 
 
+def _mujoco_appendix(quick: bool) -> Artifacts:
+    # imported here: report.mujoco_appendix builds on this module's Artifacts
+    from jointlab.report.mujoco_appendix import mujoco_appendix
+
+    return mujoco_appendix(quick)
+
+
 def _ch3_position(quick: bool) -> Artifacts:
     from jointlab.design.tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
     from jointlab.plotting import plot_position_sweep
@@ -588,6 +595,15 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "Appendix (Sec. 7.3): torque-sensor noise and load disturbance, over seeds",
         ("Sec. 7.3",),
         _robustness_appendix,
+        show_tables=True,
+    ),
+    Experiment(
+        "mujoco",
+        "7",
+        "Appendix: jointlab's closed loop cross-checked on MuJoCo's RK4",
+        ("Sec. 5.2", "Sec. 6.3"),
+        _mujoco_appendix,
+        quick=False,
         show_tables=True,
     ),
 )
