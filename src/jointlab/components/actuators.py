@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Literal
+from typing import ClassVar, Literal, final
 
 from jointlab.components.parts import Gearhead, Motor, Spring, gearbox_viscous_friction
 
@@ -78,27 +78,33 @@ class Drive:
 
 
 class AbstractActuator(ABC):
-    """What every joint actuator declares: its drives, its spring and its mass.
+    """What every joint actuator declares: its kind, its drives, its spring and its mass.
 
-    A concrete actuator overrides the drives it has; the others stay None.
+    Abstract or final: this base declares what varies (``kind`` as a class constant,
+    and the abstract ``rigid``, ``elastic``, ``spring`` and ``drives_summary``) and
+    writes once what all share (``drives``, ``mass``, ``peak_joint_torque``).  Each
+    concrete actuator is final and states all of them, None for a part it lacks.  The
+    kind is a property of the class, not an argument: it cannot disagree with the
+    structure (which drives and spring there are).
     """
 
-    kind: ActuatorKind
+    kind: ClassVar[ActuatorKind]
+    """Which actuator this is ("dd", "qdd", "sea", "redundant"), fixed by the class."""
 
     @property
+    @abstractmethod
     def rigid(self) -> Drive | None:
         """The drive geared rigidly to the link, if any."""
-        return None
 
     @property
+    @abstractmethod
     def elastic(self) -> Drive | None:
         """The drive coupled to the link through the spring, if any."""
-        return None
 
     @property
+    @abstractmethod
     def spring(self) -> Spring | None:
         """The series spring, if any."""
-        return None
 
     @property
     @abstractmethod
@@ -127,39 +133,58 @@ class AbstractActuator(ABC):
         return sum(drive.peak_joint_torque for _, drive in self.drives)
 
 
+@final
 @dataclass(frozen=True)
 class DirectDrive(AbstractActuator):
     """A motor directly on the joint (Eq. 2.3)."""
 
     motor: Motor
-    kind: ActuatorKind = "dd"
+    kind: ClassVar[ActuatorKind] = "dd"
 
     @property
     def rigid(self) -> Drive:
         return Drive(self.motor, None)
 
     @property
+    def elastic(self) -> None:
+        return None
+
+    @property
+    def spring(self) -> None:
+        return None
+
+    @property
     def drives_summary(self) -> str:
         return self.motor.name
 
 
+@final
 @dataclass(frozen=True)
 class QuasiDirectDrive(AbstractActuator):
     """A motor with a low-ratio gearhead rigidly on the joint (Eq. 2.4)."""
 
     motor: Motor
     gearhead: Gearhead
-    kind: ActuatorKind = "qdd"
+    kind: ClassVar[ActuatorKind] = "qdd"
 
     @property
     def rigid(self) -> Drive:
         return Drive(self.motor, self.gearhead)
 
     @property
+    def elastic(self) -> None:
+        return None
+
+    @property
+    def spring(self) -> None:
+        return None
+
+    @property
     def drives_summary(self) -> str:
         return f"{self.motor.name} + {self.gearhead.name}"
 
 
+@final
 @dataclass(frozen=True)
 class SeriesElastic(AbstractActuator):
     """A geared motor driving the joint through a torsional spring (Eq. 2.6, 2.7)."""
@@ -167,28 +192,33 @@ class SeriesElastic(AbstractActuator):
     motor: Motor
     gearhead: Gearhead
     series_spring: Spring
-    kind: ActuatorKind = "sea"
+    kind: ClassVar[ActuatorKind] = "sea"
+
+    @property
+    def rigid(self) -> None:
+        return None
 
     @property
     def elastic(self) -> Drive:
         return Drive(self.motor, self.gearhead)
 
     @property
-    def drives_summary(self) -> str:
-        return f"{self.motor.name} + {self.gearhead.name} + {self.series_spring.name}"
-
-    @property
     def spring(self) -> Spring:
         return self.series_spring
 
+    @property
+    def drives_summary(self) -> str:
+        return f"{self.motor.name} + {self.gearhead.name} + {self.series_spring.name}"
 
+
+@final
 @dataclass(frozen=True)
 class Redundant(AbstractActuator):
     """QDD and SEA on the same joint (Eq. 2.7, 2.8)."""
 
     qdd: QuasiDirectDrive
     sea: SeriesElastic
-    kind: ActuatorKind = "redundant"
+    kind: ClassVar[ActuatorKind] = "redundant"
 
     @property
     def rigid(self) -> Drive:

@@ -11,7 +11,8 @@ thesis's arm task (q* = A sin 2πft):
 - actuator mass [kg].
 
 A design is feasible when it does not diverge and every motor stays within its stall
-torque and no-load speed over the steady window (``BatchResult.feasible``).
+torque and no-load speed over the steady window: its
+:class:`~jointlab.sim.feasibility.FeasibilityReport` (``BatchResult.feasibility``).
 
 The optimiser is SciPy's differential evolution with integer catalogue indices, run on
 several scalarisations (augmented Chebyshev or weighted sums over a set of weight
@@ -46,6 +47,7 @@ from jointlab.design.pareto import dominates, pareto_mask, scalarise
 from jointlab.errors import UnknownComponentError
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, LowPassSplit, TorqueLoop
+from jointlab.sim.feasibility import Check
 from jointlab.sim.results import BatchResult, Window
 from jointlab.sim.simulate import simulate
 from jointlab.tables import json_ready, nullable
@@ -181,14 +183,14 @@ def _metrics(batch: BatchResult, cases: Sequence[Case], window: Window) -> list[
             "heat_J": float(heat[i]),
             "friction_J": float(friction[i]),
         }
+        report = batch.feasibility(i)
         violated = []
         for m, name in enumerate(batch.motor_names):
             row[f"{name}_torque_ratio"] = float(torque_ratio[i, m])
             row[f"{name}_speed_ratio"] = float(speed_ratio[i, m])
-            if batch.ok[i] and not batch.torque_ok[i, m]:
-                violated.append(f"{name} torque {torque_ratio[i, m]:.3f} × stall")
-            if batch.ok[i] and not batch.speed_ok[i, m]:
-                violated.append(f"{name} speed {speed_ratio[i, m]:.3f} × no-load")
+            for check in report.failed if report.status == "ok" else ():
+                if check.subject == name:
+                    violated.append(_violated(check))
         ok = bool(batch.ok[i])
         if ok:
             over = np.maximum(0.0, torque_ratio[i] - 1) + np.maximum(0.0, speed_ratio[i] - 1)
@@ -197,11 +199,20 @@ def _metrics(batch: BatchResult, cases: Sequence[Case], window: Window) -> list[
             violation = math.inf
             violated.append(str(batch.message[i]))
         row["status"] = str(batch.status[i])
-        row["feasible"] = bool(batch.feasible[i])
+        row["feasible"] = report.feasible
         row["violation"] = violation
         row["violated"] = "; ".join(violated)
         rows.append(row)
     return rows
+
+
+def _violated(check: Check) -> str:
+    """A failed check as the archive's ``violated`` text: a peak as a multiple of its
+    limit (e.g. "qdd torque 1.072 × stall"), any other check by its report message."""
+    label = {"torque": "stall", "speed": "no-load"}.get(check.name)
+    if label is None or check.value is None or not check.limit:
+        return check.message
+    return f"{check.subject} {check.name} {check.value / check.limit:.3f} × {label}"
 
 
 def _design_columns(config: CodesignConfig, design: Mapping[str, Any]) -> dict[str, Any]:

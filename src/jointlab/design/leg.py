@@ -32,6 +32,7 @@ def leg_summary(result: BatchResult, index: int = 0) -> dict[str, Any]:
     friction = result.friction("full")[index]
     rms = result.rms_error("full")[index]
     names = result.motor_names
+    report = result.feasibility(index)
     joints = []
     for j, joint in enumerate(JOINT_NAMES):
         motors = [m for m, name in enumerate(names) if name.endswith(str(j + 1))]
@@ -41,9 +42,7 @@ def leg_summary(result: BatchResult, index: int = 0) -> dict[str, Any]:
                 "heat_J": float(heat[motors].sum()),
                 "friction_J": float(friction[motors].sum()),
                 "rms_error_rad": float(rms[j]),
-                "feasible": bool(
-                    (result.torque_ok[index, motors] & result.speed_ok[index, motors]).all()
-                ),
+                "feasible": all(report.subject_feasible(names[m]) for m in motors),
                 "motors": [
                     {
                         "name": names[m],
@@ -68,7 +67,7 @@ def leg_summary(result: BatchResult, index: int = 0) -> dict[str, Any]:
             "friction_J": total_friction,
             "total_J": total_heat + total_friction,
         },
-        "feasible": bool(result.feasible[index]),
+        "feasible": report.feasible,
         "duration_s": result.options.duration,
     }
 

@@ -14,6 +14,7 @@ import numpy as np
 from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.squat import SquatProfile
+from jointlab.sim.feasibility import within
 from jointlab.thesis.leg import JOINT_NAMES, LEG_ALPHAS, thesis_leg
 
 if TYPE_CHECKING:
@@ -315,11 +316,12 @@ def screen_joint(
     q_no_load = np.array([d.motor.no_load_speed for d in rq])[qi]
     s_stall = np.array([d.motor.stall_torque for d in es])[si]
     s_no_load = np.array([d.motor.no_load_speed for d in es])[si]
-    frame["qdd_torque_ok"] = frame["qdd_peak_torque_Nm"].to_numpy() <= q_stall
-    frame["qdd_speed_ok"] = frame["qdd_peak_speed_rad_s"].to_numpy() <= q_no_load
-    frame["sea_torque_ok"] = frame["sea_peak_torque_Nm"].to_numpy() <= s_stall
-    frame["sea_speed_ok"] = frame["sea_peak_speed_rad_s"].to_numpy() <= s_no_load
-    frame["mass_ok"] = True if mass_limit is None else mass <= mass_limit * (1 + 1e-12)
+    # the limits of jointlab.sim.feasibility, with its one tolerance (within)
+    frame["qdd_torque_ok"] = within(frame["qdd_peak_torque_Nm"].to_numpy(), q_stall)
+    frame["qdd_speed_ok"] = within(frame["qdd_peak_speed_rad_s"].to_numpy(), q_no_load)
+    frame["sea_torque_ok"] = within(frame["sea_peak_torque_Nm"].to_numpy(), s_stall)
+    frame["sea_speed_ok"] = within(frame["sea_peak_speed_rad_s"].to_numpy(), s_no_load)
+    frame["mass_ok"] = True if mass_limit is None else within(mass, mass_limit)
     flags = ["qdd_torque_ok", "qdd_speed_ok", "sea_torque_ok", "sea_speed_ok", "mass_ok"]
     frame["feasible"] = frame[flags].all(axis=1)
     return frame

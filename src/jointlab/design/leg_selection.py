@@ -20,7 +20,7 @@ cutoff, chosen from the catalogue with that joint's own torque and motion:
    * SEA     τ_e = z, θ = n_s (q + z / k), τ_s = J_s θ̈ + B_s θ̇ + z / n_s  (Eq. 2.7);
    * losses  heat ∫(τ_m / K_t)² R dt, friction ∫B ω_m² dt per motor (SPEC-NOTES);
    * feasible: peak |τ_m| ≤ stall and |ω_m| ≤ no-load for both motors, and actuator
-     mass ≤ `mass_limit`.
+     mass ≤ `mass_limit` (with the one tolerance of :func:`jointlab.sim.feasibility.within`).
 
    Costs per candidate: E1 the QDD's reflected inertia n_q²(J_m + J_g) [kg·m²], E2
    friction [J], E3 heat [J] (Sec. 4.1.1's three costs, summed over the joint's two
@@ -227,25 +227,6 @@ def _loads(profile, masses, poles, step, energy_model, tracking=True):
         step=step,
         energy_model=energy_model,
     )
-
-
-def _violations(row: dict, qdd: QuasiDirectDrive, sea: SeriesElastic, limit) -> list[str]:
-    out = []
-    for part, drive in (("qdd", qdd.rigid), ("sea", sea.elastic)):
-        m = drive.motor
-        if not row[f"{part}_torque_ok"]:
-            out.append(
-                f"{part} torque: peak {row[f'{part}_peak_torque_Nm']:.3f} N·m > stall "
-                f"{m.stall_torque:.3f} N·m"
-            )
-        if not row[f"{part}_speed_ok"]:
-            out.append(
-                f"{part} speed: peak {row[f'{part}_peak_speed_rad_s']:.1f} rad/s > no-load "
-                f"{m.no_load_speed:.1f} rad/s"
-            )
-    if not row["mass_ok"]:
-        out.append(f"mass: {row['mass_kg']:.4f} kg > limit {limit:.4f} kg")
-    return out
 
 
 @dataclass(frozen=True, eq=False)

@@ -22,7 +22,8 @@ from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
 from jointlab.models.references import Sinusoid
-from jointlab.sim.results import BatchResult, Window
+from jointlab.sim.feasibility import within
+from jointlab.sim.results import Window
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
 from jointlab.tables import json_ready, nullable
 from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
@@ -162,22 +163,6 @@ class SelectionResult:
         }
 
 
-def _violations(batch: BatchResult, i: int, mass: float, mass_limit: float | None) -> list[str]:
-    out = []
-    if batch.status[i] != "ok":
-        return [f"diverged: {batch.message[i]}"]
-    for m, name in enumerate(batch.motor_names):
-        tau, stall = batch.peak_torque[i, m], batch.stall_torque[i, m]
-        if not batch.torque_ok[i, m]:
-            out.append(f"{name} torque: peak {tau:.3f} N·m > stall {stall:.3f} N·m")
-        w, nl = batch.peak_speed[i, m], batch.no_load_speed[i, m]
-        if not batch.speed_ok[i, m]:
-            out.append(f"{name} speed: peak {w:.1f} rad/s > no-load {nl:.1f} rad/s")
-    if mass_limit is not None and mass > mass_limit * (1 + 1e-12):
-        out.append(f"mass: {mass:.4f} kg > limit {mass_limit:.4f} kg")
-    return out
-
-
 def _rank(kind, rows, costs, cost_names, weights, normalisation, cases, options, feasible):
     import pandas as pd
 
@@ -252,8 +237,10 @@ def select_qdd(
 
     Costs: E1 reflected inertia n²(J_m + J_g) [kg·m²], E2 friction loss [J], E3 heat
     loss [J], the losses over `window` of the thesis's motion (q* = π/2 sin 4πt, the
-    position gains of Table 5.1).  Feasible: peak motor torque ≤ stall and speed ≤
-    no-load over the steady window, and mass ≤ `mass_limit` if given.
+    position gains of Table 5.1).  Feasible: every check of the candidate's
+    :class:`~jointlab.sim.feasibility.FeasibilityReport` passes (peak motor torque ≤
+    stall and speed ≤ no-load over the steady window), with `mass_limit` as its mass
+    budget if given; ``violated`` lists the report's violations.
 
     The simulations run in chunks of `chunk_size` candidates (memory is bounded by it),
     here or on `executor` (a process pool, or a Dask cluster's ``get_executor()``); the
@@ -275,7 +262,7 @@ def select_qdd(
     )
     rows, feasible = [], []
     for i, (a, (m, g)) in enumerate(zip(actuators, pairs, strict=True)):
-        violated = _violations(batch, i, a.mass, mass_limit)
+        violated = batch.feasibility(i, mass_limit).violations
         feasible.append(not violated)
         rows.append(
             {
@@ -383,7 +370,7 @@ def select_sea(
         for batch, label in ((tracking, "tracking"), (transparency, "transparency")):
             if batch.status[i] != "ok":
                 violated.append(f"diverged in the {label} test: {batch.message[i]}")
-        violated += _violations(motion, i, sea.mass, mass_limit)
+        violated += motion.feasibility(i, mass_limit).violations
         feasible.append(not violated)
         rows.append(
             {
@@ -417,5 +404,5 @@ def mass_budget(qdd, sea, limit: float) -> dict[str, float | bool]:
         "pair_kg": pair,
         "limit_kg": limit,
         "margin_kg": limit - pair,
-        "within": bool(pair <= limit * (1 + 1e-12)),
+        "within": bool(within(pair, limit)),
     }

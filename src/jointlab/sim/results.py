@@ -3,16 +3,28 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from jointlab.models.physics import Physics, physics_notes
+from jointlab.sim.feasibility import (
+    CheckArrays,
+    FeasibilityReport,
+    Limits,
+    batch_checks,
+    batch_feasible,
+)
 from jointlab.sim.metrics import moving_average, phase_lag
+from jointlab.sim.system import StateName
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from jointlab.models.case import Case
 
 Window = Literal["full", "steady"]
 """Integration window of a metric: the whole run, or the steady window [steady_from, end]."""
@@ -22,6 +34,79 @@ def _window(window: str) -> str:
     if window not in ("full", "steady"):
         raise ValueError(f"window must be 'full' or 'steady', got {window!r}")
     return window
+
+
+@dataclass(frozen=True, eq=False)
+class ChunkMetrics:
+    """What :func:`jointlab.sim.simulate.simulate_chunk` returns for one chunk of cases:
+    the streamed metrics, in the chunk's case order (picklable, so chunks can run on
+    other processes or machines; :meth:`concatenate` joins consecutive chunks).
+
+    Attributes
+    ----------
+    options : SimOptions
+        The options of the run.
+    accumulators : dict of str to slice
+        Columns of `steady` and `final` per accumulator (:class:`StateName`), non-empty
+        ones only.
+    status, message : ndarray of object
+        "ok" or "diverged" per case, and why it diverged.
+    substeps : ndarray of int
+        Integrator substeps per output sample, per case.
+    methods : ndarray of str
+        Integrator per case ("rk4", "etdrk4", "etdab4").
+    steady, final : ndarray
+        The accumulator block at the start of the steady window and at the end, shape
+        (cases, accumulator columns). [their units, :class:`StateName`]
+    final_state : ndarray
+        The whole state at the end, shape (cases, states).
+    peak_torque, peak_speed : ndarray
+        Largest |τ_m| [N·m] and |ω_m| [rad/s] over the steady window, (cases, motors).
+    envelope_margin : ndarray or None
+        Smallest speed margin to the voltage envelope over the steady window
+        (``Physics(voltage_envelope=True)``), (cases, motors). [rad/s]
+    peak_rise : ndarray or None
+        Largest winding temperature rise above ambient over the run
+        (``Physics(thermal=True)``), (cases, motors). [K]
+    series : dict of str to ndarray
+        Recorded signals, (cases, samples, width) each; empty unless ``record``.
+    """
+
+    options: Any
+    accumulators: dict[str, slice]
+    status: np.ndarray
+    message: np.ndarray
+    substeps: np.ndarray
+    methods: np.ndarray
+    steady: np.ndarray
+    final: np.ndarray
+    final_state: np.ndarray
+    peak_torque: np.ndarray
+    peak_speed: np.ndarray
+    envelope_margin: np.ndarray | None = None
+    peak_rise: np.ndarray | None = None
+    series: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @staticmethod
+    def concatenate(parts: Sequence[ChunkMetrics]) -> ChunkMetrics:
+        """The metrics of consecutive chunks as one, in order."""
+        first = parts[0]
+
+        def joined(name: str) -> Any:
+            values = [getattr(p, name) for p in parts]
+            return None if values[0] is None else np.concatenate(values)
+
+        arrays = {
+            f.name: joined(f.name)
+            for f in fields(ChunkMetrics)
+            if f.name not in ("options", "accumulators", "series")
+        }
+        series = {key: np.concatenate([p.series[key] for p in parts]) for key in first.series}
+        return ChunkMetrics(first.options, first.accumulators, series=series, **arrays)
+
+    def result(self, cases: Sequence[Case]) -> BatchResult:
+        """The :class:`BatchResult` of `cases` (the cases these metrics are of)."""
+        return BatchResult.collect(self, cases)
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,25 +140,22 @@ class BatchResult:
     notes: tuple[tuple[str, ...], ...] = ()
 
     @classmethod
-    def collect(cls, collector, cases, nsub, methods) -> BatchResult:
-        offset = collector.n_dynamic
-        ok = (collector.status == "ok")[:, None]
+    def collect(cls, metrics: ChunkMetrics, cases: Sequence[Case]) -> BatchResult:
+        """The result of `cases` from their chunk metrics (:func:`simulate_chunk`)."""
+        ok = (metrics.status == "ok")[:, None]
         full, steady = {}, {}
-        for name, sl in collector.slices.items():
-            if sl.start < offset or sl.stop == sl.start:
-                continue
-            local = slice(sl.start - offset, sl.stop - offset)
-            end = collector.final[:, local]
+        for name, columns in metrics.accumulators.items():
+            end = metrics.final[:, columns]
             full[name] = np.where(ok, end, np.nan)
-            steady[name] = np.where(ok, end - collector.steady[:, local], np.nan)
+            steady[name] = np.where(ok, end - metrics.steady[:, columns], np.nan)
         motors = [case.motors for case in cases]
         physics = cases[0].physics
         extra: dict[str, Any] = {"physics": physics}
-        if physics.voltage_envelope:
-            extra["envelope_margin"] = np.where(ok, collector.envelope_margin, np.nan)
-        if physics.thermal:
+        if physics.voltage_envelope and metrics.envelope_margin is not None:
+            extra["envelope_margin"] = np.where(ok, metrics.envelope_margin, np.nan)
+        if physics.thermal and metrics.peak_rise is not None:
             extra["peak_temperature"] = np.where(
-                ok, physics.ambient_temperature + collector.peak_rise, np.nan
+                ok, physics.ambient_temperature + metrics.peak_rise, np.nan
             )
 
             def value(m):
@@ -88,20 +170,20 @@ class BatchResult:
         extra["notes"] = tuple(physics_notes(physics, m) for m in motors)
         return cls(
             cases=tuple(cases),
-            options=collector.options,
+            options=metrics.options,
             motor_names=tuple(name for name, _ in motors[0]),
-            status=collector.status,
-            message=collector.message,
-            substeps=np.asarray(nsub),
-            method=np.asarray(methods),
+            status=metrics.status,
+            message=metrics.message,
+            substeps=np.asarray(metrics.substeps),
+            method=np.asarray(metrics.methods),
             integrals_full=full,
             integrals_steady=steady,
-            peak_torque=np.where(ok, collector.peak_torque, np.nan),
-            peak_speed=np.where(ok, collector.peak_speed, np.nan),
+            peak_torque=np.where(ok, metrics.peak_torque, np.nan),
+            peak_speed=np.where(ok, metrics.peak_speed, np.nan),
             stall_torque=np.array([[d.motor.stall_torque for _, d in m] for m in motors]),
             no_load_speed=np.array([[d.motor.no_load_speed for _, d in m] for m in motors]),
-            series=collector.series,
-            final_state=np.where(ok, collector.final_state, np.nan),
+            series=metrics.series,
+            final_state=np.where(ok, metrics.final_state, np.nan),
             **extra,
         )
 
@@ -136,48 +218,91 @@ class BatchResult:
 
     def heat(self, window: Window = "steady") -> np.ndarray:
         """Joule heat ∫(τ_m/Kt)² R dt per motor. [J], shape (batch, n_motors)"""
-        return self.integral("heat", window)
+        return self.integral(StateName.HEAT, window)
 
     def friction(self, window: Window = "steady") -> np.ndarray:
         """Motor and gearbox friction loss ∫(B_m + B_g) ω_m² dt per motor. [J]"""
-        return self.integral("friction", window)
+        return self.integral(StateName.FRICTION, window)
 
     def coulomb(self, window: Window = "steady") -> np.ndarray:
         """Coulomb friction loss ∫ τ_c ω_m tanh(ω_m/ω_s) dt per motor (Physics.coulomb). [J]"""
-        if "coulomb" not in self.integrals_full:
+        if StateName.COULOMB not in self.integrals_full:
             raise ValueError("this batch has no Coulomb friction: use Physics(coulomb=True)")
-        return self.integral("coulomb", window)
+        return self.integral(StateName.COULOMB, window)
 
     def total_loss(self, window: Window = "steady") -> np.ndarray:
         """Heat plus friction (viscous, and Coulomb if modelled) over all motors. [J]"""
         total = self.heat(window) + self.friction(window)
-        if "coulomb" in self.integrals_full:
+        if StateName.COULOMB in self.integrals_full:
             total = total + self.coulomb(window)
         return total.sum(axis=1)
 
     def rms_error(self, window: Window = "full") -> np.ndarray:
         """RMS position tracking error per joint. [rad], shape (batch, n_joints)"""
-        return np.sqrt(self.integral("pos_err2", window) / self._duration(window))
+        return np.sqrt(self.integral(StateName.POS_ERR2, window) / self._duration(window))
 
     def rms_torque_error(self, window: Window = "full") -> np.ndarray:
         """RMS of demand minus delivered joint torque per joint. [N·m]"""
-        return np.sqrt(self.integral("torque_err2", window) / self._duration(window))
+        return np.sqrt(self.integral(StateName.TORQUE_ERR2, window) / self._duration(window))
 
     def rms_sea_error(self, window: Window = "full") -> np.ndarray:
         """RMS of the SEA's demand minus its spring torque per joint. [N·m]"""
-        if "sea_err2" not in self.integrals_full:
+        if StateName.SEA_ERR2 not in self.integrals_full:
             raise ValueError("this batch has no series elastic drive")
-        return np.sqrt(self.integral("sea_err2", window) / self._duration(window))
+        return np.sqrt(self.integral(StateName.SEA_ERR2, window) / self._duration(window))
+
+    def checks(self, mass_budget: float | None = None) -> tuple[CheckArrays, ...]:
+        """Every feasibility check over the batch (:mod:`jointlab.sim.feasibility`),
+        computed once per mass budget.
+
+        Parameters
+        ----------
+        mass_budget : float, optional
+            Largest actuator mass per joint; None for no mass check. [kg]
+        """
+        limits = Limits(mass_budget)
+        cache = self._check_cache
+        if limits not in cache:
+            cache[limits] = batch_checks(self, limits)
+        return cache[limits]
+
+    @cached_property
+    def _check_cache(self) -> dict[Limits, tuple[CheckArrays, ...]]:
+        return {}
+
+    def _check(self, name: str) -> CheckArrays:
+        return next(c for c in self.checks() if c.name == name)
+
+    def feasibility(self, index: int, mass_budget: float | None = None) -> FeasibilityReport:
+        """The :class:`FeasibilityReport` of case `index`: every check, its margin and
+        message, and the skipped ones with their reason.
+
+        Parameters
+        ----------
+        index : int
+            Case of the batch.
+        mass_budget : float, optional
+            Largest actuator mass per joint; None for no mass check. [kg]
+        """
+        i = range(len(self))[index]
+        return FeasibilityReport.from_arrays(
+            self.checks(mass_budget), i, str(self.status[i]), str(self.message[i])
+        )
+
+    def feasible_with(self, mass_budget: float | None = None) -> np.ndarray:
+        """:attr:`feasible` with a mass budget per joint's actuator. [kg]"""
+        return batch_feasible(self.checks(mass_budget), self.ok)
 
     @property
     def torque_ok(self) -> np.ndarray:
         """Peak motor torque within stall torque over the steady window, per motor."""
-        return self.peak_torque <= self.stall_torque * (1 + 1e-9)
+        return self._check("torque").passed
 
     @property
     def speed_ok(self) -> np.ndarray:
-        """Peak motor speed within no-load speed over the steady window, per motor."""
-        return self.peak_speed <= self.no_load_speed * (1 + 1e-9)
+        """Peak motor speed within no-load speed over the steady window, per motor (the
+        comparison, also where the voltage envelope replaces it for feasibility)."""
+        return self._check("speed").within
 
     @property
     def envelope_ok(self) -> np.ndarray:
@@ -185,7 +310,7 @@ class BatchResult:
         (``Physics(voltage_envelope=True)``)."""
         if self.envelope_margin is None:
             raise ValueError("no voltage envelope: use Physics(voltage_envelope=True)")
-        return self.envelope_margin >= -1e-9 * self.no_load_speed
+        return self._check("envelope").within
 
     @property
     def sustained_temperature(self) -> np.ndarray:
@@ -203,23 +328,18 @@ class BatchResult:
         ``missing="skip"`` (see :attr:`notes`) and as beyond under ``"fail"``."""
         if self.peak_temperature is None or self.max_temperature is None:
             raise ValueError("no thermal model: use Physics(thermal=True)")
-        known = np.isfinite(self.max_temperature)
-        within = self.peak_temperature <= self.max_temperature
-        return np.where(known, within, self.physics.missing == "skip")
+        return self._check("thermal").passed
 
     @property
     def feasible(self) -> np.ndarray:
-        """Every motor within its stall torque and no-load speed (steady window).
+        """Per case: not diverged and every check of its :meth:`feasibility` report passed.
 
-        With ``Physics(voltage_envelope=True)`` the voltage envelope replaces the
+        The checks are every motor's stall torque and no-load speed (steady window);
+        with ``Physics(voltage_envelope=True)`` the voltage envelope replaces the
         no-load-speed check; with ``thermal=True`` the winding temperature must stay
         within its limit too.
         """
-        within = self.torque_ok
-        within = within & (self.envelope_ok if self.physics.voltage_envelope else self.speed_ok)
-        if self.physics.thermal:
-            within = within & self.thermal_ok
-        return self.ok & within.all(axis=1)
+        return batch_feasible(self.checks(), self.ok)
 
     def to_pandas(self) -> pd.DataFrame:
         """One row per case: status, RMS error, energies and peaks per motor."""
@@ -286,7 +406,7 @@ class SimulationResult:
         """Heat, friction and total loss over all motors. [J]"""
         heat = float(self.batch.heat(window)[self.index].sum())
         friction = float(self.batch.friction(window)[self.index].sum())
-        if "coulomb" not in self.batch.integrals_full:
+        if StateName.COULOMB not in self.batch.integrals_full:
             return {"heat_J": heat, "friction_J": friction, "total_J": heat + friction}
         coulomb = float(self.batch.coulomb(window)[self.index].sum())
         return {
@@ -301,9 +421,25 @@ class SimulationResult:
         """What a switched-on physics extension could not check for this case."""
         return self.batch.notes[self.index] if self.batch.notes else ()
 
+    def feasibility(self, mass_budget: float | None = None) -> FeasibilityReport:
+        """Every limit check of this case (:meth:`BatchResult.feasibility`).
+
+        Parameters
+        ----------
+        mass_budget : float, optional
+            Largest actuator mass per joint; None for no mass check. [kg]
+        """
+        return self.batch.feasibility(self.index, mass_budget)
+
+    @property
+    def feasible(self) -> bool:
+        """Not diverged and every check of :meth:`feasibility` passed."""
+        return self.feasibility().feasible
+
     def motors(self) -> list[dict[str, Any]]:
         """Per motor: losses (steady and full), peaks over the steady window, limits."""
         b, i = self.batch, self.index
+        report = self.feasibility()
         out = []
         for m, name in enumerate(b.motor_names):
             out.append(
@@ -317,7 +453,7 @@ class SimulationResult:
                     "stall_torque_Nm": float(b.stall_torque[i, m]),
                     "peak_speed_rad_s": _num(b.peak_speed[i, m]),
                     "no_load_speed_rad_s": float(b.no_load_speed[i, m]),
-                    "feasible": bool(b.ok[i] and b.torque_ok[i, m] and b.speed_ok[i, m]),
+                    "feasible": report.subject_feasible(name),
                 }
             )
             row = out[-1]
@@ -326,18 +462,12 @@ class SimulationResult:
                 row["coulomb_J"] = _num(b.coulomb("steady")[i, m])
             if ph.voltage_envelope and b.envelope_margin is not None:
                 row["envelope_margin_rad_s"] = _num(b.envelope_margin[i, m])
-                row["envelope_ok"] = bool(b.ok[i] and b.envelope_ok[i, m])
+                row["envelope_ok"] = report.check("envelope", name).passed
             if ph.thermal and b.peak_temperature is not None and b.max_temperature is not None:
                 row["peak_winding_temperature_C"] = _num(b.peak_temperature[i, m])
                 row["sustained_winding_temperature_C"] = _num(b.sustained_temperature[i, m])
                 row["max_winding_temperature_C"] = _num(b.max_temperature[i, m])
-                row["thermal_ok"] = bool(b.ok[i] and b.thermal_ok[i, m])
-            if ph.voltage_envelope or ph.thermal:
-                within = b.torque_ok[i, m]
-                within &= b.envelope_ok[i, m] if ph.voltage_envelope else b.speed_ok[i, m]
-                if ph.thermal:
-                    within &= b.thermal_ok[i, m]
-                row["feasible"] = bool(b.ok[i] and within)
+                row["thermal_ok"] = report.check("thermal", name).passed
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -359,7 +489,7 @@ class SimulationResult:
                 "steady_window_s": [o.steady_index * o.output_step, o.duration],
             },
             "motors": self.motors(),
-            "feasible": bool(b.feasible[self.index]),
+            "feasible": self.feasible,
             "integrator": str(b.method[self.index]),
             "substeps_per_sample": int(b.substeps[self.index]),
             **self._physics_dict(),
@@ -402,7 +532,7 @@ class SimulationResult:
                 if key in m:
                     row[f"{m['name']}_{key}"] = m[key]
             row[f"{m['name']}_feasible"] = m["feasible"]
-        row["feasible"] = bool(self.batch.feasible[self.index])
+        row["feasible"] = self.feasible
         if self.batch.physics.active:
             row["checks_skipped"] = "; ".join(self.notes)
         return row

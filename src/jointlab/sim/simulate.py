@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -21,7 +20,7 @@ from jointlab.sim.integrate import (
     substeps,
 )
 from jointlab.sim.parallel import map_chunks
-from jointlab.sim.results import BatchResult
+from jointlab.sim.results import BatchResult, ChunkMetrics
 from jointlab.sim.system import ClosedLoop, check_structure, pack
 
 Method = Literal["auto", "rk4", "etdrk4", "etdab4"]
@@ -172,7 +171,7 @@ def simulate(
     if len(chunks) == 1 and executor is None:
         part = simulate_chunk(chunks[0], options, progress)
     else:
-        part = _Collector.concatenate(
+        part = ChunkMetrics.concatenate(
             map_chunks(simulate_chunk, chunks, options, executor=executor, progress=progress)
         )
     if progress is not None:
@@ -182,8 +181,24 @@ def simulate(
 
 def simulate_chunk(
     cases: Sequence[Case], options: SimOptions, progress: Callable[[float], None] | None = None
-) -> _Collector:
-    """Integrate one chunk; its metrics (a picklable collector) for :func:`simulate`."""
+) -> ChunkMetrics:
+    """Integrate one chunk of cases of one structure; its metrics, for :func:`simulate`.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        The chunk (see :func:`simulate`).
+    options : SimOptions
+        Timing and scenario.
+    progress : callable, optional
+        Called with the fraction of the chunk done, in [0, 1].
+
+    Returns
+    -------
+    ChunkMetrics
+        Picklable; ``ChunkMetrics.concatenate`` joins chunks, ``.result(cases)`` makes
+        the :class:`BatchResult`.
+    """
     cases = list(cases)
     params = pack(cases)
     system = ClosedLoop(params, options.demand, options.locked_link, options.locked_joints)
@@ -222,8 +237,6 @@ def simulate_chunk(
         etd_substeps = int(substeps(np.zeros(1), options.output_step, 1.0, options.max_step)[0])
     nsub = np.where(chosen == "rk4", rk4_substeps, etd_substeps)
     collector = _Collector(system, options, len(cases))
-    collector.substeps = nsub
-    collector.methods = chosen
     groups = [
         (str(method), int(n), np.flatnonzero((nsub == n) & (chosen == method)))
         for method in np.unique(chosen)
@@ -246,7 +259,7 @@ def simulate_chunk(
             options.locked_joints,
         )
         _run(group, x0[index], linear[index], n, method, options, collector, index, report)
-    return collector
+    return collector.metrics(nsub, chosen)
 
 
 def _run(system, x, linear, nsub, method, options, collector, index, report=None):
@@ -285,7 +298,8 @@ def _run(system, x, linear, nsub, method, options, collector, index, report=None
 
 
 class _Collector:
-    """Gathers samples, steady-window peaks and accumulator snapshots from all groups.
+    """Gathers samples, steady-window peaks and accumulator snapshots from all groups
+    (private working state; :meth:`metrics` hands the public :class:`ChunkMetrics` on).
 
     With ``Physics(voltage_envelope=True)`` it also keeps, per motor, the smallest margin
     to the voltage envelope over the steady window's samples; with ``thermal=True`` the
@@ -297,7 +311,7 @@ class _Collector:
 
     def __init__(self, system: ClosedLoop, options: SimOptions, batch: int) -> None:
         self.options = options
-        self.slices = system.slices
+        self.accumulators = system.accumulators
         self.n_dynamic = system.n_dynamic
         n_acc = system.n_state - system.n_dynamic
         self.steady = np.zeros((batch, n_acc))
@@ -308,8 +322,6 @@ class _Collector:
         self.status = np.array(["ok"] * batch, dtype=object)
         self.message = np.array([""] * batch, dtype=object)
         self.series: dict[str, np.ndarray] = {}
-        self.substeps = np.zeros(batch, dtype=np.int64)
-        self.methods = np.full(batch, "rk4")
         # physics extensions (None when off: no per-sample work)
         p = system.params
         self.physics = p.physics
@@ -320,7 +332,7 @@ class _Collector:
 
         self.envelope_margin: np.ndarray | None = None
         self.thermal_rise: np.ndarray | None = None
-        self.peak_rise = np.zeros((batch, 0))
+        self.peak_rise: np.ndarray | None = None
         if p.physics.voltage_envelope or p.physics.thermal:
             self.motor_kt, self.motor_resistance = motors("kt"), motors("resistance")
         if p.physics.voltage_envelope:
@@ -332,18 +344,6 @@ class _Collector:
             self.thermal_rise = np.zeros((batch, system.n_motors))
             self.peak_rise = np.zeros((batch, system.n_motors))
             self.heat_power = np.zeros((batch, system.n_motors))
-
-    @staticmethod
-    def concatenate(parts: Sequence[_Collector]) -> _Collector:
-        """The collectors of consecutive chunks as one."""
-        out = copy.copy(parts[0])
-        for name, value in vars(parts[0]).items():
-            if isinstance(value, np.ndarray):
-                setattr(out, name, np.concatenate([getattr(p, name) for p in parts]))
-        out.series = {
-            key: np.concatenate([p.series[key] for p in parts]) for key in parts[0].series
-        }
-        return out
 
     def diverged(self, index: np.ndarray, t: float) -> None:
         for i in index:
@@ -375,7 +375,8 @@ class _Collector:
                     self.motor_tau[index],
                 )
                 self.thermal_rise[index] = rise
-                self.peak_rise[index] = np.maximum(self.peak_rise[index], rise)
+                if self.peak_rise is not None:  # allocated with thermal_rise
+                    self.peak_rise[index] = np.maximum(self.peak_rise[index], rise)
             self.heat_power[index] = power
         if not (opts.record or i >= opts.steady_index):
             return
@@ -401,5 +402,21 @@ class _Collector:
                     self.series[name] = np.zeros(shape)
                 self.series[name][index, i] = value
 
-    def result(self, cases) -> BatchResult:
-        return BatchResult.collect(self, cases, self.substeps, self.methods)
+    def metrics(self, substeps: np.ndarray, methods: np.ndarray) -> ChunkMetrics:
+        """The chunk's metrics once every group has run: a public, picklable record."""
+        return ChunkMetrics(
+            options=self.options,
+            accumulators={str(name): sl for name, sl in self.accumulators.items()},
+            status=self.status,
+            message=self.message,
+            substeps=np.asarray(substeps),
+            methods=np.asarray(methods),
+            steady=self.steady,
+            final=self.final,
+            final_state=self.final_state,
+            peak_torque=self.peak_torque,
+            peak_speed=self.peak_speed,
+            envelope_margin=self.envelope_margin,
+            peak_rise=self.peak_rise,
+            series=self.series,
+        )

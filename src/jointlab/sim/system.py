@@ -19,16 +19,40 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from enum import StrEnum
 from typing import Literal, TypeVar
 
 import numpy as np
 
-from jointlab.components.actuators import Drive
+from jointlab.components.actuators import AbstractActuator, Drive
 from jointlab.models.case import Case, Demand, ReferenceArrays, RobotArrays
 from jointlab.models.noise import NoiseArrays
 from jointlab.models.physics import Physics, coulomb_friction_torque, drive_coulomb
 
 _T = TypeVar("_T")
+
+
+class StateName(StrEnum):
+    """Names of the slices of the closed loop's state (:attr:`ClosedLoop.slices`), in
+    state order: the dynamic states, then the accumulators (time integrals), then the
+    extensions' accumulators.  Each member equals its string ("heat" == StateName.HEAT),
+    so ``slices["heat"]`` works too; code in jointlab spells them through this enum."""
+
+    Q = "q"  # link angles [rad]
+    V = "v"  # link speeds [rad/s]
+    THETA = "theta"  # SEA motor angles [rad]
+    OMEGA = "omega"  # SEA motor speeds [rad/s]
+    SPLIT = "split"  # low-pass split state, the SEA's share of the demand [N·m]
+    GENERATOR = "generator"  # reference generator states
+    POS_ERR2 = "pos_err2"  # ∫(q* − q)² dt per joint [rad²·s]
+    TORQUE_ERR2 = "torque_err2"  # ∫(τ* − τ)² dt per joint [N²·m²·s]
+    SEA_ERR2 = "sea_err2"  # ∫(τ*_s − τ_e)² dt per joint [N²·m²·s]
+    JOINT_FRICTION = "joint_friction"  # ∫B_j q̇² dt per joint [J]
+    HEAT = "heat"  # ∫(τ_m/K_t)² R dt per motor [J]
+    FRICTION = "friction"  # ∫(B_m + B_g) ω_m² dt per motor [J]
+    WORK = "work"  # ∫τ_m ω_m dt per motor [J]
+    COULOMB = "coulomb"  # ∫τ_c ω_m tanh(ω_m/ω_s) dt per motor (Physics.coulomb) [J]
+    LOAD_WORK = "load_work"  # ∫τ_load q̇ dt per joint (Disturbances.load) [J]
 
 
 def _col(values) -> np.ndarray:
@@ -124,23 +148,42 @@ class Params:
         return replace(self, rigid=free(self.rigid), elastic=free(self.elastic))
 
 
+_STRUCTURES = {("dd",): "dd", ("qdd",): "qdd", ("sea",): "sea", ("qdd", "sea"): "redundant"}
+
+
+def drive_structure(actuator: AbstractActuator) -> str:
+    """The actuator kind its drives make: "dd" (a rigid drive without gearhead), "qdd"
+    (a geared rigid drive), "sea" (an elastic drive), "redundant" (both).
+
+    Read from the parts the core packs (``rigid``, ``elastic``), not from a label.
+    """
+    names = tuple(name for name, _ in actuator.drives)
+    if names not in _STRUCTURES or (actuator.elastic is None) != (actuator.spring is None):
+        raise ValueError(
+            f"{type(actuator).__name__} has drives {names} and spring {actuator.spring!r}; "
+            "the core needs a rigid drive, an elastic drive with its spring, or both"
+        )
+    return _STRUCTURES[names]
+
+
 def check_structure(cases: Sequence[Case]) -> None:
     """Raise ValueError, naming the case, unless all cases share one structure: robot
-    type, actuator kinds, torque-loop derivative form, reference type, physics and
-    which disturbance signals are present (their seeds and sizes may differ)."""
+    type, actuator structure (the drives of each joint, :func:`drive_structure`),
+    torque-loop derivative form, reference type, physics and which disturbance signals
+    are present (their seeds and sizes may differ)."""
     if not cases:
         raise ValueError("cases is empty")
     first = cases[0]
-    kinds = tuple(j.actuator.kind for j in first.joints)
+    kinds = _joint_structures(first, 0)
     derivative = {j.controller.torque.derivative for j in first.joints if j.controller.torque}
     for i, case in enumerate(cases):
         if type(case.robot) is not type(first.robot):
             raise ValueError(
                 f"cases[{i}].robot is a {type(case.robot).__name__}, not like cases[0]"
             )
-        if tuple(j.actuator.kind for j in case.joints) != kinds:
+        if (found := _joint_structures(case, i)) != kinds:
             raise ValueError(
-                f"cases[{i}] has actuator kinds {kinds!r} unlike cases[0]; "
+                f"cases[{i}] has actuator kinds {found!r} unlike cases[0] {kinds!r}; "
                 "simulate one actuator kind per call"
             )
         d = {j.controller.torque.derivative for j in case.joints if j.controller.torque}
@@ -155,6 +198,19 @@ def check_structure(cases: Sequence[Case]) -> None:
                 f"cases[{i}] has disturbance signals {_signals(case)} unlike cases[0] "
                 f"{_signals(first)}; simulate them in separate calls"
             )
+
+
+def _joint_structures(case: Case, i: int) -> tuple[str, ...]:
+    """Each joint's :func:`drive_structure`; the core packs the drives of joint 0's
+    structure for every joint, so a case whose joints differ in it is refused."""
+    kinds = tuple(drive_structure(j.actuator) for j in case.joints)
+    present = {(j.actuator.rigid is not None, j.actuator.elastic is not None) for j in case.joints}
+    if len(present) > 1:
+        raise ValueError(
+            f"cases[{i}] mixes joints with and without a rigid or elastic drive {kinds!r}; "
+            "every joint of a case needs the same drives"
+        )
+    return kinds
 
 
 def _signals(case: Case) -> tuple[bool, bool]:
@@ -263,35 +319,37 @@ class ClosedLoop:
         self.locked_joints = locked_joints
         nj = params.n_joints
         n_motors = nj * ((params.rigid is not None) + (params.elastic is not None))
-        sizes = [
-            ("q", nj),
-            ("v", nj),
-            ("theta", nj if params.elastic is not None else 0),
-            ("omega", nj if params.elastic is not None else 0),
-            ("split", nj if params.cutoff is not None else 0),
-            ("generator", params.reference.n_states),
+        elastic = nj if params.elastic is not None else 0
+        sizes = {
+            StateName.Q: nj,
+            StateName.V: nj,
+            StateName.THETA: elastic,
+            StateName.OMEGA: elastic,
+            StateName.SPLIT: nj if params.cutoff is not None else 0,
+            StateName.GENERATOR: params.reference.n_states,
             # accumulators: integrals over time
-            ("pos_err2", nj),
-            ("torque_err2", nj),
-            ("sea_err2", nj if params.elastic is not None else 0),
-            ("joint_friction", nj),
-            ("heat", n_motors),
-            ("friction", n_motors),
-            ("work", n_motors),
+            StateName.POS_ERR2: nj,
+            StateName.TORQUE_ERR2: nj,
+            StateName.SEA_ERR2: elastic,
+            StateName.JOINT_FRICTION: nj,
+            StateName.HEAT: n_motors,
+            StateName.FRICTION: n_motors,
+            StateName.WORK: n_motors,
             # extensions (jointlab.Physics, Disturbances): empty when off
-            ("coulomb", n_motors if params.physics.coulomb else 0),
-            ("load_work", nj if params.load is not None else 0),
-        ]
-        self.slices: dict[str, slice] = {}
+            StateName.COULOMB: n_motors if params.physics.coulomb else 0,
+            StateName.LOAD_WORK: nj if params.load is not None else 0,
+        }
+        assert list(sizes) == list(StateName)  # one layout, in the enum's order
+        self.slices: dict[StateName, slice] = {}
         start = 0
-        for name, size in sizes:
+        for name, size in sizes.items():
             self.slices[name] = slice(start, start + size)
             start += size
         self.n_state = start
-        self.n_dynamic = self.slices["generator"].stop
+        self.n_dynamic = self.slices[StateName.GENERATOR].stop
         # the closed loop's own states (link, motors, filter), without the reference
         # generator, whose ±iω would otherwise show among the loop's poles
-        self.loop_states = np.arange(self.slices["generator"].start)
+        self.loop_states = np.arange(self.slices[StateName.GENERATOR].start)
         self.n_motors = n_motors
         # constants of the batch, assembled once: motor arrays in motor order, and the
         # rigid drives' reflected inertia as a diagonal matrix on the link coordinates
@@ -308,6 +366,17 @@ class ClosedLoop:
             r = params.rigid
             self._reflected = (r.ratio**2 * r.inertia)[:, :, None] * np.eye(nj)
 
+    @property
+    def accumulators(self) -> dict[StateName, slice]:
+        """The non-empty accumulator slices, as columns of the accumulator block
+        ``x[:, n_dynamic:]`` (not of the whole state)."""
+        n = self.n_dynamic
+        return {
+            name: slice(sl.start - n, sl.stop - n)
+            for name, sl in self.slices.items()
+            if sl.start >= n and sl.stop > sl.start
+        }
+
     def initial_state(self, angle: float | Literal["reference"] = 0.0) -> np.ndarray:
         """At rest at q = angle (or at the reference's start), springs relaxed (θ = n q),
         filters and integrals empty."""
@@ -320,10 +389,10 @@ class ClosedLoop:
             start = p.reference.signal(0.0, z0)
         else:
             start = angle
-        x[:, self.slices["q"]] = start
+        x[:, self.slices[StateName.Q]] = start
         if p.elastic is not None:
-            x[:, self.slices["theta"]] = p.elastic.ratio * x[:, self.slices["q"]]
-        x[:, self.slices["generator"]] = z0
+            x[:, self.slices[StateName.THETA]] = p.elastic.ratio * x[:, self.slices[StateName.Q]]
+        x[:, self.slices[StateName.GENERATOR]] = z0
         return x
 
     def evaluate(self, t: float, x: np.ndarray, signals: bool = False, dynamics_only=False):
@@ -333,10 +402,10 @@ class ClosedLoop:
         """
         p = self.params
         s = self.slices
-        q, v = x[:, s["q"]], x[:, s["v"]]
+        q, v = x[:, s[StateName.Q]], x[:, s[StateName.V]]
         zeros = np.zeros_like(q)
 
-        generator = x[:, s["generator"]]
+        generator = x[:, s[StateName.GENERATOR]]
         ref = p.reference.signal(t, generator)
         if self.demand == "position":
             demand = p.kp * (ref - q) - p.kd * v
@@ -348,7 +417,7 @@ class ClosedLoop:
         rigid, elastic = p.rigid, p.elastic
         d_low = None
         if p.cutoff is not None:  # redundant: SEA gets the low-pass part (Fig. 5.3)
-            low = x[:, s["split"]]
+            low = x[:, s[StateName.SPLIT]]
             d_low = p.cutoff * (demand - low)
             sea_demand, rigid_demand = low, demand - low
         else:
@@ -368,7 +437,7 @@ class ClosedLoop:
                 )
                 force = force - rigid.ratio * rigid_coulomb
         if elastic is not None:
-            theta, omega = x[:, s["theta"]], x[:, s["omega"]]
+            theta, omega = x[:, s[StateName.THETA]], x[:, s[StateName.OMEGA]]
             n, k = elastic.ratio, p.stiffness
             spring_torque = k * (theta / n - q)
             spring_rate = k * (omega / n - v)
@@ -505,14 +574,14 @@ class ClosedLoop:
         """Kinetic plus potential (gravity and spring) energy of each candidate. [J]"""
         p = self.params
         s = self.slices
-        q, v = x[:, s["q"]], x[:, s["v"]]
+        q, v = x[:, s[StateName.Q]], x[:, s[StateName.V]]
         mass = p.robot.mass_matrix(q)
         kinetic = 0.5 * np.einsum("bj,bjk,bk->b", v, mass, v)
         potential = p.robot.potential_energy(q)
         if p.rigid is not None:
             kinetic = kinetic + 0.5 * (p.rigid.ratio**2 * p.rigid.inertia * v**2).sum(axis=1)
         if p.elastic is not None:
-            theta, omega = x[:, s["theta"]], x[:, s["omega"]]
+            theta, omega = x[:, s[StateName.THETA]], x[:, s[StateName.OMEGA]]
             kinetic = kinetic + 0.5 * (p.elastic.inertia * omega**2).sum(axis=1)
             defl = theta / p.elastic.ratio - q
             potential = potential + 0.5 * (p.stiffness * defl**2).sum(axis=1)

@@ -1,0 +1,477 @@
+"""Feasibility: one definition of every limit check, read by every caller.
+
+A design is feasible when its simulation did not diverge and every check that counts
+passes.  The checks of today, per motor over the steady window (SPEC-NOTES):
+
+* ``torque``: peak |τ_m| within the stall torque (Sec. 4.1.1);
+* ``speed``: peak |ω_m| within the no-load speed (Sec. 4.1.1), replaced by
+* ``envelope``: every sample inside the voltage-limited speed–torque envelope, with
+  ``Physics(voltage_envelope=True)`` (:func:`jointlab.models.physics.envelope_margin`);
+* ``thermal``: peak winding temperature within the catalogue's limit, with
+  ``Physics(thermal=True)``;
+
+and, per joint, ``mass``: the actuator's mass within a mass budget, where one is given.
+
+Each check is computed once for a whole batch (:class:`CheckArrays`, vectorised) and read
+per case as a :class:`FeasibilityReport` of :class:`Check` records: name, subject (a motor
+or an actuator), whether it ran, whether it passed, its signed margin (positive = within
+the limit) with its unit, and a message (the violation, or why it was skipped).  Every
+limit is compared with the same relative slack, :data:`FEASIBILITY_TOLERANCE`.
+
+Adding a check is one function ``(batch, limits) -> CheckArrays`` appended to
+:data:`CHECKS`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from jointlab.sim.results import BatchResult
+
+FEASIBILITY_TOLERANCE = 1e-9
+"""Relative slack of every limit check: a value passes if it is within
+limit + FEASIBILITY_TOLERANCE × scale, the scale being the limit itself (stall torque,
+no-load speed, mass budget), the no-load speed for the envelope's speed margin and the
+allowed rise above ambient for the winding temperature.  It absorbs rounding only."""
+
+
+def within(value, limit, scale=None) -> np.ndarray:
+    """True where `value` ≤ `limit` + :data:`FEASIBILITY_TOLERANCE` × |`scale`|.
+
+    Parameters
+    ----------
+    value, limit : float or ndarray
+        The quantity and its limit, in one unit.
+    scale : float or ndarray, optional
+        Size the tolerance is relative to; the limit by default.
+
+    NaN compares as outside (a diverged candidate has no peaks).
+    """
+    value = np.asarray(value, dtype=float)
+    limit = np.asarray(limit, dtype=float)
+    scale = limit if scale is None else np.asarray(scale, dtype=float)
+    return np.asarray(value <= limit + FEASIBILITY_TOLERANCE * np.abs(scale))
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Limits a caller adds to those of the catalogue (e.g. a selection's mass budget).
+
+    Parameters
+    ----------
+    mass_budget : float or None
+        Largest actuator mass per joint; None for no mass check. [kg]
+    """
+
+    mass_budget: float | None = None
+
+
+@dataclass(frozen=True)
+class Check:
+    """One limit check of one motor or actuator of one case.
+
+    Attributes
+    ----------
+    name : str
+        Which check: "torque", "speed", "envelope", "thermal" or "mass".
+    subject : str
+        The motor ("dd", "qdd", "sea"; "qdd2" on a multi-joint robot) or the actuator
+        ("actuator"; "actuator2" ...) it is about.
+    ran : bool
+        False where it was skipped: the physics option is off, the catalogue lacks the
+        data, no budget was given, another check replaces it, or the run diverged.
+    passed : bool
+        Whether it counts as within.  A skipped check passes, except for missing thermal
+        data under ``Physics(missing="fail")`` and a diverged run.
+    margin : float or None
+        Limit minus value, positive = within [`unit`]; None where not measured.
+    unit : str
+        Unit of `margin`, `value` and `limit`.
+    value, limit : float or None
+        The measured quantity and its limit [`unit`]; None where not measured.
+    message : str
+        The violation when it failed, the reason when it was skipped, else a one-line
+        statement of the comparison.
+    """
+
+    name: str
+    subject: str
+    ran: bool
+    passed: bool
+    margin: float | None
+    unit: str
+    value: float | None
+    limit: float | None
+    message: str
+
+    @property
+    def skipped_reason(self) -> str:
+        """Why the check did not run ("" when it ran)."""
+        return "" if self.ran else self.message
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of one check."""
+        return {
+            "name": self.name,
+            "subject": self.subject,
+            "ran": self.ran,
+            "passed": self.passed,
+            "margin": self.margin,
+            "unit": self.unit,
+            "value": self.value,
+            "limit": self.limit,
+            "message": self.message,
+        }
+
+
+Formatter = Callable[[str, float, float, float], str]
+"""(subject, value, limit, margin) -> the violation message of a failed check."""
+
+
+@dataclass(frozen=True, eq=False)
+class CheckArrays:
+    """One check over a batch: arrays of shape (batch, n_subjects).
+
+    Attributes
+    ----------
+    name, unit : str
+        As in :class:`Check`.
+    subjects : tuple of str
+        The motors or actuators, one per column.
+    value, limit, margin : ndarray
+        Measured quantity, its limit, and limit − value [`unit`]; NaN where unmeasured.
+    within : ndarray of bool
+        The comparison itself (:func:`within`), whether or not the check counts.
+    ran : ndarray of bool
+        Where the check counts.
+    passed : ndarray of bool
+        ``within`` where it ran, else what a skip means (see :class:`Check`).
+    reason : ndarray of str
+        Why it did not run, where it did not.
+    violation : Formatter
+        Message of a failed cell.
+    """
+
+    name: str
+    unit: str
+    subjects: tuple[str, ...]
+    value: np.ndarray
+    limit: np.ndarray
+    margin: np.ndarray
+    within: np.ndarray
+    ran: np.ndarray
+    passed: np.ndarray
+    reason: np.ndarray
+    violation: Formatter
+
+    def record(self, index: int, column: int) -> Check:
+        """The :class:`Check` of case `index`, subject `column`."""
+        subject = self.subjects[column]
+        value, limit = _num(self.value[index, column]), _num(self.limit[index, column])
+        margin = _num(self.margin[index, column])
+        ran, passed = bool(self.ran[index, column]), bool(self.passed[index, column])
+        if not ran:
+            message = str(self.reason[index, column])
+        elif not passed:
+            message = self.violation(subject, value or 0.0, limit or 0.0, margin or 0.0)
+        else:
+            message = f"{subject} {self.name}: {value:.6g} within {limit:.6g} {self.unit}"
+        return Check(self.name, subject, ran, passed, margin, self.unit, value, limit, message)
+
+
+def _num(value: float) -> float | None:
+    value = float(value)
+    return value if np.isfinite(value) else None
+
+
+def _arrays(
+    batch: BatchResult,
+    name: str,
+    unit: str,
+    subjects: Sequence[str],
+    value,
+    limit,
+    *,
+    margin=None,
+    passes=None,
+    ran=True,
+    skip_passes=True,
+    reason="",
+    violation: Formatter,
+) -> CheckArrays:
+    """Assemble a check: `passes` (default :func:`within` of value and limit) counts
+    where `ran`; a diverged case runs nothing and passes nothing."""
+    shape = (len(batch), len(subjects))
+    value = np.broadcast_to(np.asarray(value, dtype=float), shape)
+    limit = np.broadcast_to(np.asarray(limit, dtype=float), shape)
+    margin = limit - value if margin is None else np.broadcast_to(margin, shape)
+    inside = within(value, limit) if passes is None else np.broadcast_to(passes, shape)
+    ok = batch.ok[:, None]
+    ran_arr = np.broadcast_to(np.asarray(ran, dtype=bool), shape) & ok
+    skip = np.broadcast_to(np.asarray(skip_passes, dtype=bool), shape)
+    passed = np.where(ran_arr, inside, skip & ok)
+    reasons = np.broadcast_to(np.asarray(reason, dtype=object), shape)
+    diverged = "not run: the simulation diverged"
+    reasons = np.where(ok, reasons, diverged)
+    return CheckArrays(
+        name=name,
+        unit=unit,
+        subjects=tuple(subjects),
+        value=value,
+        limit=limit,
+        margin=margin,
+        within=np.asarray(inside, dtype=bool),
+        ran=ran_arr,
+        passed=np.asarray(passed, dtype=bool),
+        reason=reasons,
+        violation=violation,
+    )
+
+
+def torque_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Peak motor torque over the steady window within the stall torque. [N·m]"""
+    return _arrays(
+        batch,
+        "torque",
+        "N·m",
+        batch.motor_names,
+        batch.peak_torque,
+        batch.stall_torque,
+        violation=_torque_violation,
+    )
+
+
+def speed_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Peak motor speed over the steady window within the no-load speed; replaced by
+    the voltage envelope under ``Physics(voltage_envelope=True)``. [rad/s]"""
+    replaced = batch.physics.voltage_envelope
+    return _arrays(
+        batch,
+        "speed",
+        "rad/s",
+        batch.motor_names,
+        batch.peak_speed,
+        batch.no_load_speed,
+        ran=not replaced,
+        reason="replaced by the voltage envelope (Physics.voltage_envelope)" if replaced else "",
+        violation=_speed_violation,
+    )
+
+
+def envelope_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Every steady-window sample inside the voltage-limited speed–torque envelope
+    (``Physics(voltage_envelope=True)``): the smallest speed margin ≥ 0. [rad/s]"""
+    names = batch.motor_names
+    if batch.envelope_margin is None:
+        nan = np.full((len(batch), len(names)), np.nan)
+        return _arrays(
+            batch,
+            "envelope",
+            "rad/s",
+            names,
+            nan,
+            nan,
+            ran=False,
+            reason="Physics.voltage_envelope is off",
+            violation=_no_violation,
+        )
+    margin = batch.envelope_margin
+    return _arrays(
+        batch,
+        "envelope",
+        "rad/s",
+        names,
+        -margin,  # value: speed beyond the envelope, limit 0
+        np.zeros_like(margin),
+        margin=margin,
+        passes=within(-margin, 0.0, batch.no_load_speed),
+        violation=_envelope_violation,
+    )
+
+
+def thermal_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Peak winding temperature within the catalogue's maximum
+    (``Physics(thermal=True)``); a motor without thermal data is skipped under
+    ``Physics(missing="skip")`` and fails under ``"fail"``. [°C]"""
+    names = batch.motor_names
+    ph = batch.physics
+    rth = batch.thermal_resistance
+    if batch.peak_temperature is None or batch.max_temperature is None or rth is None:
+        nan = np.full((len(batch), len(names)), np.nan)
+        return _arrays(
+            batch,
+            "thermal",
+            "°C",
+            names,
+            nan,
+            nan,
+            ran=False,
+            reason="Physics.thermal is off",
+            violation=_no_violation,
+        )
+    peak, top = batch.peak_temperature, batch.max_temperature
+    known = np.isfinite(top) & np.isfinite(rth)
+    known = known & (np.isfinite(peak) | ~batch.ok[:, None])
+    verdict = "design failed" if ph.missing == "fail" else "check skipped"
+    reason = (
+        f"thermal {verdict}: the catalogue gives no thermal_resistance_K_W, "
+        "thermal_time_constant_s and max_winding_temperature_C"
+    )
+    return _arrays(
+        batch,
+        "thermal",
+        "°C",
+        names,
+        peak,
+        top,
+        passes=within(peak, top, top - ph.ambient_temperature),
+        ran=known,
+        skip_passes=ph.missing == "skip",
+        reason=np.where(known, "", reason),
+        violation=_thermal_violation,
+    )
+
+
+def mass_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Each joint's actuator mass within ``limits.mass_budget``, where given. [kg]"""
+    nj = len(batch.cases[0].joints)
+    subjects = ("actuator",) if nj == 1 else tuple(f"actuator{j + 1}" for j in range(nj))
+    mass = np.array([[j.actuator.mass for j in case.joints] for case in batch.cases], float)
+    budget = limits.mass_budget
+    return _arrays(
+        batch,
+        "mass",
+        "kg",
+        subjects,
+        mass,
+        np.nan if budget is None else budget,
+        ran=budget is not None,
+        reason="no mass budget given" if budget is None else "",
+        violation=_mass_violation,
+    )
+
+
+# violation messages (module functions, so that check arrays pickle)
+def _torque_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject} torque: peak {value:.3f} N·m > stall {limit:.3f} N·m"
+
+
+def _speed_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject} speed: peak {value:.1f} rad/s > no-load {limit:.1f} rad/s"
+
+
+def _envelope_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject} envelope: {-margin:.1f} rad/s beyond the voltage-limited speed"
+
+
+def _thermal_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject} thermal: peak winding {value:.1f} °C > limit {limit:.1f} °C"
+
+
+def _mass_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    prefix = "mass" if subject == "actuator" else f"{subject} mass"
+    return f"{prefix}: {value:.4f} kg > limit {limit:.4f} kg"
+
+
+def _no_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject}: not checked"
+
+
+CHECKS: tuple[Callable[[BatchResult, Limits], CheckArrays], ...] = (
+    torque_check,
+    speed_check,
+    envelope_check,
+    thermal_check,
+    mass_check,
+)
+"""Every check, in report order.  A new check is a function ``(batch, limits) ->
+CheckArrays`` added here; the report, ``feasible`` and the selections pick it up."""
+
+
+def batch_checks(batch: BatchResult, limits: Limits | None = None) -> tuple[CheckArrays, ...]:
+    """Every check of :data:`CHECKS` over a batch."""
+    limits = limits or Limits()
+    return tuple(check(batch, limits) for check in CHECKS)
+
+
+def batch_feasible(checks: Sequence[CheckArrays], ok: np.ndarray) -> np.ndarray:
+    """Per case: not diverged and every check passed. Shape (batch,)."""
+    out = np.asarray(ok, dtype=bool).copy()
+    for c in checks:
+        out &= c.passed.all(axis=1)
+    return out
+
+
+@dataclass(frozen=True)
+class FeasibilityReport:
+    """Every limit check of one simulated case (:meth:`BatchResult.feasibility`).
+
+    Attributes
+    ----------
+    status : str
+        "ok" or "diverged".
+    status_message : str
+        Why the run diverged ("" when it did not).
+    checks : tuple of Check
+        In :data:`CHECKS` order; per check, its subjects in motor (or joint) order.
+    """
+
+    status: str
+    status_message: str
+    checks: tuple[Check, ...]
+
+    @classmethod
+    def from_arrays(
+        cls, checks: Sequence[CheckArrays], index: int, status: str, message: str
+    ) -> FeasibilityReport:
+        """The report of case `index` from the batch's check arrays."""
+        records = tuple(c.record(index, m) for c in checks for m in range(len(c.subjects)))
+        return cls(status, message if status != "ok" else "", records)
+
+    @property
+    def feasible(self) -> bool:
+        """Not diverged, and every check passed."""
+        return self.status == "ok" and all(c.passed for c in self.checks)
+
+    @property
+    def violations(self) -> list[str]:
+        """One message per failed check; only the divergence where the run diverged."""
+        if self.status != "ok":
+            return [f"diverged: {self.status_message}"]
+        return [c.message for c in self.checks if not c.passed]
+
+    @property
+    def failed(self) -> tuple[Check, ...]:
+        """The checks that did not pass."""
+        return tuple(c for c in self.checks if not c.passed)
+
+    @property
+    def skipped(self) -> tuple[Check, ...]:
+        """The checks that did not run, each with its reason in ``message``."""
+        return tuple(c for c in self.checks if not c.ran)
+
+    def check(self, name: str, subject: str) -> Check:
+        """The check `name` of `subject`, or a KeyError listing those there are."""
+        for c in self.checks:
+            if c.name == name and c.subject == subject:
+                return c
+        have = sorted({(c.name, c.subject) for c in self.checks})
+        raise KeyError(f"no check {name!r} of {subject!r}; the report has {have}")
+
+    def subject_feasible(self, subject: str) -> bool:
+        """Not diverged, and every check of this motor (or actuator) passed."""
+        return self.status == "ok" and all(c.passed for c in self.checks if c.subject == subject)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of the report."""
+        return {
+            "feasible": self.feasible,
+            "status": self.status,
+            "violations": self.violations,
+            "checks": [c.to_dict() for c in self.checks],
+        }
