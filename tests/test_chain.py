@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 import jointlab as jl
 from jointlab.models.chain import PlanarChain
 from jointlab.thesis.leg import thesis_leg
+from jointlab.thesis.numbers import LEG_ALPHAS_SEC_3_3_1_6_1, TABLE_6_1
 
 RNG = np.random.default_rng(7)
 
@@ -162,7 +163,7 @@ def test_leg_through_the_one_core_balances_energy(kind):
     stored-energy change plus friction, to RK4 accuracy."""
     from jointlab.models.squat import SquatProfile
 
-    gains = ((1085.40, 61.59), (499.13, 24.11), (44.67, 3.13))  # Table 6.1, DD, as inputs
+    gains = TABLE_6_1["dd"]  # the DD's gains, as inputs
     joints = []
     for (kp, kd), cutoff in zip(gains, (1.0, 1.0, 3.0), strict=True):
         if kind == "dd":
@@ -200,8 +201,8 @@ def test_leg_through_the_one_core_balances_energy(kind):
 @pytest.mark.parametrize(
     ("kind", "alphas", "table"),
     [
-        ("dd", (7.1, 7.6, 5.6), ((1085.40, 61.59), (499.13, 24.11), (44.67, 3.13))),
-        ("redundant", (7.1, 7.1, 7.1), ((1040.00, 60.28), (419.37, 22.115), (72.71, 3.96))),
+        ("dd", LEG_ALPHAS_SEC_3_3_1_6_1["dd"], TABLE_6_1["dd"]),
+        ("redundant", LEG_ALPHAS_SEC_3_3_1_6_1["redundant"], TABLE_6_1["redundant"]),
     ],
 )
 def test_leg_gains_reproduce_table_6_1(kind, alphas, table):
@@ -275,7 +276,7 @@ def test_simulate_leg_command_json(capsys, tmp_path):
     e = data["energy"]
     assert e["total_J"] == pytest.approx(e["heat_J"] + e["friction_J"])
     assert e["heat_J"] == pytest.approx(sum(j["heat_J"] for j in data["joints"]))
-    assert data["gains"][0]["kp"] == pytest.approx(1085.40, rel=2e-3)  # Table 6.1
+    assert data["gains"][0]["kp"] == pytest.approx(TABLE_6_1["dd"][0][0], rel=2e-3)
     assert path.exists() and figure.read_bytes()[:4] == b"\x89PNG"
     assert main(["simulate", "leg", "--actuator", "redundant", "--cutoffs", "1,2"]) == 2
 

@@ -6,19 +6,20 @@ from scipy import signal
 
 import jointlab as jl
 from jointlab.sim.integrate import jacobian
+from jointlab.thesis.numbers import SEC_3_1, SEC_4_2_4
 
 
 def test_position_gains_reproduce_section_3_1(catalog):
     pd = jl.thesis_position_pd(catalog=catalog)
-    assert pd.kp == pytest.approx(428.81, abs=0.005)
-    assert pd.kd == pytest.approx(7.25, abs=0.005)
+    assert pd.kp == pytest.approx(SEC_3_1["position_kp"], abs=0.005)
+    assert pd.kd == pytest.approx(SEC_3_1["position_kd"], abs=0.005)
 
 
 def test_torque_gains_reproduce_section_4_2_4(catalog):
     sea = jl.thesis_actuator("sea", catalog)
-    loop = jl.TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, 5.1)
-    assert loop.kp == pytest.approx(0.96, abs=0.005)
-    assert loop.kd == pytest.approx(1.3e-3, abs=0.05e-3)
+    loop = jl.TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, SEC_4_2_4["alpha"])
+    assert loop.kp == pytest.approx(SEC_4_2_4["torque_kp"], abs=0.005)
+    assert loop.kd == pytest.approx(SEC_4_2_4["torque_kd"], abs=0.05e-3)
 
 
 def _char_poly(jac):

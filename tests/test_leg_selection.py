@@ -7,6 +7,7 @@ cutoffs per joint) is shared by the tests that need a simulated leg.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -15,8 +16,9 @@ import pytest
 
 import jointlab as jl
 from jointlab import cli
+from jointlab.constants import JOINT_NAMES
 from jointlab.design.leg_screen import _lowpass
-from jointlab.thesis.leg import JOINT_NAMES
+from jointlab.thesis.numbers import THESIS_TABLE_6_2
 
 SHORT = jl.SquatProfile(cycle=2.0, moves=(0.6,))
 _THESIS = jl.thesis_joint_design(1.0)
@@ -229,3 +231,20 @@ def test_nothing_feasible_is_reported_not_raised():
     assert data["outcome"] == "none_feasible"
     assert [j["chosen"] for j in data["joints"]] == [None, None, None]
     json.dumps(data)  # serialisable
+
+
+def test_table_6_2_enters_only_as_the_reference_the_caller_passes(selection):
+    """The library holds no thesis number: Table 6.2 is shown for the 13.5-s squat only,
+    and only when the report or the CLI passes it in."""
+    t62 = THESIS_TABLE_6_2["redundant"]
+    assert "table_6_2" not in set(selection.to_pandas(t62)["design"])  # a short squat
+    assert selection.to_dict(t62)["thesis_total_J"] is None
+    full = dataclasses.replace(selection, profile=jl.SquatProfile())
+    assert "table_6_2" not in set(full.to_pandas()["design"])
+    assert full.to_dict()["thesis_total_J"] is None
+    rows = full.to_pandas(t62).set_index(["design", "joint"]).loc["table_6_2"]
+    assert rows.loc["knee", "heat_J"] == t62["heat_J"][1]
+    assert rows.loc["total", "loss_J"] == pytest.approx(t62["total_J"], abs=0.02)
+    data = full.to_dict(t62)
+    assert data["thesis_total_J"] == t62["total_J"]
+    assert data["joints"][2]["table_6_2"] == {"heat_J": 29.96, "friction_J": 2.62}

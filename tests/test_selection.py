@@ -4,6 +4,7 @@ import pytest
 import jointlab as jl
 from jointlab import select_qdd, select_sea
 from jointlab.design.selection import normalise, validate_weights, weighted_total
+from jointlab.thesis.numbers import TABLE_4_5, TABLE_4_7
 
 
 def test_normalise_and_weight_hand_computed():
@@ -95,15 +96,17 @@ def test_sea_selection_against_the_thesis(sea_selection):
     thesis's pair ranks second, within 1.5 % of the best total (see docs/thesis.md)."""
     r = sea_selection
     t = r.table
-    assert r.chosen["gear_ratio"] == 26
-    thesis = t[(t["gear_ratio"] == 26) & (t["stiffness_Nm_rad"] == 910)].iloc[0]
+    ratio, stiffness = TABLE_4_5["gear_ratio"], TABLE_4_5["stiffness_Nm_rad"]
+    assert r.chosen["gear_ratio"] == ratio
+    thesis = t[(t["gear_ratio"] == ratio) & (t["stiffness_Nm_rad"] == stiffness)].iloc[0]
     assert thesis["total"] <= 1.015 * r.chosen["total"]
-    ratio26 = t[t["gear_ratio"] == 26].sort_values("stiffness_Nm_rad")
+    ratio26 = t[t["gear_ratio"] == ratio].sort_values("stiffness_Nm_rad")
     assert (np.diff(ratio26["E1"].to_numpy(dtype=float)) < 0).all()
     # Table 4.7, motor 6 (the Table 4.3 motor) at n = 26, k = 910
-    assert thesis["E1"] == pytest.approx(0.39121, rel=0.01)
-    assert thesis["E4"] == pytest.approx(257.192, rel=0.02)
-    assert thesis["E3"] == pytest.approx(154.126, rel=0.05)
+    e1, _, e3, e4 = TABLE_4_7[6]
+    assert thesis["E1"] == pytest.approx(e1, rel=0.01)
+    assert thesis["E4"] == pytest.approx(e4, rel=0.02)
+    assert thesis["E3"] == pytest.approx(e3, rel=0.05)
 
 
 def test_sea_batched_costs_equal_one_at_a_time(sea_selection):

@@ -3,6 +3,7 @@ import pytest
 
 import jointlab as jl
 from jointlab import propose_alpha, sweep_position_alpha, sweep_torque_alpha
+from jointlab.thesis.numbers import SEC_3_1
 
 
 def test_propose_alpha_rules_on_a_constructed_sweep():
@@ -20,12 +21,12 @@ def test_propose_alpha_rules_on_a_constructed_sweep():
 
 
 def test_position_sweep_reproduces_section_3_1():
-    sweep = sweep_position_alpha([5.1, 10.1, 17.1, 30.1])
-    row = sweep[sweep["alpha"] == 17.1].iloc[0]
-    assert row["kp"] == pytest.approx(428.81, abs=0.005) and row["kd"] == pytest.approx(
-        7.25, abs=0.005
-    )
-    assert row["phase_lag_s"] < 0.020 and row["rms_error_rad"] == pytest.approx(0.23, abs=0.01)
+    sweep = sweep_position_alpha([5.1, 10.1, SEC_3_1["alpha"], 30.1])
+    row = sweep[sweep["alpha"] == SEC_3_1["alpha"]].iloc[0]
+    assert row["kp"] == pytest.approx(SEC_3_1["position_kp"], abs=0.005)
+    assert row["kd"] == pytest.approx(SEC_3_1["position_kd"], abs=0.005)
+    assert row["phase_lag_s"] < SEC_3_1["phase_lag_bound_s"]
+    assert row["rms_error_rad"] == pytest.approx(0.23, abs=0.01)
     assert (np.diff(sweep["rms_error_rad"]) < 0).all() and (
         np.diff(sweep["phase_lag_s"]) < 0
     ).all()

@@ -8,7 +8,6 @@ and one batched simulator for all of them.
 from jointlab.components.actuators import (
     AbstractActuator,
     Actuator,
-    ActuatorKind,
     DirectDrive,
     Drive,
     QuasiDirectDrive,
@@ -35,6 +34,17 @@ from jointlab.components.parts import (
     winding_resistance,
 )
 from jointlab.components.synthetic import motor_scaling, synthetic_catalog, write_catalog
+from jointlab.constants import (
+    ActuatorKind,
+    Demand,
+    EnvelopeQuadrants,
+    LoadModel,
+    Method,
+    MissingPolicy,
+    Normalisation,
+    TorqueDerivative,
+    Window,
+)
 from jointlab.design.codesign import CodesignResult, codesign, codesign_case, codesign_exhaustive
 from jointlab.design.codesign_config import (
     CODESIGN_OBJECTIVES,
@@ -43,7 +53,14 @@ from jointlab.design.codesign_config import (
     CodesignConfig,
     Levels,
 )
-from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg, tune_leg
+from jointlab.design.leg import (
+    LegSummary,
+    LegTuning,
+    leg_summary,
+    leg_trajectory,
+    simulate_leg,
+    tune_leg,
+)
 from jointlab.design.leg_screen import (
     LEG_SELECTION_CUTOFFS,
     JointLoad,
@@ -83,7 +100,6 @@ from jointlab.design.selection import (
     QDD_WEIGHTS,
     SEA_COSTS,
     SEA_WEIGHTS,
-    Normalisation,
     SelectionResult,
     mass_budget,
     normalise,
@@ -96,6 +112,7 @@ from jointlab.design.selection import (
 from jointlab.design.studies import (
     EXTENSIONS,
     ROBUSTNESS_KINDS,
+    ArmComparison,
     RobustnessResult,
     compare_arm,
     physics_comparison,
@@ -116,14 +133,13 @@ from jointlab.errors import (
     JointlabError,
     UnknownComponentError,
 )
-from jointlab.models.arm import GRAVITY, Arm, LoadModel
-from jointlab.models.case import Case, Demand, Joint
+from jointlab.models.arm import GRAVITY, Arm
+from jointlab.models.case import Case, Joint
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.control import (
     JointController,
     LowPassSplit,
     PositionPD,
-    TorqueDerivative,
     TorqueLoop,
     position_gains,
     torque_gains,
@@ -131,8 +147,6 @@ from jointlab.models.control import (
 from jointlab.models.noise import BandLimitedNoise, Disturbances
 from jointlab.models.physics import (
     ILLUSTRATIVE_SOURCE,
-    EnvelopeQuadrants,
-    MissingPolicy,
     Physics,
     coulomb_friction_torque,
     envelope_margin,
@@ -146,8 +160,8 @@ from jointlab.report.reproduce import reproduce
 from jointlab.sim.metrics import moving_average, phase_lag
 from jointlab.sim.parallel import dask_client, dask_executor, map_chunks
 from jointlab.sim.periodic import PeriodicResult, simulate_periods
-from jointlab.sim.results import BatchResult, SimulationResult, Window
-from jointlab.sim.simulate import CHUNK_SIZE, Method, SimOptions, simulate, simulate_chunk
+from jointlab.sim.results import BatchResult, SimulationResult
+from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate, simulate_chunk
 from jointlab.sim.system import ClosedLoop, pack
 from jointlab.thesis.designs import (
     CUTOFF_HZ,
@@ -169,6 +183,7 @@ __all__ = [
     "AbstractActuator",
     "Actuator",
     "ActuatorKind",
+    "ArmComparison",
     "Arm",
     "Artifacts",
     "BandLimitedNoise",
@@ -231,6 +246,8 @@ __all__ = [
     "LEG_SELECTION_CUTOFFS",
     "LEG_SELECTION_WEIGHTS",
     "leg_summary",
+    "LegSummary",
+    "LegTuning",
     "leg_trajectory",
     "LegSelection",
     "Levels",

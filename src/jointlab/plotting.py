@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from jointlab.constants import JOINT_NAMES
+
 
 def _pyplot():
     import matplotlib
@@ -350,7 +352,7 @@ def plot_leg(result, ax=None):
     plt = _pyplot()
     b, i = result.batch, result.index
     s = {k: v[i] for k, v in b.series.items()}
-    names = ("ankle", "knee", "hip")
+    names = JOINT_NAMES
     rows = 4 if "sea_demand" in s else 3
     if ax is None:
         fig, ax = plt.subplots(rows, 3, figsize=(13, 2.6 * rows), sharex=True, squeeze=False)
@@ -457,11 +459,44 @@ def plot_codesign_front(result, ax=None):
     return fig
 
 
-def plot_leg_selection(selection, ax=None):
+def plot_leg_tuning(sweeps, alphas, ax=None):
+    """RMS error over α in each step of the leg's tuning, the chosen α marked
+    (Fig. 3.6, 6.1).
+
+    Parameters
+    ----------
+    sweeps : sequence of three DataFrames
+        Per step (ankle, knee, hip): ``alpha`` and ``rms_error_rad`` [rad].
+    alphas : sequence of three float
+        The chosen α per joint.
+    ax : sequence of three matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(1, 3, figsize=(12, 3.5))
+    fig = ax[0].figure
+    for axis, sweep, name, alpha in zip(ax, sweeps, JOINT_NAMES, alphas, strict=True):
+        axis.plot(sweep["alpha"], sweep["rms_error_rad"], ".-")
+        axis.axvline(alpha, color="k", ls=":", label=f"α = {alpha:g}")
+        axis.set_yscale("log")
+        axis.set_title(name)
+        axis.set_xlabel("α")
+        axis.legend()
+    ax[0].set_ylabel("RMS error [rad]")
+    fig.tight_layout()
+    return fig
+
+
+def plot_leg_selection(selection, ax=None, reference=None):
     """Loss per joint and in total: the one-design leg against the per-joint leg.
 
     Bars are heat + friction over the run from the closed-loop simulation
-    (:class:`LegSelection`); Table 6.2's figures are added for the 13.5-s squat.  The
+    (:class:`LegSelection`); `reference`'s figures (Table 6.2, passed by the caller) are
+    added for the 13.5-s squat.  The
     per-joint axis is logarithmic because the hip's loss is orders below the others.
 
     Parameters
@@ -469,13 +504,15 @@ def plot_leg_selection(selection, ax=None):
     selection : LegSelection
         A simulated selection.
     ax : sequence of two matplotlib Axes, optional
+    reference : mapping, optional
+        Table 6.2's redundant leg (see :meth:`LegSelection.to_pandas`).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     plt = _pyplot()
-    table = selection.to_pandas()
+    table = selection.to_pandas(reference)
     if ax is None:
         fig, ax = plt.subplots(
             1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [3, 1]}, squeeze=True
@@ -488,7 +525,7 @@ def plot_leg_selection(selection, ax=None):
     }
     designs = [d for d in labels if d in set(table["design"])]
     width = 0.8 / max(len(designs), 1)
-    for panel, joints in ((ax[0], ["ankle", "knee", "hip"]), (ax[1], ["total"])):
+    for panel, joints in ((ax[0], list(JOINT_NAMES)), (ax[1], ["total"])):
         for k, design in enumerate(designs):
             rows = table[table["design"] == design].set_index("joint").loc[joints]
             x = np.arange(len(joints)) + (k - (len(designs) - 1) / 2) * width

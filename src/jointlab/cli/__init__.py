@@ -16,6 +16,18 @@ import numpy as np
 
 from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
 from jointlab.components.catalog import Catalog, load_catalog, thesis_catalog
+from jointlab.constants import (
+    ACTUATOR_KINDS,
+    CHIRP_METHODS,
+    ENERGY_MODELS,
+    ENVELOPE_QUADRANTS,
+    FAMILIES,
+    LEG_KINDS,
+    MISSING_POLICIES,
+    NORMALISATIONS,
+    SQUAT_SPEEDS,
+    TORQUE_DERIVATIVES,
+)
 from jointlab.design.selection import validate_weights
 from jointlab.design.studies import compare_arm, robustness
 from jointlab.errors import JointlabError
@@ -34,8 +46,9 @@ from jointlab.thesis.designs import (
     thesis_case,
     thesis_position_pd,
 )
+from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
-ACTUATORS = ("dd", "qdd", "sea", "redundant")
+ACTUATORS = ACTUATOR_KINDS
 
 
 def _positive(text: str) -> float:
@@ -127,7 +140,7 @@ def _add_arm_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--torque-derivative",
-        choices=("measured", "error"),
+        choices=TORQUE_DERIVATIVES,
         default="measured",
         help="SEA loop derivative on the measured torque or on the error",
     )
@@ -151,12 +164,12 @@ def _add_physics_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="feasibility by the voltage-limited speed–torque envelope",
     )
-    g.add_argument("--envelope", choices=("symmetric", "four-quadrant"), default="symmetric")
+    g.add_argument("--envelope", choices=ENVELOPE_QUADRANTS, default="symmetric")
     g.add_argument("--thermal", action="store_true", help="first-order winding temperature")
     g.add_argument("--ambient", type=_finite, default=25.0, help="ambient temperature [°C]")
     g.add_argument(
         "--missing",
-        choices=("skip", "fail"),
+        choices=MISSING_POLICIES,
         default="skip",
         help="a check without catalogue data: skip it (with a note) or fail the design",
     )
@@ -260,7 +273,7 @@ def _simulate_arm(args) -> int:
 
 def _compare_arm(args) -> int:
     catalog, arm, reference, position, options = _arm_setup(args)
-    table, results = compare_arm(
+    comparison = compare_arm(
         arm=arm,
         reference=reference,
         cutoff_hz=args.cutoff,
@@ -271,14 +284,16 @@ def _compare_arm(args) -> int:
         torque_alpha=args.torque_alpha,
         derivative=args.torque_derivative,
         physics=_physics(args),
+        reference_energies=THESIS_ENERGY_4_5_S,
     )
+    table = comparison.table
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "arm_comparison.csv", table.to_csv(index=False))
         atomic_write_text(args.out / "arm_comparison.json", table.to_json(orient="records"))
-        from jointlab.plotting import plot_load_comparison, save_figure
+        from jointlab.plotting import save_figure
 
-        save_figure(plot_load_comparison(results), args.out / "arm_comparison.png")
+        save_figure(comparison.plot(), args.out / "arm_comparison.png")
     if args.json:
         print(table.to_json(orient="records", indent=2))
     else:
@@ -423,7 +438,7 @@ def _add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
     )
     p.add_argument(
         "--normalisation",
-        choices=("min", "max", "none"),
+        choices=NORMALISATIONS,
         default="min",
         help="divide each cost by its minimum (thesis), maximum, or not at all",
     )
@@ -642,6 +657,9 @@ def _mass_limit(text: str) -> float | None:
 def _select_leg(args) -> int:
     from jointlab.design.leg_selection import LEG_SELECTION_WEIGHTS, select_leg
     from jointlab.thesis.leg import squat_profile
+    from jointlab.thesis.numbers import THESIS_TABLE_6_2
+
+    table_6_2 = THESIS_TABLE_6_2["redundant"]
 
     cutoffs = _parse_leg_cutoffs(args.cutoffs)
     weights = _parse_weights(args.weights)
@@ -652,8 +670,8 @@ def _select_leg(args) -> int:
         weights=weights,
         mass_limit=_mass_limit(args.mass_limit),
     )
-    data = result.to_dict() | {"speed": args.speed}
-    table = result.to_pandas()
+    data = result.to_dict(table_6_2) | {"speed": args.speed}
+    table = result.to_pandas(table_6_2)
     if args.out:
         from jointlab.plotting import save_figure
 
@@ -663,7 +681,7 @@ def _select_leg(args) -> int:
         }
         for joint, ranking in result.rankings.items():
             texts[f"ranking_{joint}.csv"] = ranking.head(200).to_csv(index=False)
-        figure = result.plot() if result.batch is not None else None
+        figure = result.plot(reference=table_6_2) if result.batch is not None else None
         args.out.mkdir(parents=True, exist_ok=True)
         for name, text in texts.items():
             atomic_write_text(args.out / name, text)
@@ -853,34 +871,9 @@ def _bandwidth(args) -> int:
             progress=progress,
         )
     bw, response, single, sweep = study.bandwidth_hz, study.response, study.single, study.sweep
-    out = {
-        "torque_alpha": args.torque_alpha,
-        "bandwidth_3dB_Hz": bw,
-        "frequency_response": json.loads(response.to_json(orient="records")),
-        "chirp": {
-            "f0_Hz": args.f0,
-            "f1_Hz": args.f1,
-            "sweep_time_s": args.sweep_time,
-            "method": args.chirp,
-        },
-        "sea_chirp_rms_error": float(single.rms_error[0]),
-        "sea_chirp_error_by_frequency": json.loads(
-            single.table.rename(columns={"case0": "rms_error_per_amplitude"}).to_json(
-                orient="records"
-            )
-        ),
-        "cutoff_sweep": [
-            {"cutoff_Hz": c, "rms_error_per_amplitude": float(e)}
-            for c, e in zip(cutoffs, sweep.rms_error, strict=True)
-        ],
-    }
+    out = study.to_dict()
     if args.out:
-        from jointlab.plotting import (
-            plot_chirp_tracking,
-            plot_cutoff_sweep,
-            plot_frequency_response,
-            save_figure,
-        )
+        from jointlab.plotting import save_figure
 
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "frequency_response.csv", response.to_csv(index=False))
@@ -890,14 +883,10 @@ def _bandwidth(args) -> int:
             "cutoff_Hz,rms_error_per_amplitude\n"
             + "".join(f"{c},{e}\n" for c, e in zip(cutoffs, sweep.rms_error, strict=True)),
         )
-        save_figure(plot_frequency_response(response, bw), args.out / "frequency_response.png")
-        save_figure(plot_chirp_tracking(single, labels=["SEA"]), args.out / "sea_chirp.png")
-        save_figure(plot_cutoff_sweep(cutoffs, sweep.rms_error), args.out / "cutoff_sweep.png")
-        pick = int(np.argmin(np.abs(np.asarray(cutoffs) - 5.0)))
-        save_figure(
-            plot_chirp_tracking(sweep, index=pick, labels=[f"{c:g} Hz" for c in cutoffs]),
-            args.out / "redundant_chirp.png",
-        )
+        save_figure(study.plot("response"), args.out / "frequency_response.png")
+        save_figure(study.plot("sea_chirp"), args.out / "sea_chirp.png")
+        save_figure(study.plot("cutoff_sweep"), args.out / "cutoff_sweep.png")
+        save_figure(study.plot("distribution"), args.out / "redundant_chirp.png")
     if args.json:
         print(json.dumps(out, indent=2))
     else:
@@ -947,23 +936,14 @@ def _map(args) -> int:
             amplitude[0] if len(amplitude) == 1 else (amplitude[0], amplitude[1])
         )
         recommendation = result.recommend((band[0], band[1]), wanted)
-    out = {
-        "frequencies_Hz": freqs.tolist(),
-        "amplitudes_Nm": amps.tolist(),
-        "cutoffs_Hz": cutoffs,
-        "saturate": not args.no_saturate,
-        "error": result.error.tolist(),
-        "error_layout": "error[cutoff][amplitude][frequency] = RMS(τ* − τ) / A",
-        "area_below": {f"{lv:g}": result.area_below(lv).tolist() for lv in MAP_LEVELS},
-        "recommendation": recommendation,
-    }
+    out = result.to_dict(MAP_LEVELS) | {"recommendation": recommendation}
     if args.out:
-        from jointlab.plotting import plot_torque_map, save_figure
+        from jointlab.plotting import save_figure
 
         args.out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(args.out / "torque_map.csv", result.to_pandas().to_csv(index=False))
         atomic_write_text(args.out / "torque_map.json", json.dumps(out))
-        save_figure(plot_torque_map(result, MAP_LEVELS), args.out / "torque_map.png")
+        save_figure(result.plot(MAP_LEVELS), args.out / "torque_map.png")
     if args.json:
         print(json.dumps(out, indent=2))
     else:
@@ -1084,7 +1064,7 @@ def _simulate_leg(args) -> int:
         "gains": [
             {"kp": j.controller.position.kp, "kd": j.controller.position.kd} for j in case.joints
         ],
-        **leg_summary(result),
+        **leg_summary(result).to_dict(),
     }
     if args.speed == "all":
         summary["thesis_total_J"] = THESIS_TABLE_6_2[args.actuator]["total_J"]
@@ -1123,24 +1103,25 @@ def _tune_leg(args) -> int:
             progress=progress,
         )
     rule = f"smallest α after which the next improves the RMS error by < {args.tolerance:.0%}"
+    tuning = out.to_dict()
     data = {
         "actuator": args.actuator,
         "rule": rule,
-        "alphas": out["alphas"],
+        "alphas": tuning["alphas"],
         "thesis_alphas": list(LEG_ALPHAS[args.actuator]),
-        "gains": out["gains"],
-        "sweeps": [json.loads(s.to_json(orient="records")) for s in out["sweeps"]],
+        "gains": tuning["gains"],
+        "sweeps": tuning["sweeps"],
     }
     if args.json:
         print(json.dumps(data, indent=2))
     else:
         for name, sweep in zip(
-            ("ankle (knee, hip held)", "knee (hip held)", "hip"), out["sweeps"], strict=True
+            ("ankle (knee, hip held)", "knee (hip held)", "hip"), out.sweeps, strict=True
         ):
             print(f"{name}:")
             print(sweep.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-        print(f"chosen α {out['alphas']} (thesis {list(LEG_ALPHAS[args.actuator])}); {rule}")
-        for g in out["gains"]:
+        print(f"chosen α {list(out.alphas)} (thesis {list(LEG_ALPHAS[args.actuator])}); {rule}")
+        for g in out.gains:
             print(f"  {g['joint']}: Kp {g['kp']:.2f}, Kd {g['kd']:.3f}")
     return 0
 
@@ -1252,10 +1233,10 @@ def build_parser() -> argparse.ArgumentParser:
     arm.set_defaults(handler=_simulate_arm)
 
     leg = robots.add_parser("leg", help="the 3-DOF squatting leg of thesis Ch. 6")
-    leg.add_argument("--actuator", choices=("dd", "redundant"), required=True)
+    leg.add_argument("--actuator", choices=LEG_KINDS, required=True)
     leg.add_argument(
         "--speed",
-        choices=("all", "low", "medium", "high"),
+        choices=SQUAT_SPEEDS,
         default="all",
         help="the three-speed squat (13.5 s) or one speed's 4.5-s cycle",
     )
@@ -1265,7 +1246,7 @@ def build_parser() -> argparse.ArgumentParser:
     leg.add_argument("--saturate", action="store_true", help="clip motor torques at stall")
     leg.add_argument(
         "--model",
-        choices=("consistent", "appendix"),
+        choices=ENERGY_MODELS,
         default="consistent",
         help="leg dynamics: physically consistent, or Appendix A's energies",
     )
@@ -1314,7 +1295,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sleg.add_argument(
         "--speed",
-        choices=("all", "low", "medium", "high"),
+        choices=SQUAT_SPEEDS,
         default="all",
         help="the three-speed squat (13.5 s) or one speed's 4.5-s cycle",
     )
@@ -1356,8 +1337,8 @@ def build_parser() -> argparse.ArgumentParser:
     pos.add_argument("--json", action="store_true")
     pos.set_defaults(handler=_tune_position)
     tleg = loops.add_parser("leg", help="three-step per-joint tuning of the leg (Fig. 3.6, 6.1)")
-    tleg.add_argument("--actuator", choices=("dd", "redundant"), required=True)
-    tleg.add_argument("--speed", choices=("all", "low", "medium", "high"), default="all")
+    tleg.add_argument("--actuator", choices=LEG_KINDS, required=True)
+    tleg.add_argument("--speed", choices=SQUAT_SPEEDS, default="all")
     tleg.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:10.1:1)")
     tleg.add_argument(
         "--tolerance",
@@ -1396,7 +1377,7 @@ def build_parser() -> argparse.ArgumentParser:
     bw.add_argument("--f0", type=_positive, default=0.01, help="chirp start [Hz]")
     bw.add_argument("--f1", type=_positive, default=100.0, help="chirp end [Hz]")
     bw.add_argument("--sweep-time", type=_positive, default=100.0, help="chirp length [s]")
-    bw.add_argument("--chirp", choices=("linear", "logarithmic"), default="linear")
+    bw.add_argument("--chirp", choices=CHIRP_METHODS, default="linear")
     bw.add_argument(
         "--cutoffs",
         default="0.5,1,2,3,5,8,12,20",
@@ -1437,7 +1418,7 @@ def build_parser() -> argparse.ArgumentParser:
         "codesign", help="choose parts, loop α's and cutoff together (Sec. 7.3)"
     )
     cod.add_argument("--config", type=Path, metavar="FILE.toml", help="task, bounds, budget")
-    cod.add_argument("--family", choices=("redundant", "qdd", "sea"), help="actuator family")
+    cod.add_argument("--family", choices=FAMILIES, help="actuator family")
     cod.add_argument("--maxiter", type=_count, help="DE generations per weight vector")
     cod.add_argument("--popsize", type=_count_positive, help="DE population multiplier")
     cod.add_argument("--seed", type=_count, help="random seed")

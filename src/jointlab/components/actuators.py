@@ -10,11 +10,9 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Literal
 
 from jointlab.components.parts import Gearhead, Motor, Spring, gearbox_viscous_friction
-
-ActuatorKind = Literal["dd", "qdd", "sea", "redundant"]
+from jointlab.constants import ActuatorKind
 
 
 @dataclass(frozen=True)

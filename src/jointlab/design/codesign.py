@@ -34,6 +34,7 @@ import numpy as np
 
 from jointlab.components.actuators import QuasiDirectDrive, Redundant, SeriesElastic
 from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.constants import Window
 from jointlab.design.codesign_config import (
     _COMPONENTS,
     _REALS,
@@ -46,7 +47,7 @@ from jointlab.design.pareto import dominates, pareto_mask, scalarise
 from jointlab.errors import UnknownComponentError
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, LowPassSplit, TorqueLoop
-from jointlab.sim.results import BatchResult, Window
+from jointlab.sim.results import BatchResult
 from jointlab.sim.simulate import simulate
 from jointlab.tables import json_ready, nullable
 from jointlab.thesis.designs import (

@@ -7,15 +7,22 @@ import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
-from jointlab.design.pareto import Scalarisation
+from jointlab.constants import (
+    FAMILIES,
+    LOAD_MODELS,
+    SCALARISATIONS,
+    Family,
+    LoadModel,
+    Scalarisation,
+    Window,
+)
 from jointlab.errors import ConfigError
 from jointlab.models.arm import Arm
 from jointlab.models.references import Sinusoid
-from jointlab.sim.results import Window
 from jointlab.sim.simulate import SimOptions
 from jointlab.thesis.designs import (
     CUTOFF_HZ,
@@ -27,13 +34,6 @@ from jointlab.thesis.designs import (
     SEA_SPRING,
     TORQUE_ALPHA,
 )
-
-Family = Literal["redundant", "qdd", "sea"]
-"""Which actuator is co-designed: the QDD+SEA joint, or a plain QDD or SEA."""
-
-
-FAMILIES: tuple[Family, ...] = ("redundant", "qdd", "sea")
-
 
 CODESIGN_OBJECTIVES = (
     ("energy_J", "heat + friction of every motor over the steady window", "J"),
@@ -255,7 +255,7 @@ class CodesignConfig:
     frequency_hz: float = 2.0
     amplitude: float = math.pi / 2
     load_mass: float = 0.0
-    load_model: Literal["gravity", "point_mass"] = "gravity"
+    load_model: LoadModel = "gravity"
     duration: float = 5.0
     steady_from: float = 0.5
     error_window: Window = "steady"
@@ -380,11 +380,11 @@ def _check_field(name: str, value: Any) -> Any:
     if name == "family":
         return _check_choice(name, value, FAMILIES)
     if name == "load_model":
-        return _check_choice(name, value, ("gravity", "point_mass"))
+        return _check_choice(name, value, LOAD_MODELS)
     if name == "error_window":
         return _check_choice(name, value, ("steady", "full"))
     if name == "scalarisation":
-        return _check_choice(name, value, ("chebyshev", "weighted_sum"))
+        return _check_choice(name, value, SCALARISATIONS)
     if name in ("frequency_hz", "duration"):
         return _check_number(name, value, minimum=0.0, strict=True)
     if name in ("load_mass", "steady_from", "rho"):

@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
-from dataclasses import replace
-from typing import Any
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from jointlab.constants import JOINT_NAMES, LegKind
 from jointlab.models.case import Case
 from jointlab.models.squat import SquatProfile
 from jointlab.sim.results import BatchResult
 from jointlab.sim.simulate import SimOptions, simulate
-from jointlab.thesis.leg import JOINT_NAMES, LEG_ALPHAS, LEG_CUTOFFS, LegKind, leg_case
+from jointlab.thesis.leg import LEG_ALPHAS, LEG_CUTOFFS, leg_case
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def simulate_leg(case: Case, *, record: bool = True) -> BatchResult:
@@ -26,7 +31,63 @@ def simulate_leg(case: Case, *, record: bool = True) -> BatchResult:
     return simulate(case, opts)
 
 
-def leg_summary(result: BatchResult, index: int = 0) -> dict[str, Any]:
+@dataclass(frozen=True, eq=False)
+class LegSummary:
+    """One simulated leg over its whole run (:func:`leg_summary`).
+
+    Attributes
+    ----------
+    status, message : str
+        The simulation's status and its message.
+    joints : tuple of dict
+        Per joint (ankle, knee, hip): ``joint``, ``heat_J`` and ``friction_J`` [J],
+        ``rms_error_rad`` [rad], ``feasible`` and ``motors`` (per motor: name, losses [J],
+        peak and stall torque [N·m], peak and no-load speed [rad/s]).
+    energy : dict
+        The leg's ``heat_J``, ``friction_J`` and ``total_J``. [J]
+    feasible : bool
+    duration_s : float
+        [s]
+    result : BatchResult
+        The simulation (for :meth:`plot`).
+    index : int
+        The case of `result` summarised.
+    """
+
+    status: str
+    message: str
+    joints: tuple[dict[str, Any], ...]
+    energy: dict[str, float]
+    feasible: bool
+    duration_s: float
+    result: BatchResult = field(repr=False)
+    index: int = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of ``jointlab simulate leg --json`` (without its settings)."""
+        return {
+            "status": self.status,
+            "message": self.message,
+            "joints": [dict(j) for j in self.joints],
+            "energy": dict(self.energy),
+            "feasible": self.feasible,
+            "duration_s": self.duration_s,
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per joint: losses [J], RMS error [rad], feasibility (no motor detail)."""
+        import pandas as pd
+
+        return pd.DataFrame([{k: v for k, v in j.items() if k != "motors"} for j in self.joints])
+
+    def plot(self, ax=None):
+        """Angles, torques and losses per joint (see :func:`jointlab.plotting.plot_leg`)."""
+        from jointlab.plotting import plot_leg
+
+        return plot_leg(self.result[self.index], ax=ax)
+
+
+def leg_summary(result: BatchResult, index: int = 0) -> LegSummary:
     """Per joint: losses, peaks, feasibility and RMS error; the leg's totals (full run)."""
     heat = result.heat("full")[index]
     friction = result.friction("full")[index]
@@ -59,18 +120,20 @@ def leg_summary(result: BatchResult, index: int = 0) -> dict[str, Any]:
             }
         )
     total_heat, total_friction = float(heat.sum()), float(friction.sum())
-    return {
-        "status": str(result.status[index]),
-        "message": str(result.message[index]),
-        "joints": joints,
-        "energy": {
+    return LegSummary(
+        status=str(result.status[index]),
+        message=str(result.message[index]),
+        joints=tuple(joints),
+        energy={
             "heat_J": total_heat,
             "friction_J": total_friction,
             "total_J": total_heat + total_friction,
         },
-        "feasible": bool(result.feasible[index]),
-        "duration_s": result.options.duration,
-    }
+        feasible=bool(result.feasible[index]),
+        duration_s=result.options.duration,
+        result=result,
+        index=index,
+    )
 
 
 def leg_trajectory(result: BatchResult, index: int = 0):
@@ -95,6 +158,50 @@ LEG_TUNING_ALPHAS = tuple(np.round(np.arange(1.1, 10.15, 1.0), 1))
 """α grid of Fig. 3.6 and 6.1: 1.1 to 10.1."""
 
 
+@dataclass(frozen=True, eq=False)
+class LegTuning:
+    """The three-step tuning of the leg (:func:`tune_leg`).
+
+    Attributes
+    ----------
+    kind : {"dd", "redundant"}
+    alphas : tuple of float
+        α chosen per joint (ankle, knee, hip).
+    gains : tuple of dict
+        Per joint: ``joint``, ``kp`` and ``kd`` at the chosen α. [-]
+    sweeps : tuple of DataFrame
+        One per step: alpha, kp, kd, rms_error_rad [rad], status.
+    tolerance : float
+        The diminishing-returns rule's relative improvement. [-]
+    """
+
+    kind: str
+    alphas: tuple[float, ...]
+    gains: tuple[dict[str, Any], ...]
+    sweeps: tuple[pd.DataFrame, ...] = field(repr=False)
+    tolerance: float = 0.15
+
+    def to_pandas(self) -> pd.DataFrame:
+        """All sweeps in one table, with their ``step`` (1 ankle, 2 knee, 3 hip)."""
+        import pandas as pd
+
+        return pd.concat([sw.assign(step=step + 1) for step, sw in enumerate(self.sweeps)])
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``alphas``, ``gains`` and ``sweeps`` (one record list per step)."""
+        return {
+            "alphas": list(self.alphas),
+            "gains": [dict(g) for g in self.gains],
+            "sweeps": [json.loads(s.to_json(orient="records")) for s in self.sweeps],
+        }
+
+    def plot(self, ax=None):
+        """RMS error over α per step (see :func:`jointlab.plotting.plot_leg_tuning`)."""
+        from jointlab.plotting import plot_leg_tuning
+
+        return plot_leg_tuning(self.sweeps, self.alphas, ax=ax)
+
+
 def tune_leg(
     kind: LegKind,
     alphas: Sequence[float] = LEG_TUNING_ALPHAS,
@@ -103,7 +210,7 @@ def tune_leg(
     tolerance: float = 0.15,
     cutoffs: Sequence[float] = LEG_CUTOFFS,
     progress=None,
-):
+) -> LegTuning:
     """The three-step gain tuning of Sec. 3.3.1 (Fig. 3.6) and 6.1 (Fig. 6.1).
 
     Step 1 sweeps the ankle's α with knee and hip held at their initial angles; step 2
@@ -115,7 +222,7 @@ def tune_leg(
 
     Returns
     -------
-    dict
+    LegTuning
         ``alphas`` chosen per joint, ``gains`` (Kp, Kd per joint), and ``sweeps``: one
         DataFrame per step (alpha, kp, kd, rms_error_rad, status).
     """
@@ -157,11 +264,13 @@ def tune_leg(
         )
         sweeps.append(sweep)
     final = leg_case(kind, profile=profile, alphas=chosen, cutoffs=cutoffs)
-    return {
-        "alphas": chosen,
-        "gains": [
+    return LegTuning(
+        kind=kind,
+        alphas=tuple(chosen),
+        gains=tuple(
             {"joint": name, "kp": j.controller.position.kp, "kd": j.controller.position.kd}
             for name, j in zip(JOINT_NAMES, final.joints, strict=True)
-        ],
-        "sweeps": sweeps,
-    }
+        ),
+        sweeps=tuple(sweeps),
+        tolerance=tolerance,
+    )

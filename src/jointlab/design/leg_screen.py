@@ -12,9 +12,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
+from jointlab.constants import JOINT_NAMES, EnergyModel, InertiaModel
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.squat import SquatProfile
-from jointlab.thesis.leg import JOINT_NAMES, LEG_ALPHAS, thesis_leg
+from jointlab.thesis.leg import LEG_ALPHAS, thesis_leg
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -73,7 +74,7 @@ def joint_loads(
     *,
     bandwidths: Sequence[float] | None = None,
     step: float = SCREEN_STEP,
-    energy_model: str = "consistent",
+    energy_model: EnergyModel = "consistent",
 ) -> tuple[JointLoad, ...]:
     """Each joint's torque and motion along the squat, by inverse dynamics of the leg.
 
@@ -330,7 +331,7 @@ def leg_bandwidths(
     drives: Sequence,
     alphas: Sequence[float] = LEG_ALPHAS["redundant"],
     *,
-    inertia_model: str = "appendix",
+    inertia_model: InertiaModel = "appendix",
 ) -> tuple[float, ...]:
     """The double pole α ω_n each joint's position loop is placed at (Eq. 3.5). [rad/s]
 

@@ -37,7 +37,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
@@ -45,6 +45,7 @@ import numpy as np
 
 from jointlab.components.actuators import QuasiDirectDrive, Redundant, SeriesElastic
 from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.constants import JOINT_NAMES, EnergyModel, InertiaModel, Normalisation
 from jointlab.design.leg import leg_summary
 from jointlab.design.leg_screen import (
     LEG_SELECTION_CUTOFFS,
@@ -54,7 +55,7 @@ from jointlab.design.leg_screen import (
     leg_bandwidths,
     screen_joint,
 )
-from jointlab.design.selection import Normalisation, normalise, validate_weights
+from jointlab.design.selection import normalise, validate_weights
 from jointlab.models.case import Case, Joint
 from jointlab.models.chain import leg_position_gains
 from jointlab.models.control import JointController, LowPassSplit, TorqueLoop
@@ -62,8 +63,7 @@ from jointlab.models.squat import SquatProfile
 from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.tables import json_ready
 from jointlab.thesis.designs import TORQUE_ALPHA, thesis_actuator
-from jointlab.thesis.leg import JOINT_NAMES, LEG_ALPHAS, LEG_CUTOFFS, leg_case, thesis_leg
-from jointlab.thesis.numbers import THESIS_TABLE_6_2
+from jointlab.thesis.leg import LEG_ALPHAS, LEG_CUTOFFS, leg_case, thesis_leg
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -159,8 +159,8 @@ def per_joint_leg_case(
     profile: SquatProfile | None = None,
     alphas: Sequence[float] = LEG_ALPHAS["redundant"],
     torque_alpha: float = TORQUE_ALPHA,
-    inertia_model: str = "appendix",
-    energy_model: str = "consistent",
+    inertia_model: InertiaModel = "appendix",
+    energy_model: EnergyModel = "consistent",
     saturate: bool = False,
 ) -> Case:
     """The leg of Ch. 6 with its own redundant actuator on each joint.
@@ -302,25 +302,33 @@ class LegSelection:
         """:func:`leg_summary` of the simulated legs: ``one_design`` and ``per_joint``."""
         if self.batch is None:
             return {}
-        out = {"one_design": leg_summary(self.batch, 0)}
+        out = {"one_design": leg_summary(self.batch, 0).to_dict()}
         if len(self.batch) > 1:
-            out["per_joint"] = leg_summary(self.batch, 1)
+            out["per_joint"] = leg_summary(self.batch, 1).to_dict()
         return out
 
-    def to_pandas(self) -> pd.DataFrame:
+    def to_pandas(self, reference: Mapping[str, Any] | None = None) -> pd.DataFrame:
         """Per joint and in total: heat, friction, loss and feasibility of each design.
 
-        Rows ``design`` = "table_6_2" (the thesis, full squat only), "one_design" and
+        Rows ``design`` = "table_6_2" (`reference`, full squat only), "one_design" and
         "per_joint" (both simulated), with the screen's prediction beside the simulated
         figures of the jointlab designs.
+
+        Parameters
+        ----------
+        reference : mapping, optional
+            The redundant leg's energies as Table 6.2 prints them: ``heat_J`` and
+            ``friction_J`` per joint (ankle, knee, hip) [J]; the caller passes
+            ``jointlab.thesis.numbers.THESIS_TABLE_6_2["redundant"]``.  Shown only for
+            the 13.5-s squat of Table 6.2.
         """
         import pandas as pd
 
         rows = []
-        thesis = THESIS_TABLE_6_2["redundant"]
+        thesis = reference
         summaries = self.summaries()
         for j, joint in enumerate((*JOINT_NAMES, "total")):
-            if self.is_thesis_profile:
+            if thesis is not None and self.is_thesis_profile:
                 if joint == "total":
                     heat = float(sum(thesis["heat_J"]))
                     friction = float(sum(thesis["friction_J"]))
@@ -380,8 +388,14 @@ class LegSelection:
             raise ValueError(f"no feasible candidate at the {joint}")
         return ok.iloc[0].to_dict()
 
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON object of ``jointlab select leg --json``."""
+    def to_dict(self, reference: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """The JSON object of ``jointlab select leg --json``.
+
+        `reference` is Table 6.2's redundant leg (see :meth:`to_pandas`): its
+        ``heat_J``, ``friction_J`` per joint and ``total_J`` [J] go in as ``table_6_2``
+        and ``thesis_total_J`` for the 13.5-s squat (``thesis_total_J`` is null
+        otherwise).
+        """
         import pandas as pd
 
         summaries = self.summaries()
@@ -411,8 +425,8 @@ class LegSelection:
             }
             for design, s in summaries.items():
                 entry[design] = s["joints"][j]
-            if self.is_thesis_profile:
-                t = THESIS_TABLE_6_2["redundant"]
+            if reference is not None and self.is_thesis_profile:
+                t = reference
                 entry["table_6_2"] = {"heat_J": t["heat_J"][j], "friction_J": t["friction_J"][j]}
             joints.append(entry)
         out: dict[str, Any] = {
@@ -430,7 +444,7 @@ class LegSelection:
             "feasible": {d: s["feasible"] for d, s in summaries.items()},
             "status": {d: s["status"] for d, s in summaries.items()},
             "thesis_total_J": (
-                THESIS_TABLE_6_2["redundant"]["total_J"] if self.is_thesis_profile else None
+                reference["total_J"] if reference is not None and self.is_thesis_profile else None
             ),
             "timing_s": dict(self.timing_s),
         }
@@ -440,11 +454,12 @@ class LegSelection:
         heat, friction = self._screen(design, joint)
         return {"heat_J": heat, "friction_J": friction}
 
-    def plot(self, ax=None):
-        """Per-joint loss bars (see :func:`jointlab.plotting.plot_leg_selection`)."""
+    def plot(self, ax=None, reference: Mapping[str, Any] | None = None):
+        """Per-joint loss bars, with `reference` (see :meth:`to_pandas`) beside them
+        (see :func:`jointlab.plotting.plot_leg_selection`)."""
         from jointlab.plotting import plot_leg_selection
 
-        return plot_leg_selection(self, ax=ax)
+        return plot_leg_selection(self, ax=ax, reference=reference)
 
 
 def _label(frame: pd.DataFrame, qdds, seas) -> pd.DataFrame:
@@ -504,7 +519,7 @@ def select_leg(
     alphas: Sequence[float] = LEG_ALPHAS["redundant"],
     tracking: bool = True,
     simulate_legs: bool = True,
-    energy_model: str = "consistent",
+    energy_model: EnergyModel = "consistent",
 ) -> LegSelection:
     """Choose a QDD, an SEA and a cutoff for each leg joint, then simulate the leg.
 

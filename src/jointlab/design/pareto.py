@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal
 
 import numpy as np
+
+from jointlab.constants import Scalarisation
 
 
 def pareto_mask(objectives: np.ndarray) -> np.ndarray:
@@ -75,7 +76,3 @@ def scalarise(
     if how != "chebyshev":
         raise ValueError(f"scalarisation must be chebyshev or weighted_sum, got {how!r}")
     return (f * w).max(axis=1) + rho * f.sum(axis=1)
-
-
-Scalarisation = Literal["chebyshev", "weighted_sum"]
-"""How one DE run folds the three objectives into one number (see :func:`scalarise`)."""

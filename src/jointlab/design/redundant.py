@@ -4,16 +4,18 @@ the frequency × amplitude torque-tracking map."""
 from __future__ import annotations
 
 import itertools
+import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy import optimize, signal
 
 from jointlab.components.actuators import Redundant, SeriesElastic
+from jointlab.constants import BANDWIDTH_PLOTS, BandwidthPlot
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, LowPassSplit, PositionPD, TorqueLoop
@@ -181,12 +183,46 @@ def redundant_joint(
 
 @dataclass(frozen=True, eq=False)
 class TorqueMap:
-    """Normalised RMS torque error over frequency × amplitude × cutoff (Fig. 5.12)."""
+    """Normalised RMS torque error over frequency × amplitude × cutoff (Fig. 5.12).
+
+    Attributes
+    ----------
+    frequencies : ndarray
+        Input frequencies f. [Hz]
+    amplitudes : ndarray
+        Torque amplitudes A. [N·m]
+    cutoffs : ndarray
+        Low-pass cutoffs of the split. [Hz]
+    error : ndarray
+        RMS(τ* − τ) / A, indexed [cutoff, amplitude, frequency]. [-]
+    saturate : bool
+        Whether both motors saturated at their stall torques.
+    """
 
     frequencies: np.ndarray
     amplitudes: np.ndarray
     cutoffs: np.ndarray
     error: np.ndarray  # (cutoff, amplitude, frequency)
+    saturate: bool = True
+
+    def to_dict(self, levels: Sequence[float] = MAP_LEVELS) -> dict[str, Any]:
+        """The JSON object of ``jointlab map --json`` without its recommendation: the grid,
+        the errors, and the share of the grid below each of `levels` per cutoff."""
+        return {
+            "frequencies_Hz": self.frequencies.tolist(),
+            "amplitudes_Nm": self.amplitudes.tolist(),
+            "cutoffs_Hz": self.cutoffs.tolist(),
+            "saturate": self.saturate,
+            "error": self.error.tolist(),
+            "error_layout": "error[cutoff][amplitude][frequency] = RMS(τ* − τ) / A",
+            "area_below": {f"{lv:g}": self.area_below(lv).tolist() for lv in levels},
+        }
+
+    def plot(self, levels: Sequence[float] = MAP_LEVELS, ax=None):
+        """Error contours per cutoff (see :func:`jointlab.plotting.plot_torque_map`)."""
+        from jointlab.plotting import plot_torque_map
+
+        return plot_torque_map(self, levels, ax=ax)
 
     def to_pandas(self) -> pd.DataFrame:
         """Long table: cutoff_Hz, amplitude_Nm, frequency_Hz, normalised_error."""
@@ -348,7 +384,7 @@ def torque_map(
     if not stacked[:, -1].all():
         raise RuntimeError("a motor exceeded its stall torque with saturation on")
     err = stacked[:, :-1].reshape(f.size, c.size, a.size).transpose(1, 2, 0)
-    return TorqueMap(f, a, c, err)
+    return TorqueMap(f, a, c, err, saturate)
 
 
 def cutoff_sweep(
@@ -371,7 +407,24 @@ def cutoff_sweep(
 @dataclass(frozen=True, eq=False)
 class BandwidthStudy:
     """Sec. 5.3.1 in one piece: the loop's bandwidth, its frequency response, the SEA
-    alone on a chirp, and the redundant joint on the same chirp for several cutoffs."""
+    alone on a chirp, and the redundant joint on the same chirp for several cutoffs.
+
+    Attributes
+    ----------
+    alpha : float
+        α of the SEA torque loop.
+    bandwidth_hz : float
+        Its -3 dB bandwidth (analytic, link locked). [Hz]
+    response : DataFrame
+        Analytic and simulated gain and phase over frequency (Fig. 5.4).
+    chirp : Chirp
+    single : ChirpResult
+        The SEA alone on the chirp.
+    cutoffs : tuple of float
+        [Hz]
+    sweep : ChirpResult
+        The redundant joint on the chirp, one case per cutoff (Fig. 5.5, 5.6).
+    """
 
     alpha: float
     bandwidth_hz: float
@@ -380,6 +433,61 @@ class BandwidthStudy:
     single: ChirpResult
     cutoffs: tuple[float, ...]
     sweep: ChirpResult
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The cutoff sweep: ``cutoff_Hz`` and ``rms_error_per_amplitude`` (Fig. 5.5)."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {"cutoff_Hz": list(self.cutoffs), "rms_error_per_amplitude": self.sweep.rms_error}
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of ``jointlab bandwidth --json``."""
+        c = self.chirp
+        by_frequency = self.single.table.rename(columns={"case0": "rms_error_per_amplitude"})
+        return {
+            "torque_alpha": self.alpha,
+            "bandwidth_3dB_Hz": self.bandwidth_hz,
+            "frequency_response": json.loads(self.response.to_json(orient="records")),
+            "chirp": {
+                "f0_Hz": c.f0,
+                "f1_Hz": c.f1,
+                "sweep_time_s": c.sweep_time,
+                "method": c.method,
+            },
+            "sea_chirp_rms_error": float(self.single.rms_error[0]),
+            "sea_chirp_error_by_frequency": json.loads(by_frequency.to_json(orient="records")),
+            "cutoff_sweep": [
+                {"cutoff_Hz": c, "rms_error_per_amplitude": float(e)}
+                for c, e in zip(self.cutoffs, self.sweep.rms_error, strict=True)
+            ],
+        }
+
+    def plot(self, what: BandwidthPlot = "response", ax=None):
+        """One figure of the study (see :mod:`jointlab.plotting`).
+
+        Parameters
+        ----------
+        what : {"response", "sea_chirp", "cutoff_sweep", "distribution"}
+            The frequency response with the bandwidth (Fig. 5.4), the SEA alone on the
+            chirp (Fig. 5.4), the error over the cutoff (Fig. 5.5), or the redundant
+            joint's chirp at the cutoff nearest 5 Hz (Fig. 5.6).
+        ax : matplotlib Axes, optional
+        """
+        from jointlab import plotting
+
+        if what == "response":
+            return plotting.plot_frequency_response(self.response, self.bandwidth_hz, ax=ax)
+        if what == "sea_chirp":
+            return plotting.plot_chirp_tracking(self.single, labels=["SEA"], ax=ax)
+        if what == "cutoff_sweep":
+            return plotting.plot_cutoff_sweep(self.cutoffs, self.sweep.rms_error, ax=ax)
+        if what == "distribution":
+            pick = int(np.argmin(np.abs(np.asarray(self.cutoffs) - 5.0)))
+            labels = [f"{c:g} Hz" for c in self.cutoffs]
+            return plotting.plot_chirp_tracking(self.sweep, index=pick, labels=labels, ax=ax)
+        raise ValueError(f"what must be one of {', '.join(BANDWIDTH_PLOTS)}, got {what!r}")
 
 
 def bandwidth_study(

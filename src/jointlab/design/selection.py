@@ -12,17 +12,18 @@ import itertools
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
 from jointlab.components.parts import Gearhead, Motor, Spring
+from jointlab.constants import Normalisation, Window
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
 from jointlab.models.references import Sinusoid
-from jointlab.sim.results import BatchResult, Window
+from jointlab.sim.results import BatchResult
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
 from jointlab.tables import json_ready, nullable
 from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
@@ -30,9 +31,6 @@ from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, thesis_position_pd, 
 if TYPE_CHECKING:
     import pandas as pd
 
-Normalisation = Literal["min", "max", "none"]
-"""Divide each cost by its minimum over the candidates (the thesis), by its maximum, or
-leave it raw."""
 
 QDD_WEIGHTS = (0.3, 0.2, 0.5)
 """w1..w3 of Sec. 4.1.1: reflected inertia, friction loss, heat loss."""

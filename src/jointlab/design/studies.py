@@ -4,16 +4,16 @@ extensions of Sec. 7.3 (richer motor physics, noise and disturbances)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from jointlab.components.actuators import ActuatorKind
 from jointlab.components.catalog import Catalog
+from jointlab.constants import ACTUATOR_KINDS, ActuatorKind, TorqueDerivative
 from jointlab.models.arm import Arm
-from jointlab.models.control import PositionPD, TorqueDerivative
+from jointlab.models.control import PositionPD
 from jointlab.models.noise import BandLimitedNoise, Disturbances
 from jointlab.models.physics import Physics, illustrative_catalog
 from jointlab.models.references import Sinusoid
@@ -27,12 +27,11 @@ from jointlab.thesis.designs import (
     thesis_position_pd,
     thesis_reference,
 )
-from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
 if TYPE_CHECKING:
     import pandas as pd
 
-KINDS: tuple[ActuatorKind, ...] = ("dd", "qdd", "sea", "redundant")
+KINDS: tuple[ActuatorKind, ...] = ACTUATOR_KINDS
 
 
 def is_thesis_setting(
@@ -49,6 +48,52 @@ def is_thesis_setting(
     )
 
 
+@dataclass(frozen=True, eq=False)
+class ArmComparison:
+    """What :func:`compare_arm` found: one table row and one simulation per actuator.
+
+    Unpacks as ``table, results = compare_arm()`` (python-control's
+    ``TimeResponseData`` does the same for ``t, y``).
+
+    Attributes
+    ----------
+    table : DataFrame
+        One row per actuator: status, mass [kg], heat, friction and total loss over the
+        steady window [J], reduction against the DD [-], RMS error [rad], phase lag
+        [ms], feasibility; the physics and reference columns where asked for.
+    results : dict of str to SimulationResult
+        The simulation of each actuator kind.
+    thesis_setting : bool
+        Whether the run was at the settings behind Tables 5.2 and 5.3.
+    """
+
+    table: pd.DataFrame
+    results: dict[str, SimulationResult]
+    thesis_setting: bool = False
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter((self.table, self.results))
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The comparison table (one row per actuator)."""
+        return self.table
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``rows`` (the table's records, null for a missing value) and
+        ``thesis_setting``."""
+        return {
+            "thesis_setting": self.thesis_setting,
+            "rows": json_ready(self.table.to_dict("records")),
+        }
+
+    def plot(self, ax=None):
+        """Motor torque and loss power of each actuator (see
+        :func:`jointlab.plotting.plot_load_comparison`)."""
+        from jointlab.plotting import plot_load_comparison
+
+        return plot_load_comparison(self.results, ax=ax)
+
+
 def compare_arm(
     *,
     arm: Arm | None = None,
@@ -62,20 +107,28 @@ def compare_arm(
     torque_alpha: float = TORQUE_ALPHA,
     derivative: TorqueDerivative = "measured",
     physics: Physics | None = None,
-) -> tuple[pd.DataFrame, dict[str, SimulationResult]]:
+    reference_energies: Mapping[str, Mapping[str, float]] | None = None,
+) -> ArmComparison:
     """DD, QDD, SEA and QDD+SEA on the same arm and reference (Tables 5.2, 5.3).
 
     Energies are over the steady window of ``options``.  Every actuator gets the same
     position gains (``position``, default the thesis's α = 17.1 design on the DD arm).
-    At the thesis's settings the table also holds the thesis's printed values and
-    jointlab's ratio to them.  `physics` switches on extensions of the motor model
-    (:class:`jointlab.Physics`); the table then has their columns (``coulomb_J``,
-    ``envelope_margin_rad_s``, ``peak_winding_temperature_C``, ``checks_skipped``) and
-    no thesis columns.
+    `physics` switches on extensions of the motor model (:class:`jointlab.Physics`); the
+    table then has their columns (``coulomb_J``, ``envelope_margin_rad_s``,
+    ``peak_winding_temperature_C``, ``checks_skipped``).
+
+    Parameters
+    ----------
+    reference_energies : mapping, optional
+        Per actuator kind, ``heat_J``, ``friction_J`` and ``total_J`` to set beside
+        jointlab's (the caller passes the thesis's printed Tables 5.2 and 5.3,
+        ``jointlab.thesis.numbers.THESIS_ENERGY_4_5_S``). [J]  Used only at the
+        thesis's settings, with the thesis's controller and no physics extension; the
+        table then holds ``thesis_*`` columns and jointlab's ``ratio_*`` to them.
 
     Returns
     -------
-    (DataFrame, dict)
+    ArmComparison
         One row per actuator, and the simulation result of each.
     """
     import pandas as pd
@@ -105,12 +158,13 @@ def compare_arm(
         )[0]
         for kind in kinds
     }
-    with_thesis = is_thesis_setting(arm, reference, cutoff_hz, saturate, options) and (
+    thesis_setting = is_thesis_setting(arm, reference, cutoff_hz, saturate, options) and (
         position == thesis_position_pd(catalog=catalog)
         and torque_alpha == TORQUE_ALPHA
         and derivative == "measured"
         and not physics.active
     )
+    with_reference = thesis_setting and reference_energies is not None
     base = results["dd"].energy()["total_J"] if "dd" in results else math.nan
     rows = []
     for kind, res in results.items():
@@ -129,13 +183,13 @@ def compare_arm(
         }
         if physics.active:
             row |= _physics_columns(res)
-        if with_thesis:
+        if with_reference and reference_energies is not None:
             for key in ("heat_J", "friction_J", "total_J"):
-                thesis = THESIS_ENERGY_4_5_S[kind][key]
+                thesis = reference_energies[kind][key]
                 row[f"thesis_{key}"] = thesis
                 row[f"ratio_{key[:-2]}"] = e[key] / thesis
         rows.append(row)
-    return nullable(pd.DataFrame(rows)), results
+    return ArmComparison(nullable(pd.DataFrame(rows)), results, thesis_setting)
 
 
 def _physics_columns(res: SimulationResult) -> dict[str, Any]:
@@ -219,13 +273,13 @@ def physics_comparison(
 
         catalog = illustrative_catalog(catalog or thesis_catalog())
     if baseline is None:
-        baseline, _ = compare_arm(catalog=base_catalog, options=options, kinds=kinds)
+        baseline = compare_arm(catalog=base_catalog, options=options, kinds=kinds).table
     base = baseline.set_index("actuator")
     rows = []
     for name in names:
-        table, _ = compare_arm(
+        table = compare_arm(
             catalog=catalog, options=options, kinds=kinds, physics=EXTENSIONS[name]
-        )
+        ).table
         for _, row in table.iterrows():
             b = base.loc[row["actuator"]]
             out = {

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import replace
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from jointlab.components.actuators import DirectDrive, QuasiDirectDrive, SeriesElastic
 from jointlab.components.catalog import thesis_catalog
+from jointlab.constants import Rule
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
@@ -25,8 +26,6 @@ POSITION_ALPHAS = tuple(np.round(np.arange(1.1, 49.15, 1.0), 1))
 """α grid of Fig. 3.2: 1.1 to 49.1."""
 TORQUE_ALPHAS = tuple(np.round(np.arange(1.1, 150.2, 2.0), 1))
 """α grid of the SEA torque sweeps (Fig. 3.4, 4.7): 1.1 to 149.1 in steps of 2 (holds 5.1)."""
-
-Rule = Literal["within_best", "below", "marginal"]
 
 
 def propose_alpha(

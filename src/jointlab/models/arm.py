@@ -8,16 +8,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import ClassVar
 
 import numpy as np
 
+from jointlab.constants import LOAD_MODELS, LoadModel
+
 GRAVITY = 9.81
 """Gravitational acceleration used by the thesis. [m/s²]"""
-
-LoadModel = Literal["gravity", "point_mass"]
-"""How a tip load enters the arm: its weight only (the thesis's reading, as Appendix A
-treats point masses), or as a point mass with weight and inertia m L²."""
 
 
 @dataclass(frozen=True)
@@ -66,7 +64,7 @@ class Arm:
         for name in ("com_distance", "joint_friction", "load_mass"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"Arm.{name} must be >= 0, got {getattr(self, name)!r}")
-        if self.load_model not in ("gravity", "point_mass"):
+        if self.load_model not in LOAD_MODELS:
             raise ValueError(
                 f"Arm.load_model must be gravity or point_mass, got {self.load_model!r}"
             )

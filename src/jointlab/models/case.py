@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -15,10 +15,6 @@ from jointlab.models.noise import Disturbances
 from jointlab.models.physics import Physics
 from jointlab.models.references import Chirp, Sinusoid
 from jointlab.models.squat import SquatProfile
-
-Demand = Literal["position", "torque", "zero"]
-"""Where the joint-torque demand τ* comes from: the position PD tracking the reference,
-the reference itself read as a torque [N·m], or zero (the transparency test)."""
 
 
 class RobotArrays(Protocol):

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jointlab.constants import ENERGY_MODELS, INERTIA_MODELS, EnergyModel, InertiaModel
 from jointlab.models.arm import GRAVITY
 
 
@@ -61,10 +62,10 @@ class PlanarChain:
     joint_masses: tuple[float, ...] | None = None
     joint_friction: tuple[float, ...] | None = None
     gravity: float = GRAVITY
-    energy_model: str = "consistent"
+    energy_model: EnergyModel = "consistent"
 
     def __post_init__(self) -> None:
-        if self.energy_model not in ("consistent", "appendix"):
+        if self.energy_model not in ENERGY_MODELS:
             raise ValueError(
                 f"PlanarChain.energy_model must be consistent or appendix, got "
                 f"{self.energy_model!r}"
@@ -217,7 +218,7 @@ def leg_position_gains(
     drives: Sequence,
     alphas: Sequence[float],
     *,
-    inertia_model: str = "consistent",
+    inertia_model: InertiaModel = "consistent",
 ):
     """Decoupled per-joint PD gains by pole placement (Sec. 3.3.1, Eq. 3.12, 3.13).
 
@@ -251,7 +252,7 @@ def leg_position_gains(
     n = chain.n_joints
     if len(drives) != n or len(alphas) != n:
         raise ValueError(f"need {n} drives and {n} alphas")
-    if inertia_model not in ("consistent", "appendix"):
+    if inertia_model not in INERTIA_MODELS:
         raise ValueError(f"inertia_model must be consistent or appendix, got {inertia_model!r}")
     m, d, length = chain.link_masses, chain.com_distances, chain.lengths
     point = chain.joint_masses or (0.0,) * n

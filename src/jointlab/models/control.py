@@ -8,13 +8,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
 
 from jointlab.components.actuators import Drive
-
-TorqueDerivative = Literal["measured", "error"]
-"""Where the SEA loop's derivative acts: on the measured elastic torque (default,
-SPEC-NOTES) or on the torque error (same poles, kicks the motor at demand steps)."""
+from jointlab.constants import TorqueDerivative
 
 
 def position_gains(inertia: float, stiffness: float, damping: float, alpha: float):

@@ -22,7 +22,8 @@ from typing import Literal
 
 import numpy as np
 
-Stream = Literal["sensor", "load"]
+from jointlab.constants import Stream
+
 _STREAMS = {"sensor": 1, "load": 2}
 
 COMPONENTS = 64

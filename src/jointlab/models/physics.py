@@ -28,23 +28,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from jointlab.constants import (
+    ENVELOPE_QUADRANTS,
+    MISSING_POLICIES,
+    EnvelopeQuadrants,
+    MissingPolicy,
+)
 
 if TYPE_CHECKING:
     from jointlab.components.actuators import Drive
     from jointlab.components.catalog import Catalog
     from jointlab.components.parts import Gearhead, Motor
-
-EnvelopeQuadrants = Literal["symmetric", "four-quadrant"]
-"""Reading of the voltage limit: "symmetric", |ω| ≤ (V − R|τ|/Kt)/Kt in every quadrant
-(conservative, the datasheet's speed–torque line); "four-quadrant", |R τ/Kt + Kt ω| ≤ V
-(a braking motor is helped by its back-EMF)."""
-
-MissingPolicy = Literal["skip", "fail"]
-"""A switched-on check whose catalogue parameters are missing: "skip" it with a note in
-the results, or "fail" the design (infeasible, with the same note)."""
 
 
 def coulomb_friction_torque(friction, speed, smoothing_speed):
@@ -154,9 +152,9 @@ class Physics:
     def __post_init__(self) -> None:
         checks = [
             ("coulomb_speed", self.coulomb_speed > 0 and math.isfinite(self.coulomb_speed)),
-            ("envelope", self.envelope in ("symmetric", "four-quadrant")),
+            ("envelope", self.envelope in ENVELOPE_QUADRANTS),
             ("ambient_temperature", -273.15 < self.ambient_temperature < math.inf),
-            ("missing", self.missing in ("skip", "fail")),
+            ("missing", self.missing in MISSING_POLICIES),
         ]
         for name, ok in checks:
             if not ok:

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jointlab.constants import CHIRP_METHODS, ChirpMethod
+
 
 @dataclass(frozen=True)
 class Sinusoid:
@@ -121,12 +123,12 @@ class Chirp:
     f0: float = 0.01
     f1: float = 100.0
     sweep_time: float = 100.0
-    method: str = "linear"
+    method: ChirpMethod = "linear"
 
     def __post_init__(self) -> None:
         if not (self.f0 > 0 and self.f1 > 0 and self.sweep_time > 0):
             raise ValueError("Chirp needs f0 > 0, f1 > 0 and sweep_time > 0")
-        if self.method not in ("linear", "logarithmic"):
+        if self.method not in CHIRP_METHODS:
             raise ValueError(f"Chirp.method must be linear or logarithmic, got {self.method!r}")
 
     def frequency(self, t):

@@ -10,6 +10,9 @@ from typing import Any
 
 import numpy as np
 
+from jointlab.constants import ACTUATOR_KINDS, BANDWIDTH_PLOTS, JOINT_NAMES, LEG_KINDS
+from jointlab.thesis import numbers as thesis
+
 
 @dataclass
 class Artifacts:
@@ -50,22 +53,25 @@ class Experiment:
 def _ch3_position(quick: bool) -> Artifacts:
     from jointlab.design.tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
     from jointlab.plotting import plot_position_sweep
-    from jointlab.thesis.numbers import THESIS_GAINS
 
-    alphas = POSITION_ALPHAS[::4] + (17.1,) if quick else POSITION_ALPHAS
+    sec = thesis.SEC_3_1
+    alpha = sec["alpha"]
+    alphas = POSITION_ALPHAS[::4] + (alpha,) if quick else POSITION_ALPHAS
     sweep = sweep_position_alpha(sorted(set(alphas)))
-    chosen = propose_alpha(sweep["alpha"], sweep["phase_lag_s"], rule="below", bound=0.020)
+    chosen = propose_alpha(
+        sweep["alpha"], sweep["phase_lag_s"], rule="below", bound=sec["phase_lag_bound_s"]
+    )
     art = Artifacts()
     art.tables["position_alpha_sweep"] = sweep
-    art.figures["fig3_2_position_alpha_sweep"] = lambda: plot_position_sweep(sweep, 17.1)
-    row = sweep[sweep["alpha"] == 17.1].iloc[0]
-    art.compare("Sec. 3.1", "alpha 17.1", "Kp", THESIS_GAINS["position_kp"], row["kp"])
-    art.compare("Sec. 3.1", "alpha 17.1", "Kd", THESIS_GAINS["position_kd"], row["kd"])
+    art.figures["fig3_2_position_alpha_sweep"] = lambda: plot_position_sweep(sweep, alpha)
+    row = sweep[sweep["alpha"] == alpha].iloc[0]
+    art.compare("Sec. 3.1", f"alpha {alpha:g}", "Kp", sec["position_kp"], row["kp"])
+    art.compare("Sec. 3.1", f"alpha {alpha:g}", "Kd", sec["position_kd"], row["kd"])
     art.compare(
         "Sec. 3.1",
-        "rule: lag <= 20 ms",
+        f"rule: lag <= {1e3 * sec['phase_lag_bound_s']:g} ms",
         "alpha",
-        17.1,
+        alpha,
         chosen,
         "the thesis also weighed the gains' size",
     )
@@ -81,9 +87,9 @@ def _ch3_torque(quick: bool) -> Artifacts:
     )
     from jointlab.plotting import plot_torque_sweep
     from jointlab.thesis.designs import thesis_actuator
-    from jointlab.thesis.numbers import THESIS_GAINS
 
-    alphas = TORQUE_ALPHAS[::10] + (5.1,) if quick else TORQUE_ALPHAS
+    sec = thesis.SEC_4_2_4
+    alphas = TORQUE_ALPHAS[::10] + (sec["alpha"],) if quick else TORQUE_ALPHAS
     alphas = tuple(sorted(set(alphas)))
     art = Artifacts()
     sweep = sweep_torque_alpha(thesis_tuning_seas(), alphas)
@@ -93,14 +99,15 @@ def _ch3_torque(quick: bool) -> Artifacts:
     alpha = propose_alpha(retune["alpha"], retune["relative_error"], rule="below", bound=0.02)
     art.tables["torque_alpha_retune"] = retune
     art.figures["fig4_7_torque_alpha_retune"] = lambda: plot_torque_sweep(retune, alpha)
-    row = retune[retune["alpha"] == 5.1].iloc[0]
-    art.compare("Sec. 4.2.4", "alpha 5.1", "Kp", THESIS_GAINS["torque_kp"], row["kp"])
-    art.compare("Sec. 4.2.4", "alpha 5.1", "Kd", THESIS_GAINS["torque_kd"], row["kd"])
+    row = retune[retune["alpha"] == sec["alpha"]].iloc[0]
+    label = f"alpha {sec['alpha']:g}"
+    art.compare("Sec. 4.2.4", label, "Kp", sec["torque_kp"], row["kp"])
+    art.compare("Sec. 4.2.4", label, "Kd", sec["torque_kd"], row["kd"])
     art.compare(
         "Sec. 4.2.4",
         "rule: error <= 2 % of demand",
         "alpha",
-        5.1,
+        sec["alpha"],
         alpha,
         "the 2 % bound is jointlab's",
     )
@@ -126,18 +133,15 @@ def _ch4_qdd(quick: bool) -> Artifacts:
         art.figures["fig4_3_feasibility_chosen"] = lambda: plot_feasibility(
             result.simulate_candidate(rank), title=f"chosen, rank {rank}"
         )
-        art.compare("Table 4.2", "chosen QDD", "gear ratio", 6.0, chosen["gear_ratio"])
-        art.compare(
-            "Table 4.2", "chosen QDD", "stall torque [N·m]", 1.69, chosen["stall_torque_Nm"]
-        )
-        art.compare(
-            "Table 4.2",
-            "chosen QDD",
-            "no-load speed [rad/s]",
-            586.43,
-            chosen["no_load_speed_rad_s"],
-        )
-        art.compare("Table 4.2", "chosen QDD", "mass [kg]", 0.1491 + 0.26, chosen["mass_kg"])
+        t42 = thesis.TABLE_4_2
+        for key, label in (
+            ("gear_ratio", "gear ratio"),
+            ("stall_torque_Nm", "stall torque [N·m]"),
+            ("no_load_speed_rad_s", "no-load speed [rad/s]"),
+        ):
+            art.compare("Table 4.2", "chosen QDD", label, t42[key], chosen[key])
+        mass = t42["motor_mass_kg"] + t42["gearhead_mass_kg"]
+        art.compare("Table 4.2", "chosen QDD", "mass [kg]", mass, chosen["mass_kg"])
     return art
 
 
@@ -165,34 +169,31 @@ def _ch4_sea(quick: bool) -> Artifacts:
         )
     single = result.table[result.table["motor_id"] == motors[0].id]
     best = single.iloc[0]
-    art.compare("Table 4.5", "chosen SEA", "gear ratio", 26, best["gear_ratio"])
+    ratio, stiffness = thesis.TABLE_4_5["gear_ratio"], thesis.TABLE_4_5["stiffness_Nm_rad"]
+    art.compare("Table 4.5", "chosen SEA", "gear ratio", ratio, best["gear_ratio"])
     art.compare(
         "Table 4.5",
         "chosen SEA",
         "stiffness [N·m/rad]",
-        910,
+        stiffness,
         best["stiffness_Nm_rad"],
         "E1 falls with k; see docs/thesis.md",
     )
-    table47 = {
-        1: (0.39121, 0.00021, 214.701, 202.439),
-        2: (0.39121, 0.00016, 154.018, 257.133),
-        3: (0.39122, 0.00016, 154.930, 255.797),
-        4: (0.39121, 0.00019, 188.576, 218.702),
-        5: (0.39121, 0.00021, 214.701, 202.439),
-        6: (0.39121, 0.00016, 154.126, 257.192),
-        7: (0.39121, 0.00017, 155.047, 255.363),
-        8: (0.39121, 0.00018, 188.619, 219.349),
-    }
     t = result.table
     for motor in motors:
         number = 6 if motor.id == "M4.3-1" else int(motor.id.split("-")[1])
         row = t[
-            (t["motor_id"] == motor.id) & (t["gear_ratio"] == 26) & (t["stiffness_Nm_rad"] == 910)
+            (t["motor_id"] == motor.id)
+            & (t["gear_ratio"] == ratio)
+            & (t["stiffness_Nm_rad"] == stiffness)
         ].iloc[0]
         for j, name in enumerate(("E1", "E2", "E3", "E4")):
             art.compare(
-                "Table 4.7", f"motor {number} at (26, 910)", name, table47[number][j], row[name]
+                "Table 4.7",
+                f"motor {number} at ({ratio:g}, {stiffness:g})",
+                name,
+                thesis.TABLE_4_7[number][j],
+                row[name],
             )
     return art
 
@@ -202,17 +203,16 @@ def _thesis_arm_comparison():
     """The 1-DOF comparison at the thesis's settings, shared by the experiments."""
     from jointlab.design.studies import compare_arm
 
-    return compare_arm()
+    return compare_arm(reference_energies=thesis.THESIS_ENERGY_4_5_S)
 
 
 def _ch5_arm(quick: bool) -> Artifacts:
     from jointlab.plotting import plot_simulation
-    from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
-    table, results = _thesis_arm_comparison()
+    comparison = _thesis_arm_comparison()
     art = Artifacts()
-    art.tables["table5_3_arm_comparison"] = table
-    for kind, res in results.items():
+    art.tables["table5_3_arm_comparison"] = comparison.table
+    for kind, res in comparison.results.items():
         art.figures[f"fig5_1_5_2_{kind}"] = functools.partial(plot_simulation, res)
         e = res.energy()
         for key, label in (
@@ -223,68 +223,64 @@ def _ch5_arm(quick: bool) -> Artifacts:
             note = (
                 "unexplained factor 2 (SPEC-NOTES)" if (kind, key) == ("dd", "friction_J") else ""
             )
-            art.compare("Table 5.3", kind, label, THESIS_ENERGY_4_5_S[kind][key], e[key], note)
+            printed = thesis.THESIS_ENERGY_4_5_S[kind][key]
+            art.compare("Table 5.3", kind, label, printed, e[key], note)
     return art
 
 
 def _ch5_load(quick: bool) -> Artifacts:
     from jointlab.design.studies import compare_arm
     from jointlab.models.arm import Arm
-    from jointlab.plotting import plot_load_comparison, plot_simulation
+    from jointlab.plotting import plot_simulation
 
-    table, results = compare_arm(arm=Arm(load_mass=3.5), kinds=("qdd", "redundant"))
+    comparison = compare_arm(arm=Arm(load_mass=3.5), kinds=("qdd", "redundant"))
     art = Artifacts()
-    art.tables["fig5_8_load_comparison"] = table
-    art.figures["fig5_10_5_11_load"] = lambda: plot_load_comparison(results)
-    art.figures["fig5_9_redundant_load"] = lambda: plot_simulation(results["redundant"])
+    art.tables["fig5_8_load_comparison"] = comparison.table
+    art.figures["fig5_10_5_11_load"] = comparison.plot
+    art.figures["fig5_9_redundant_load"] = lambda: plot_simulation(comparison.results["redundant"])
     return art
 
 
 def _ch5_bandwidth(quick: bool) -> Artifacts:
-    import pandas as pd
-
     from jointlab.design.redundant import bandwidth_study
     from jointlab.models.references import Chirp
-    from jointlab.plotting import plot_chirp_tracking, plot_cutoff_sweep, plot_frequency_response
 
     study = bandwidth_study(chirp=Chirp(1.0, 0.01, 20.0, 10.0) if quick else Chirp())
     cutoffs, errors = list(study.cutoffs), study.sweep.rms_error
     art = Artifacts()
     art.tables["fig5_4_frequency_response"] = study.response
     art.tables["fig5_4_sea_chirp_error"] = study.single.table
-    art.tables["fig5_5_cutoff_sweep"] = pd.DataFrame(
-        {"cutoff_Hz": cutoffs, "rms_error_per_amplitude": errors}
+    art.tables["fig5_5_cutoff_sweep"] = study.to_pandas()
+    names = (
+        "fig5_4_frequency_response",
+        "fig5_4_sea_chirp",
+        "fig5_5_cutoff_sweep",
+        "fig5_6_distribution",
     )
-    art.figures["fig5_4_frequency_response"] = lambda: plot_frequency_response(
-        study.response, study.bandwidth_hz
-    )
-    art.figures["fig5_4_sea_chirp"] = lambda: plot_chirp_tracking(study.single, labels=["SEA"])
-    art.figures["fig5_5_cutoff_sweep"] = lambda: plot_cutoff_sweep(cutoffs, errors)
-    art.figures["fig5_6_distribution"] = lambda: plot_chirp_tracking(
-        study.sweep, index=cutoffs.index(5.0), labels=[f"{c:g} Hz" for c in cutoffs]
-    )
+    for name, what in zip(names, BANDWIDTH_PLOTS, strict=True):
+        art.figures[name] = functools.partial(study.plot, what)
     if not quick:
+        sec = thesis.SEC_5_3_1
         art.compare(
             "Sec. 5.3.1",
-            "cutoff 5 Hz",
+            f"cutoff {sec['cutoff_Hz']:g} Hz",
             "RMS error [% of amplitude]",
-            3.5,
-            100 * errors[cutoffs.index(5.0)],
+            sec["rms_error_pct"],
+            100 * errors[cutoffs.index(sec["cutoff_Hz"])],
             "the thesis's chirp and error measure are unstated",
         )
     return art
 
 
 def _ch5_map(quick: bool) -> Artifacts:
-    from jointlab.design.redundant import MAP_LEVELS, torque_map
-    from jointlab.plotting import plot_torque_map
+    from jointlab.design.redundant import torque_map
 
     f = np.logspace(-1, 2, 6) if quick else np.logspace(-2, 2, 17)
     a = np.linspace(1, 35, 6 if quick else 18)
     result = torque_map(f, a)
     art = Artifacts()
     art.tables["fig5_12_torque_map"] = result.to_pandas()
-    art.figures["fig5_12_torque_map"] = lambda: plot_torque_map(result, MAP_LEVELS)
+    art.figures["fig5_12_torque_map"] = result.plot
     return art
 
 
@@ -292,21 +288,16 @@ def _ch6_leg(quick: bool) -> Artifacts:
     import pandas as pd
 
     from jointlab.design.leg import leg_summary, simulate_leg
-    from jointlab.plotting import plot_leg
-    from jointlab.thesis.leg import LEG_ALPHAS, leg_case, squat_profile
-    from jointlab.thesis.numbers import THESIS_TABLE_6_2
+    from jointlab.thesis.leg import leg_case, squat_profile
 
     art = Artifacts()
-    table61 = {
-        "dd": ((1085.40, 61.59), (499.13, 24.11), (44.67, 3.13)),
-        "redundant": ((1040.00, 60.28), (419.37, 22.115), (72.71, 3.96)),
-    }
+    table61 = thesis.TABLE_6_1
     rows: list[dict[str, Any]] = []
-    for kind in ("dd", "redundant"):
+    for kind in LEG_KINDS:
         profile = squat_profile("high", cycle=1.5) if quick else squat_profile("all")
         case = leg_case(kind, profile=profile)
         for joint, pd_, (kp, kd) in zip(
-            ("ankle", "knee", "hip"),
+            JOINT_NAMES,
             [j.controller.position for j in case.joints],
             table61[kind],
             strict=True,
@@ -317,37 +308,34 @@ def _ch6_leg(quick: bool) -> Artifacts:
                 {
                     "leg": kind,
                     "joint": joint,
-                    "alpha": LEG_ALPHAS[kind][len(rows) % 3],
+                    "alpha": thesis.LEG_ALPHAS_SEC_3_3_1_6_1[kind][len(rows) % 3],
                     "kp": pd_.kp,
                     "kd": pd_.kd,
                 }
             )
-        result = simulate_leg(case)
-        summary = leg_summary(result)
-        art.figures[f"fig6_2_6_4_{kind}_leg"] = functools.partial(plot_leg, result[0])
-        art.tables[f"table6_2_{kind}_leg"] = pd.DataFrame(
-            [{k: v for k, v in j.items() if k != "motors"} for j in summary["joints"]]
-        )
+        summary = leg_summary(simulate_leg(case))
+        art.figures[f"fig6_2_6_4_{kind}_leg"] = summary.plot
+        art.tables[f"table6_2_{kind}_leg"] = summary.to_pandas()
         if not quick:
-            for j, joint in enumerate(summary["joints"]):
+            for j, row in enumerate(summary.joints):
                 for key, label in (
                     ("heat_J", "heat loss [J]"),
                     ("friction_J", "friction loss [J]"),
                 ):
                     art.compare(
                         "Table 6.2",
-                        f"{kind} {joint['joint']}",
+                        f"{kind} {row['joint']}",
                         label,
-                        THESIS_TABLE_6_2[kind][key][j],
-                        joint[key],
+                        thesis.THESIS_TABLE_6_2[kind][key][j],
+                        row[key],
                         "the squat profile is jointlab's (Fig. 3.5 is missing)",
                     )
             art.compare(
                 "Table 6.2",
                 kind,
                 "total loss [J]",
-                THESIS_TABLE_6_2[kind]["total_J"],
-                summary["energy"]["total_J"],
+                thesis.THESIS_TABLE_6_2[kind]["total_J"],
+                summary.energy["total_J"],
                 "profile differs; see docs/thesis.md",
             )
     art.tables["table6_1_leg_gains"] = pd.DataFrame(rows)
@@ -388,11 +376,11 @@ def _design_targets(quick: bool) -> Artifacts:
 
     from jointlab.thesis.designs import thesis_actuator
 
-    table, _ = _thesis_arm_comparison()
+    table = _thesis_arm_comparison().table
     losses = dict(zip(table["actuator"], table["total_J"], strict=True))
     dd = thesis_actuator("dd")
     rows = []
-    for kind in ("dd", "qdd", "sea", "redundant"):
+    for kind in ACTUATOR_KINDS:
         a = thesis_actuator(kind)
         rows.append(
             {
@@ -408,12 +396,14 @@ def _design_targets(quick: bool) -> Artifacts:
     art = Artifacts()
     art.tables["design_targets"] = pd.DataFrame(rows)
     red = thesis_actuator("redundant")
-    art.compare("Sec. 7.2", "DD", "torque limit [N·m]", 13.3, dd.peak_joint_torque)
+    limit = thesis.SEC_7_2["dd_torque_limit_Nm"]
+    art.compare("Sec. 7.2", "DD", "torque limit [N·m]", limit, dd.peak_joint_torque)
+    capacity = thesis.SEC_5_3_2["torque_capacity_Nm"]
     art.compare(
         "Sec. 5.3.2",
         "QDD+SEA",
-        "torque capacity ≈ 35 N·m",
-        35.0,
+        f"torque capacity ≈ {capacity:g} N·m",
+        capacity,
         red.peak_joint_torque,
         "the thesis says the map's 35 N·m is 'nearly' it",
     )
@@ -421,7 +411,7 @@ def _design_targets(quick: bool) -> Artifacts:
         "Table 5.1",
         "QDD+SEA",
         "mass [kg] (≤ DD 0.988)",
-        0.15 + 0.26 + 0.12 + 0.36,
+        sum(thesis.TABLE_5_1.values()),
         red.mass,
         "Table 5.1 rounds the masses",
     )
@@ -432,7 +422,7 @@ def _physics_appendix(quick: bool) -> Artifacts:
     """Sec. 7.3: Table 5.3 with each physics extension (illustrative parameters)."""
     from jointlab.design.studies import physics_comparison
 
-    baseline, _ = _thesis_arm_comparison()
+    baseline = _thesis_arm_comparison().table
     table = physics_comparison(baseline=baseline)
     art = Artifacts()
     for name in table["extension"].unique():
@@ -453,48 +443,26 @@ def _robustness_appendix(quick: bool) -> Artifacts:
 
 
 def _leg_tuning(quick: bool) -> Artifacts:
-    import pandas as pd
-
     from jointlab.design.leg import LEG_TUNING_ALPHAS, tune_leg
-    from jointlab.thesis.leg import LEG_ALPHAS, squat_profile
+    from jointlab.thesis.leg import squat_profile
 
     art = Artifacts()
-    for kind in ("dd", "redundant"):
+    for kind in LEG_KINDS:
         profile = squat_profile("high", cycle=1.5) if quick else squat_profile("high")
         alphas = (6.1, 7.1, 8.1) if quick else LEG_TUNING_ALPHAS
         out = tune_leg(kind, alphas, profile=profile)
-        frame = pd.concat([sw.assign(step=step + 1) for step, sw in enumerate(out["sweeps"])])
-        art.tables[f"fig3_6_6_1_{kind}_leg_tuning"] = frame
-        for j, joint in enumerate(("ankle", "knee", "hip")):
+        art.tables[f"fig3_6_6_1_{kind}_leg_tuning"] = out.to_pandas()
+        for j, joint in enumerate(JOINT_NAMES):
             art.compare(
                 "Sec. 3.3.1/6.1",
                 f"{kind} {joint}",
                 "alpha",
-                LEG_ALPHAS[kind][j],
-                out["alphas"][j],
+                thesis.LEG_ALPHAS_SEC_3_3_1_6_1[kind][j],
+                out.alphas[j],
                 "rule: next α improves < 15 % (jointlab's)",
             )
-        art.figures[f"fig3_6_6_1_{kind}_leg_tuning"] = functools.partial(
-            _plot_leg_tuning, out["sweeps"], out["alphas"]
-        )
+        art.figures[f"fig3_6_6_1_{kind}_leg_tuning"] = out.plot
     return art
-
-
-def _plot_leg_tuning(sweeps, alphas):
-    from jointlab.plotting import _pyplot
-
-    plt = _pyplot()
-    fig, ax = plt.subplots(1, 3, figsize=(12, 3.5))
-    for axis, sweep, name, alpha in zip(ax, sweeps, ("ankle", "knee", "hip"), alphas, strict=True):
-        axis.plot(sweep["alpha"], sweep["rms_error_rad"], ".-")
-        axis.axvline(alpha, color="k", ls=":", label=f"α = {alpha:g}")
-        axis.set_yscale("log")
-        axis.set_title(name)
-        axis.set_xlabel("α")
-        axis.legend()
-    ax[0].set_ylabel("RMS error [rad]")
-    fig.tight_layout()
-    return fig
 
 
 EXPERIMENTS: tuple[Experiment, ...] = (

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from jointlab.models.case import Case, Demand
+from jointlab.constants import Demand
+from jointlab.models.case import Case
 from jointlab.models.references import Sinusoid
 from jointlab.sim.system import ClosedLoop, pack
 

@@ -4,22 +4,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from jointlab.constants import WINDOWS, Window
 from jointlab.models.physics import Physics, physics_notes
 from jointlab.sim.metrics import moving_average, phase_lag
 
 if TYPE_CHECKING:
     import pandas as pd
 
-Window = Literal["full", "steady"]
-"""Integration window of a metric: the whole run, or the steady window [steady_from, end]."""
-
 
 def _window(window: str) -> str:
-    if window not in ("full", "steady"):
+    if window not in WINDOWS:
         raise ValueError(f"window must be 'full' or 'steady', got {window!r}")
     return window
 
@@ -388,7 +386,7 @@ class SimulationResult:
         row: dict[str, Any] = {"status": self.status, "message": self.message}
         row["rms_error_rad"] = self.rms_error("full")
         row["rms_error_steady_rad"] = self.rms_error("steady")
-        for window in ("full", "steady"):
+        for window in WINDOWS:
             for k, v in self.energy(window).items():
                 row[f"{k[:-2]}_{window}_J"] = v
         extra = (

@@ -10,7 +10,8 @@ from typing import Literal
 
 import numpy as np
 
-from jointlab.models.case import Case, Demand
+from jointlab.constants import DEMANDS, Demand, Method
+from jointlab.models.case import Case
 from jointlab.models.physics import envelope_margin, thermal_step
 from jointlab.sim.integrate import (
     ClassicalRK4,
@@ -23,13 +24,6 @@ from jointlab.sim.integrate import (
 from jointlab.sim.parallel import map_chunks
 from jointlab.sim.results import BatchResult
 from jointlab.sim.system import ClosedLoop, check_structure, pack
-
-Method = Literal["auto", "rk4", "etdrk4", "etdab4"]
-"""Integrator: classical RK4 with a step from the fastest pole; the exponential ETDRK4
-or the exponential Adams–Bashforth ETDAB4 (stiff linear part exact, one step per output
-sample; ETDAB4 costs one field evaluation a step, ETDRK4 four); or "auto": ETDAB4 where
-no motor saturates, there is no Coulomb friction or noise, and the reference is a
-generator (a sinusoid) or a slow input of time (see SMOOTH_INPUT), RK4 elsewhere."""
 
 EXPONENTIAL = ("etdrk4", "etdab4")
 
@@ -94,7 +88,7 @@ class SimOptions:
             ("max_step", self.max_step is None or self.max_step > 0, "must be > 0"),
             (
                 "demand",
-                self.demand in ("position", "torque", "zero"),
+                self.demand in DEMANDS,
                 "must be position|torque|zero",
             ),
         ]

@@ -24,7 +24,8 @@ from typing import Literal, TypeVar
 import numpy as np
 
 from jointlab.components.actuators import Drive
-from jointlab.models.case import Case, Demand, ReferenceArrays, RobotArrays
+from jointlab.constants import Demand
+from jointlab.models.case import Case, ReferenceArrays, RobotArrays
 from jointlab.models.noise import NoiseArrays
 from jointlab.models.physics import Physics, coulomb_friction_torque, drive_coulomb
 

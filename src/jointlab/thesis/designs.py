@@ -12,22 +12,16 @@ from typing import Literal, overload
 
 from jointlab.components.actuators import (
     Actuator,
-    ActuatorKind,
     DirectDrive,
     QuasiDirectDrive,
     Redundant,
     SeriesElastic,
 )
 from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.constants import ACTUATOR_KINDS, ActuatorKind, TorqueDerivative
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
-from jointlab.models.control import (
-    JointController,
-    LowPassSplit,
-    PositionPD,
-    TorqueDerivative,
-    TorqueLoop,
-)
+from jointlab.models.control import JointController, LowPassSplit, PositionPD, TorqueLoop
 from jointlab.models.references import Sinusoid
 
 POSITION_ALPHA = 17.1
@@ -63,9 +57,8 @@ def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> Actua
 
 def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> Actuator:
     """The actuator of Table 5.1 for `kind` in {"dd", "qdd", "sea", "redundant"}."""
-    kinds = ("dd", "qdd", "sea", "redundant")
-    if kind not in kinds:
-        raise ValueError(f"actuator kind must be one of {', '.join(kinds)}, got {kind!r}")
+    if kind not in ACTUATOR_KINDS:
+        raise ValueError(f"actuator kind must be one of {', '.join(ACTUATOR_KINDS)}, got {kind!r}")
     c = catalog or thesis_catalog()
     if kind == "dd":
         return DirectDrive(c.motor(DD_MOTOR))

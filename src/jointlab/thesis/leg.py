@@ -4,16 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any, Literal
+from typing import Any
 
+from jointlab.constants import LEG_KINDS, EnergyModel, InertiaModel, LegKind
 from jointlab.models.case import Case, Joint
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.control import JointController
 from jointlab.models.squat import SquatProfile
 from jointlab.thesis.designs import thesis_actuator, thesis_joint
-
-JOINT_NAMES = ("ankle", "knee", "hip")
-
 
 LEG_ALPHAS = {"dd": (7.1, 7.6, 5.6), "redundant": (7.1, 7.1, 7.1)}
 """α per joint chosen in Sec. 3.3.1 (DD) and 6.1 (redundant)."""
@@ -27,17 +25,14 @@ SPEEDS = {"low": 1.5, "medium": 1.0, "high": 0.5}
 """Duration of the descent and the rise in each speed's cycle. [s]"""
 
 
-LegKind = Literal["dd", "redundant"]
-
-
 def leg_case(
     kind: LegKind,
     *,
     profile: SquatProfile | None = None,
     cutoffs: Sequence[float] = LEG_CUTOFFS,
     alphas: Sequence[float] | None = None,
-    inertia_model: str = "appendix",
-    energy_model: str = "consistent",
+    inertia_model: InertiaModel = "appendix",
+    energy_model: EnergyModel = "consistent",
     saturate: bool = False,
 ) -> Case:
     """The leg of Ch. 6 with DD or redundant joints and the thesis's gains.
@@ -46,7 +41,7 @@ def leg_case(
     Appendix A inertia, which reproduces Table 6.1; the dynamics are the physically
     consistent chain (SPEC-NOTES).  Actuator masses sit at knee and hip.
     """
-    if kind not in ("dd", "redundant"):
+    if kind not in LEG_KINDS:
         raise ValueError(f"the leg takes actuator 'dd' or 'redundant', got {kind!r}")
     actuator = thesis_actuator(kind)
     leg = replace(thesis_leg((0.0, actuator.mass, actuator.mass)), energy_model=energy_model)
