@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from jointlab.cli.options import float_list, path, positive, progress
-from jointlab.cli.output import emit, records
+from jointlab.cli.output import emit
+from jointlab.constants import CHIRP_METHODS
 from jointlab.design.redundant import BandwidthStudy, bandwidth_study
 from jointlab.models.references import Chirp
-from jointlab.plotting import plot_chirp_tracking, plot_cutoff_sweep, plot_frequency_response
 from jointlab.thesis.designs import TORQUE_ALPHA
 
 
@@ -23,7 +21,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     bw.add_argument("--f0", type=positive, default=0.01, help="chirp start [Hz]")
     bw.add_argument("--f1", type=positive, default=100.0, help="chirp end [Hz]")
     bw.add_argument("--sweep-time", type=positive, default=100.0, help="chirp length [s]")
-    bw.add_argument("--chirp", choices=("linear", "logarithmic"), default="linear")
+    bw.add_argument("--chirp", choices=CHIRP_METHODS, default="linear")
     bw.add_argument(
         "--cutoffs",
         default="0.5,1,2,3,5,8,12,20",
@@ -42,26 +40,6 @@ def cutoff_table(study: BandwidthStudy) -> pd.DataFrame:
             "rms_error_per_amplitude": [float(e) for e in study.sweep.rms_error],
         }
     )
-
-
-def to_dict(args: argparse.Namespace, study: BandwidthStudy) -> dict[str, Any]:
-    """The JSON object of ``jointlab bandwidth --json``."""
-    return {
-        "torque_alpha": args.torque_alpha,
-        "bandwidth_3dB_Hz": study.bandwidth_hz,
-        "frequency_response": records(study.response),
-        "chirp": {
-            "f0_Hz": args.f0,
-            "f1_Hz": args.f1,
-            "sweep_time_s": args.sweep_time,
-            "method": args.chirp,
-        },
-        "sea_chirp_rms_error": float(study.single.rms_error[0]),
-        "sea_chirp_error_by_frequency": records(
-            study.single.table.rename(columns={"case0": "rms_error_per_amplitude"})
-        ),
-        "cutoff_sweep": records(cutoff_table(study)),
-    }
 
 
 def format_text(args: argparse.Namespace, study: BandwidthStudy) -> str:
@@ -88,10 +66,9 @@ def run(args: argparse.Namespace) -> int:
             cutoffs,
             progress=update,
         )
-    pick = int(np.argmin(np.abs(np.asarray(cutoffs) - 5.0)))
     emit(
         args,
-        to_dict(args, study),
+        study.to_dict(),
         lambda: format_text(args, study),
         files={
             "frequency_response.csv": study.response,
@@ -99,14 +76,10 @@ def run(args: argparse.Namespace) -> int:
             "cutoff_sweep.csv": cutoff_table(study),
         },
         figures={
-            "frequency_response.png": lambda: plot_frequency_response(
-                study.response, study.bandwidth_hz
-            ),
-            "sea_chirp.png": lambda: plot_chirp_tracking(study.single, labels=["SEA"]),
-            "cutoff_sweep.png": lambda: plot_cutoff_sweep(cutoffs, study.sweep.rms_error),
-            "redundant_chirp.png": lambda: plot_chirp_tracking(
-                study.sweep, index=pick, labels=[f"{c:g} Hz" for c in cutoffs]
-            ),
+            "frequency_response.png": lambda: study.plot("response"),
+            "sea_chirp.png": lambda: study.plot("sea_chirp"),
+            "cutoff_sweep.png": lambda: study.plot("cutoff_sweep"),
+            "redundant_chirp.png": lambda: study.plot("distribution"),
         },
     )
     return 0

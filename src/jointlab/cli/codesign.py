@@ -6,6 +6,7 @@ import argparse
 
 from jointlab.cli.options import count, count_positive, path, progress
 from jointlab.cli.output import emit, to_json
+from jointlab.constants import FAMILIES
 from jointlab.design.codesign import CodesignResult, codesign
 from jointlab.design.codesign_config import CodesignConfig
 from jointlab.plotting import plot_codesign_front
@@ -17,7 +18,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         "codesign", help="choose parts, loop α's and cutoff together (Sec. 7.3)"
     )
     cod.add_argument("--config", type=path, metavar="FILE.toml", help="task, bounds, budget")
-    cod.add_argument("--family", choices=("redundant", "qdd", "sea"), help="actuator family")
+    cod.add_argument("--family", choices=FAMILIES, help="actuator family")
     cod.add_argument("--maxiter", type=count, help="DE generations per weight vector")
     cod.add_argument("--popsize", type=count_positive, help="DE population multiplier")
     cod.add_argument("--seed", type=count, help="random seed")

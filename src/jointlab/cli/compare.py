@@ -7,7 +7,7 @@ import argparse
 from jointlab.cli.options import add_arm_options, arm_setup, path, physics
 from jointlab.cli.output import emit, records, to_json
 from jointlab.design.studies import compare_arm
-from jointlab.plotting import plot_load_comparison
+from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -23,7 +23,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Compare the four actuators; exit 1 unless every run is ok."""
     catalog, arm, reference, position, options = arm_setup(args)
-    table, results = compare_arm(
+    comparison = compare_arm(
         arm=arm,
         reference=reference,
         cutoff_hz=args.cutoff,
@@ -34,7 +34,9 @@ def run(args: argparse.Namespace) -> int:
         torque_alpha=args.torque_alpha,
         derivative=args.torque_derivative,
         physics=physics(args),
+        reference_energies=THESIS_ENERGY_4_5_S,
     )
+    table = comparison.table
     rows = records(table)
     window = f"[{args.steady_from:g}, {args.duration:g}] s"
     emit(
@@ -46,6 +48,6 @@ def run(args: argparse.Namespace) -> int:
             "arm_comparison.csv": table,
             "arm_comparison.json": to_json(rows, indent=None),
         },
-        figures={"arm_comparison.png": lambda: plot_load_comparison(results)},
+        figures={"arm_comparison.png": comparison.plot},
     )
     return 0 if (table["status"] == "ok").all() else 1

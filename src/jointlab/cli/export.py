@@ -13,13 +13,14 @@ import math
 import sys
 from pathlib import Path
 
+from jointlab.constants import ACTUATOR_KINDS, LEG_KINDS
 from jointlab.errors import JointlabError
 from jointlab.files import atomic_write_text
 from jointlab.interop.mjcf import to_mjcf
 from jointlab.models.case import Case
 
-ACTUATORS = ("dd", "qdd", "sea", "redundant")
-LEG_ACTUATORS = ("dd", "redundant")
+ACTUATORS = ACTUATOR_KINDS
+LEG_ACTUATORS = LEG_KINDS
 
 
 class ExportArgumentError(JointlabError, ValueError):

@@ -11,7 +11,6 @@ from jointlab.cli.options import add_executor_options, executor, float_list, pat
 from jointlab.cli.options import progress as progress_bar
 from jointlab.cli.output import emit, to_json
 from jointlab.design.redundant import MAP_LEVELS, TorqueMap, torque_map
-from jointlab.plotting import plot_torque_map
 from jointlab.thesis.designs import TORQUE_ALPHA
 
 
@@ -61,22 +60,6 @@ def recommend(args: argparse.Namespace, result: TorqueMap) -> dict[str, Any] | N
     return result.recommend((band[0], band[1]), wanted)
 
 
-def to_dict(
-    args: argparse.Namespace, result: TorqueMap, recommendation: dict[str, Any] | None
-) -> dict[str, Any]:
-    """The JSON object of ``jointlab map --json`` (and of torque_map.json)."""
-    return {
-        "frequencies_Hz": result.frequencies.tolist(),
-        "amplitudes_Nm": result.amplitudes.tolist(),
-        "cutoffs_Hz": [float(c) for c in result.cutoffs],
-        "saturate": not args.no_saturate,
-        "error": result.error.tolist(),
-        "error_layout": "error[cutoff][amplitude][frequency] = RMS(τ* − τ) / A",
-        "area_below": {f"{lv:g}": result.area_below(lv).tolist() for lv in MAP_LEVELS},
-        "recommendation": recommendation,
-    }
-
-
 def format_text(
     args: argparse.Namespace, result: TorqueMap, recommendation: dict[str, Any] | None
 ) -> str:
@@ -118,12 +101,12 @@ def run(args: argparse.Namespace) -> int:
             progress=update,
         )
     recommendation = recommend(args, result)
-    data = to_dict(args, result, recommendation)
+    data = result.to_dict(MAP_LEVELS) | {"recommendation": recommendation}
     emit(
         args,
         data,
         lambda: format_text(args, result, recommendation),
         files={"torque_map.csv": result.to_pandas(), "torque_map.json": to_json(data, None)},
-        figures={"torque_map.png": lambda: plot_torque_map(result, MAP_LEVELS)},
+        figures={"torque_map.png": lambda: result.plot(MAP_LEVELS)},
     )
     return 0

@@ -15,6 +15,13 @@ import numpy as np
 from tqdm import tqdm
 
 from jointlab.components.catalog import Catalog, load_catalog, thesis_catalog
+from jointlab.constants import (
+    ACTUATOR_KINDS,
+    ENVELOPE_QUADRANTS,
+    MISSING_POLICIES,
+    NORMALISATIONS,
+    TORQUE_DERIVATIVES,
+)
 from jointlab.models.arm import Arm
 from jointlab.models.control import PositionPD
 from jointlab.models.physics import Physics, illustrative_catalog
@@ -23,7 +30,7 @@ from jointlab.sim.parallel import dask_client
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions
 from jointlab.thesis.designs import CUTOFF_HZ, POSITION_ALPHA, TORQUE_ALPHA, thesis_position_pd
 
-ACTUATORS = ("dd", "qdd", "sea", "redundant")
+ACTUATORS = ACTUATOR_KINDS
 SPEEDS = ("all", "low", "medium", "high")
 
 
@@ -182,7 +189,7 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--torque-derivative",
-        choices=("measured", "error"),
+        choices=TORQUE_DERIVATIVES,
         default="measured",
         help="SEA loop derivative on the measured torque or on the error",
     )
@@ -206,12 +213,12 @@ def add_physics_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="feasibility by the voltage-limited speed–torque envelope",
     )
-    g.add_argument("--envelope", choices=("symmetric", "four-quadrant"), default="symmetric")
+    g.add_argument("--envelope", choices=ENVELOPE_QUADRANTS, default="symmetric")
     g.add_argument("--thermal", action="store_true", help="first-order winding temperature")
     g.add_argument("--ambient", type=finite, default=25.0, help="ambient temperature [°C]")
     g.add_argument(
         "--missing",
-        choices=("skip", "fail"),
+        choices=MISSING_POLICIES,
         default="skip",
         help="a check without catalogue data: skip it (with a note) or fail the design",
     )
@@ -364,7 +371,7 @@ def add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
     )
     p.add_argument(
         "--normalisation",
-        choices=("min", "max", "none"),
+        choices=NORMALISATIONS,
         default="min",
         help="divide each cost by its minimum (thesis), maximum, or not at all",
     )

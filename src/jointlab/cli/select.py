@@ -40,6 +40,7 @@ from jointlab.plotting import (
 )
 from jointlab.thesis.designs import SEA_MOTOR, SELECTION_TORQUE_ALPHA, thesis_actuator
 from jointlab.thesis.leg import squat_profile
+from jointlab.thesis.numbers import THESIS_TABLE_6_2
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -291,15 +292,20 @@ def run_leg(args: argparse.Namespace) -> int:
         weights=weights,
         mass_limit=parse_mass_limit(args.mass_limit),
     )
-    data = result.to_dict() | {"speed": args.speed}
-    table = result.to_pandas()
+    table_6_2 = THESIS_TABLE_6_2["redundant"]  # the thesis's per-joint leg, for comparison
+    data = result.to_dict(table_6_2) | {"speed": args.speed}
+    table = result.to_pandas(table_6_2)
     files: dict[str, Any] = {
         "leg_selection.json": to_json(data),
         "leg_comparison.csv": table,
     }
     for joint, ranking in result.rankings.items():
         files[f"ranking_{joint}.csv"] = ranking.head(200)
-    figures = {"leg_selection.png": result.plot} if result.batch is not None else {}
+    figures = (
+        {"leg_selection.png": lambda: result.plot(reference=table_6_2)}
+        if result.batch is not None
+        else {}
+    )
     emit(args, data, lambda: format_leg(args, result, data, table), files=files, figures=figures)
     ok = result.designs is not None and data["feasible"].get("per_joint", False)
     return 0 if ok else 1

@@ -16,6 +16,7 @@ from jointlab.cli.options import (
     physics,
 )
 from jointlab.cli.output import emit
+from jointlab.constants import ENERGY_MODELS, LEG_KINDS
 from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg
 from jointlab.plotting import plot_leg
 from jointlab.sim.simulate import simulate
@@ -37,7 +38,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     arm.add_argument("--plot", type=path, metavar="FILE", help="write a PNG figure")
 
     leg = robots.add_parser("leg", help="the 3-DOF squatting leg of thesis Ch. 6")
-    leg.add_argument("--actuator", choices=("dd", "redundant"), required=True)
+    leg.add_argument("--actuator", choices=LEG_KINDS, required=True)
     leg.add_argument(
         "--speed",
         choices=SPEEDS,
@@ -50,7 +51,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     leg.add_argument("--saturate", action="store_true", help="clip motor torques at stall")
     leg.add_argument(
         "--model",
-        choices=("consistent", "appendix"),
+        choices=ENERGY_MODELS,
         default="consistent",
         help="leg dynamics: physically consistent, or Appendix A's energies",
     )
@@ -172,7 +173,7 @@ def run_leg(args: argparse.Namespace) -> int:
         "gains": [
             {"kp": j.controller.position.kp, "kd": j.controller.position.kd} for j in case.joints
         ],
-        **leg_summary(result),
+        **leg_summary(result).to_dict(),
     }
     if args.speed == "all":
         summary["thesis_total_J"] = THESIS_TABLE_6_2[args.actuator]["total_J"]

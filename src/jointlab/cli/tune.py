@@ -19,6 +19,7 @@ from jointlab.cli.options import (
 from jointlab.cli.output import emit, records
 from jointlab.components.actuators import SeriesElastic
 from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.constants import LEG_KINDS
 from jointlab.design.leg import LEG_TUNING_ALPHAS, tune_leg
 from jointlab.design.tuning import (
     POSITION_ALPHAS,
@@ -51,7 +52,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     pos.add_argument("--out", type=path, metavar="DIR")
     pos.add_argument("--json", action="store_true")
     tleg = loops.add_parser("leg", help="three-step per-joint tuning of the leg (Fig. 3.6, 6.1)")
-    tleg.add_argument("--actuator", choices=("dd", "redundant"), required=True)
+    tleg.add_argument("--actuator", choices=LEG_KINDS, required=True)
     tleg.add_argument("--speed", choices=SPEEDS, default="all")
     tleg.add_argument("--alphas", help="START:STOP:STEP or a comma list (default 1.1:10.1:1)")
     tleg.add_argument(
@@ -214,22 +215,23 @@ def run_leg(args: argparse.Namespace) -> int:
             progress=update,
         )
     rule = f"smallest α after which the next improves the RMS error by < {args.tolerance:.0%}"
+    tuning = out.to_dict()
     data = {
         "actuator": args.actuator,
         "rule": rule,
-        "alphas": out["alphas"],
+        "alphas": tuning["alphas"],
         "thesis_alphas": list(LEG_ALPHAS[args.actuator]),
-        "gains": out["gains"],
-        "sweeps": [records(s) for s in out["sweeps"]],
+        "gains": tuning["gains"],
+        "sweeps": tuning["sweeps"],
     }
     lines = []
     for name, sweep in zip(
-        ("ankle (knee, hip held)", "knee (hip held)", "hip"), out["sweeps"], strict=True
+        ("ankle (knee, hip held)", "knee (hip held)", "hip"), out.sweeps, strict=True
     ):
         lines.append(f"{name}:")
         lines.append(sweep.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-    lines.append(f"chosen α {out['alphas']} (thesis {list(LEG_ALPHAS[args.actuator])}); {rule}")
-    for g in out["gains"]:
+    lines.append(f"chosen α {list(out.alphas)} (thesis {list(LEG_ALPHAS[args.actuator])}); {rule}")
+    for g in out.gains:
         lines.append(f"  {g['joint']}: Kp {g['kp']:.2f}, Kd {g['kd']:.3f}")
     emit(args, data, "\n".join(lines))
     return 0

@@ -35,6 +35,7 @@ import numpy as np
 
 from jointlab.components.actuators import QuasiDirectDrive, Redundant, SeriesElastic
 from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.constants import Window
 from jointlab.design.codesign_config import (
     _COMPONENTS,
     _REALS,
@@ -48,7 +49,7 @@ from jointlab.errors import UnknownComponentError
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, LowPassSplit, TorqueLoop
 from jointlab.sim.feasibility import Check
-from jointlab.sim.results import BatchResult, Window
+from jointlab.sim.results import BatchResult
 from jointlab.sim.simulate import simulate
 from jointlab.tables import json_ready, nullable
 from jointlab.thesis.designs import (

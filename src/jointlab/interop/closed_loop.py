@@ -41,7 +41,7 @@ from jointlab.models.case import Case
 from jointlab.models.references import Sinusoid
 from jointlab.sim.integrate import fastest_pole, linearise, substeps
 from jointlab.sim.simulate import SimOptions, simulate
-from jointlab.sim.system import ClosedLoop, pack
+from jointlab.sim.system import ClosedLoop, StateName, pack
 
 STABILITY_FACTOR = 0.5
 """Default MuJoCo step h ≤ this / |λ|max of the linearised closed loop (jointlab's RK4
@@ -262,9 +262,9 @@ def simulate_mujoco(
     damping = np.array([d.damping for d in drives])
 
     x0 = full.initial_state(options.initial_angle)
-    data.qpos[link_q] = x0[0, full.slices["q"]]
+    data.qpos[link_q] = x0[0, full.slices[StateName.Q]]
     if len(rotors):
-        data.qpos[rotor_q] = x0[0, full.slices["theta"]] / rotor_ratio
+        data.qpos[rotor_q] = x0[0, full.slices[StateName.THETA]] / rotor_ratio
     mujoco.mj_forward(model, data)
     x = np.zeros((1, law.n_state))
     failure: list[BaseException] = []
@@ -272,14 +272,14 @@ def simulate_mujoco(
     def control(m: Any, d: Any) -> None:
         try:
             t = float(d.time)
-            x[0, s["q"]] = d.qpos[link_q]
-            x[0, s["v"]] = d.qvel[link_v]
+            x[0, s[StateName.Q]] = d.qpos[link_q]
+            x[0, s[StateName.V]] = d.qvel[link_v]
             if len(rotors):
-                x[0, s["theta"]] = rotor_ratio * d.qpos[rotor_q]
-                x[0, s["omega"]] = rotor_ratio * d.qvel[rotor_v]
+                x[0, s[StateName.THETA]] = rotor_ratio * d.qpos[rotor_q]
+                x[0, s[StateName.OMEGA]] = rotor_ratio * d.qvel[rotor_v]
             if len(split_act):
-                x[0, s["split"]] = d.act[split_act]
-            x[0, s["generator"]] = _generator(case, t, nj)
+                x[0, s[StateName.SPLIT]] = d.act[split_act]
+            x[0, s[StateName.GENERATOR]] = _generator(case, t, nj)
             _, sig = law.evaluate(t, x, signals=True)
             torque = sig["motor_torque"][0]
             d.ctrl[motors] = torque
@@ -364,7 +364,7 @@ def cross_check(
         raise MujocoRunError(f"jointlab's simulation failed: {ours.message[0]}")
     run = simulate_mujoco(case, options, timestep=timestep, stability_factor=stability_factor)
     heat, friction = ours.heat("steady")[0], ours.friction("steady")[0]
-    diff = run.q - ours.series["q"][0]
+    diff = run.q - ours.series[StateName.Q][0]
     return {
         "design": label or "+".join(sorted({j.actuator.kind for j in case.joints})),
         "motors": ", ".join(run.motor_names),

@@ -12,6 +12,7 @@ from __future__ import annotations
 import importlib.util
 from dataclasses import dataclass
 
+from jointlab.constants import ACTUATOR_KINDS
 from jointlab.report.experiments import Artifacts
 
 TARGETS = {"heat_rel_diff": 0.01, "friction_rel_diff": 0.01, "rms_q_diff_rad": 1e-3}
@@ -53,7 +54,7 @@ def cross_check_table(quick: bool = True):
         cross_check(
             thesis_case(kind), arm, label=f"arm {kind}", stability_factor=plan.stability_factor
         )
-        for kind in ("dd", "qdd", "sea", "redundant")
+        for kind in ACTUATOR_KINDS
     ]
     if plan.leg_cycle is None:
         profile = squat_profile("high")

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from jointlab.models.case import Case, Demand
+from jointlab.constants import Demand
+from jointlab.models.case import Case
 from jointlab.models.references import Sinusoid
 from jointlab.sim.integrate import Rosenbrock2, divergence_message, escaped
 from jointlab.sim.system import ClosedLoop, pack

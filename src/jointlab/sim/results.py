@@ -6,10 +6,11 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from functools import cached_property
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from jointlab.constants import WINDOWS, Window
 from jointlab.models.physics import Physics, physics_notes
 from jointlab.sim.feasibility import (
     CheckArrays,
@@ -26,12 +27,9 @@ if TYPE_CHECKING:
 
     from jointlab.models.case import Case
 
-Window = Literal["full", "steady"]
-"""Integration window of a metric: the whole run, or the steady window [steady_from, end]."""
-
 
 def _window(window: str) -> str:
-    if window not in ("full", "steady"):
+    if window not in WINDOWS:
         raise ValueError(f"window must be 'full' or 'steady', got {window!r}")
     return window
 
@@ -518,7 +516,7 @@ class SimulationResult:
         row: dict[str, Any] = {"status": self.status, "message": self.message}
         row["rms_error_rad"] = self.rms_error("full")
         row["rms_error_steady_rad"] = self.rms_error("steady")
-        for window in ("full", "steady"):
+        for window in WINDOWS:
             for k, v in self.energy(window).items():
                 row[f"{k[:-2]}_{window}_J"] = v
         extra = (
