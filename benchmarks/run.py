@@ -39,7 +39,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import jointlab as jl
+from jointlab.design.redundant import MAP_CUTOFFS
+from jointlab.design.selection import sea_cases
 from jointlab.sim.integrate import fastest_pole, linearise, rk4_step
+from jointlab.sim.simulate import CHUNK_SIZE
+from jointlab.sim.system import ClosedLoop, pack
+from jointlab.thesis.designs import TORQUE_ALPHA, thesis_reference
 
 BASELINE = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
 STIFF_BASELINE = {"method": "Radau", "rtol": 1e-8, "atol": 1e-10}
@@ -63,7 +68,7 @@ def qdd_candidates(n: int) -> list[jl.Case]:
     for (m, g), alpha in itertools.product(itertools.product(cat.motors, cat.gearheads), alphas):
         pd = jl.PositionPD.from_alpha(arm.link_inertia + dd.inertia, k, dd.damping, alpha)
         joint = jl.Joint(jl.QuasiDirectDrive(m, g), jl.JointController(pd))
-        cases.append(jl.Case(arm, (joint,), jl.thesis_reference()))
+        cases.append(jl.Case(arm, (joint,), thesis_reference()))
     return cases[:n]
 
 
@@ -88,12 +93,12 @@ def redundant_candidates(n: int) -> list[jl.Case]:
 def sea_selection_cases(n_motors: int) -> list[jl.Case]:
     """The SEA selection of Sec. 4.2.5: Table 4.6 motors × Table 4.4 gearheads × springs."""
     t46 = jl.thesis_catalog().from_table("4.6")
-    return jl.sea_cases(t46.motors[:n_motors], t46.gearheads, t46.springs)
+    return sea_cases(t46.motors[:n_motors], t46.gearheads, t46.springs)
 
 
 def solve_ivp_energies(case: jl.Case, options: jl.SimOptions, baseline: dict) -> np.ndarray:
     """Steady-window heat and friction of one case by solve_ivp on the same model."""
-    system = jl.ClosedLoop(jl.pack([case]), options.demand, options.locked_link)
+    system = ClosedLoop(pack([case]), options.demand, options.locked_link)
     x0 = system.initial_state(options.initial_angle)[0]
 
     def rhs(t, x):
@@ -123,7 +128,7 @@ RK4_TIMED_STEPS = 1000
 def numpy_rk4_seconds(cases, options: jl.SimOptions) -> dict:
     """Extrapolated time of a straightforward numpy-vectorised RK4 over the batch."""
     picks = cases[:RK4_MAX_CANDIDATES]
-    system = jl.ClosedLoop(jl.pack(picks), options.demand, options.locked_link)
+    system = ClosedLoop(pack(picks), options.demand, options.locked_link)
     x = system.initial_state(options.initial_angle)
     lam = float(fastest_pole(linearise(system, x)).max())
     h = min(options.output_step, RK4_FACTOR / lam)
@@ -246,7 +251,7 @@ def run_sweep(size: int, subset: int, dask_workers: int = 0) -> dict:
         "simulations": size,
         "seconds": seconds,
         "candidates_per_second": size / seconds,
-        "chunk_size": jl.CHUNK_SIZE,
+        "chunk_size": CHUNK_SIZE,
         "diverged": int((result.table["total"].isna()).sum()),
         "ranking": {
             "chosen": None
@@ -284,7 +289,7 @@ def run_map(quick: bool) -> dict:
 
     freqs = np.logspace(-2, 2, 9 if quick else 17)
     amps = np.linspace(1, 35, 6 if quick else 18)
-    cutoffs = jl.MAP_CUTOFFS
+    cutoffs = MAP_CUTOFFS
     start = time.perf_counter()
     grid = jl.torque_map(freqs, amps, cutoffs)
     seconds = time.perf_counter() - start
@@ -303,7 +308,7 @@ def run_map(quick: bool) -> dict:
                 [cutoffs[ci]],
                 True,
                 None,
-                jl.TORQUE_ALPHA,
+                TORQUE_ALPHA,
                 0.25,
                 0.5,
             )

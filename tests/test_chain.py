@@ -7,6 +7,8 @@ from scipy.integrate import solve_ivp
 
 import jointlab as jl
 from jointlab.models.chain import PlanarChain
+from jointlab.sim.system import ClosedLoop, pack
+from jointlab.thesis.designs import thesis_joint
 from jointlab.thesis.leg import thesis_leg
 
 RNG = np.random.default_rng(7)
@@ -171,7 +173,7 @@ def test_leg_through_the_one_core_balances_energy(kind):
             )
         else:
             joints.append(
-                jl.thesis_joint("redundant", cutoff_hz=cutoff, position=jl.PositionPD(kp, kd))
+                thesis_joint("redundant", cutoff_hz=cutoff, position=jl.PositionPD(kp, kd))
             )
     red = jl.thesis_actuator("redundant").mass
     leg = thesis_leg((0.0, 0.988, 0.988) if kind == "dd" else (0.0, red, red))
@@ -186,7 +188,7 @@ def test_leg_through_the_one_core_balances_energy(kind):
     )
     res = jl.simulate(case, opts)
     assert res.status[0] == "ok" and res.rms_error()[0].max() < 0.1
-    system = jl.ClosedLoop(jl.pack([case]))
+    system = ClosedLoop(pack([case]))
     stored = (
         system.stored_energy(res.final_state)
         - system.stored_energy(system.initial_state("reference"))

@@ -6,6 +6,7 @@ from scipy import signal
 
 import jointlab as jl
 from jointlab.sim.integrate import jacobian
+from jointlab.sim.system import ClosedLoop, pack
 
 
 def test_position_gains_reproduce_section_3_1(catalog):
@@ -28,7 +29,7 @@ def _char_poly(jac):
 def test_position_loop_poles_are_where_placed(catalog):
     """Linearised about the hanging pose, the DD loop has a double pole at -α ω_n."""
     case = jl.thesis_case("dd", catalog=catalog)
-    system = jl.ClosedLoop(jl.pack([case]))
+    system = ClosedLoop(pack([case]))
     x = system.initial_state(angle=-math.pi / 2)
     loop = system.loop_states
     jac = jacobian(system, x)[0][np.ix_(loop, loop)]
@@ -42,7 +43,7 @@ def test_position_loop_poles_are_where_placed(catalog):
 def test_torque_loop_poles_are_where_placed(catalog, derivative):
     """With the link locked, the SEA loop has a double pole at -α √(k / (n² J))."""
     case = jl.thesis_case("sea", catalog=catalog, torque_alpha=5.1, derivative=derivative)
-    system = jl.ClosedLoop(jl.pack([case]), demand="torque", locked_link=True)
+    system = ClosedLoop(pack([case]), demand="torque", locked_link=True)
     jac = jacobian(system, system.initial_state())[0]
     s = system.slices
     motor = np.r_[s["theta"], s["omega"]]

@@ -15,11 +15,24 @@ import pytest
 
 import jointlab as jl
 from jointlab import cli
-from jointlab.design.leg_screen import _lowpass
-from jointlab.thesis.leg import JOINT_NAMES
+from jointlab.design.leg_screen import (
+    LEG_SELECTION_CUTOFFS,
+    JointLoad,
+    _lowpass,
+    joint_loads,
+    screen_joint,
+)
+from jointlab.design.leg_selection import (
+    LEG_MASS_LIMIT,
+    LEG_SELECTION_WEIGHTS,
+    thesis_joint_design,
+    thesis_leg_candidates,
+)
+from jointlab.design.selection import normalise, weighted_total
+from jointlab.thesis.leg import JOINT_NAMES, LEG_CUTOFFS, leg_case
 
 SHORT = jl.SquatProfile(cycle=2.0, moves=(0.6,))
-_THESIS = jl.thesis_joint_design(1.0)
+_THESIS = thesis_joint_design(1.0)
 SCREEN_TOLERANCE = 0.10
 """Screen against the closed loop, per joint, relative: heat and friction (measured on
 this profile: within 6.4 % for heat and 4.4 % for friction; the 13.5-s squat within
@@ -47,9 +60,9 @@ def test_screen_of_a_static_load_matches_the_analytic_split():
     t = np.linspace(0.0, 2.0, 2001)
     zero = np.zeros_like(t)
     tau = 4.0
-    load = jl.JointLoad("knee", t, zero, zero, zero, zero, zero + tau, zero, (0.0, 0.0, 0.0))
-    design = jl.thesis_joint_design(1.0)
-    row = jl.screen_joint(load, [design.qdd], [design.sea], [1.0]).iloc[0]
+    load = JointLoad("knee", t, zero, zero, zero, zero, zero + tau, zero, (0.0, 0.0, 0.0))
+    design = thesis_joint_design(1.0)
+    row = screen_joint(load, [design.qdd], [design.sea], [1.0]).iloc[0]
     w, n_q, n_s = 2 * math.pi, design.qdd.gearhead.ratio, design.sea.gearhead.ratio
     mq, ms = design.qdd.motor, design.sea.motor
     qdd_heat = mq.winding_resistance / mq.torque_constant**2 * (tau / n_q) ** 2
@@ -70,9 +83,9 @@ def test_screen_of_a_static_load_matches_the_analytic_split():
 
 
 def test_per_joint_case_with_the_thesis_design_is_the_one_design_leg():
-    designs = [jl.thesis_joint_design(c) for c in jl.LEG_CUTOFFS]
+    designs = [thesis_joint_design(c) for c in LEG_CUTOFFS]
     mine = jl.per_joint_leg_case(designs, profile=SHORT)
-    ref = jl.leg_case("redundant", profile=SHORT)
+    ref = leg_case("redundant", profile=SHORT)
     assert mine.robot == ref.robot
     assert mine.joints == ref.joints
 
@@ -85,7 +98,7 @@ def test_per_joint_case_puts_each_actuator_and_its_mass_on_its_joint(catalog):
         ),
         2.0,
     )
-    heavy = jl.thesis_joint_design(5.0)
+    heavy = thesis_joint_design(5.0)
     case = jl.per_joint_leg_case([heavy, light, heavy], profile=SHORT)
     assert case.robot.joint_masses == (0.0, light.mass, heavy.mass)
     assert case.joints[1].actuator == light.actuator
@@ -107,7 +120,7 @@ def test_chosen_designs_are_feasible_in_the_full_simulation(selection):
     assert s["status"] == "ok"
     assert s["feasible"]
     assert all(joint["feasible"] for joint in s["joints"])
-    assert all(d.mass <= jl.LEG_MASS_LIMIT for d in selection.designs)
+    assert all(d.mass <= LEG_MASS_LIMIT for d in selection.designs)
     # the chosen rows are feasible in the screen too, and the screen was honest there
     for j, joint in enumerate(JOINT_NAMES):
         row = selection.chosen_row(joint)
@@ -134,10 +147,10 @@ def test_per_joint_losses_come_from_the_simulation(selection):
 
 def test_selection_ranks_by_normalised_weighted_costs(selection):
     table = selection.rankings["knee"]
-    assert len(table) == 64 * 968 * len(jl.LEG_SELECTION_CUTOFFS)
+    assert len(table) == 64 * 968 * len(LEG_SELECTION_CUTOFFS)
     assert (np.diff(table["total"].to_numpy()) >= 0).all()
     costs = table[["E1", "E2", "E3", "E4"]].to_numpy()
-    expected = jl.weighted_total(jl.normalise(costs), selection.weights)
+    expected = weighted_total(normalise(costs), selection.weights)
     np.testing.assert_allclose(table["total"].to_numpy(), expected, rtol=1e-12)
     assert table["loss_J"].to_numpy() == pytest.approx(
         (table["heat_J"] + table["friction_J"]).to_numpy()
@@ -153,9 +166,9 @@ def test_cli_json_schema_and_out_files(tmp_path, monkeypatch, capsys):
     data = json.loads(capsys.readouterr().out)
     assert code == 0
     assert data["outcome"] == "chosen"
-    assert data["weights"] == list(jl.LEG_SELECTION_WEIGHTS)
+    assert data["weights"] == list(LEG_SELECTION_WEIGHTS)
     assert data["cutoff_candidates_Hz"] == [[1.0, 5.0]] * 3
-    assert data["mass_limit_kg"] == jl.LEG_MASS_LIMIT
+    assert data["mass_limit_kg"] == LEG_MASS_LIMIT
     assert [c["name"] for c in data["costs"]] == ["E1", "E2", "E3", "E4"]
     assert set(data["energy"]) == {"one_design", "per_joint"}
     assert set(data["energy"]["per_joint"]) == {"heat_J", "friction_J", "total_J"}
@@ -208,9 +221,9 @@ def test_cli_rejects_bad_input_naming_the_option(tmp_path, capsys, argv, name):
         (lambda: jl.select_leg(mass_limit=-1.0), "mass_limit"),
         (lambda: jl.select_leg(alphas=(7.1, 7.1)), "alphas"),
         (lambda: jl.select_leg(one_design_cutoffs=(1.0, 1.0)), "one_design_cutoffs"),
-        (lambda: jl.per_joint_leg_case([jl.thesis_joint_design(1.0)] * 2), "designs"),
-        (lambda: jl.joint_loads(SHORT, (0.0, 1.0)), "joint_masses"),
-        (lambda: jl.joint_loads(SHORT, bandwidths=(1.0, -1.0, 1.0)), "bandwidths"),
+        (lambda: jl.per_joint_leg_case([thesis_joint_design(1.0)] * 2), "designs"),
+        (lambda: joint_loads(SHORT, (0.0, 1.0)), "joint_masses"),
+        (lambda: joint_loads(SHORT, bandwidths=(1.0, -1.0, 1.0)), "bandwidths"),
         (lambda: jl.JointDesign(_THESIS.qdd, _THESIS.sea, 0.0), "cutoff_hz"),
     ],
 )
@@ -220,7 +233,7 @@ def test_library_rejects_bad_input_naming_the_argument(call, name):
 
 
 def test_nothing_feasible_is_reported_not_raised():
-    qdds, seas = jl.thesis_leg_candidates()
+    qdds, seas = thesis_leg_candidates()
     result = jl.select_leg(qdds[:2], seas[:3], profile=SHORT, mass_limit=0.3, simulate_legs=False)
     assert result.designs is None
     assert "no feasible candidate at the hip" in result.reason

@@ -13,6 +13,8 @@ import jointlab as jl
 from jointlab.cli import main
 from jointlab.components.catalog import load_gearheads, load_motors
 from jointlab.models.noise import NoiseArrays
+from jointlab.models.physics import coulomb_friction_torque, envelope_margin, thermal_step
+from jointlab.sim.system import ClosedLoop, pack
 
 SHORT = dict(duration=1.0, steady_from=0.5)
 
@@ -30,7 +32,7 @@ def _case(kind, catalog, physics=None, disturbances=None):
 def _balance(res):
     """Motor work + load work − (stored-energy change + all friction), and the scale."""
     b = res.batch
-    system = jl.ClosedLoop(jl.pack([res.case]))
+    system = ClosedLoop(pack([res.case]))
     stored = (
         system.stored_energy(b.final_state)[0] - system.stored_energy(system.initial_state())[0]
     )
@@ -60,7 +62,7 @@ def test_physics_is_off_by_default_and_keeps_the_fast_path(catalog):
 
 
 def test_smoothed_coulomb_torque():
-    tau = jl.coulomb_friction_torque(0.01, np.array([-100.0, 0.0, 1e-3, 100.0]), 1.0)
+    tau = coulomb_friction_torque(0.01, np.array([-100.0, 0.0, 1e-3, 100.0]), 1.0)
     np.testing.assert_allclose(tau, [-0.01, 0.0, 1e-5, 0.01], rtol=1e-6)
 
 
@@ -102,12 +104,12 @@ def test_coulomb_without_catalogue_values_is_skipped_with_a_note(catalog):
 def test_envelope_is_the_speed_torque_line_with_jointlab_constants(catalog):
     m = catalog.motor("M4.3-1")
     tau, w = np.array([0.0, 0.3, -0.6]), np.array([100.0, -50.0, 20.0])
-    margin = jl.envelope_margin(
+    margin = envelope_margin(
         tau, w, m.torque_constant, m.winding_resistance, m.nominal_voltage, "symmetric"
     )
     expected = m.no_load_speed * (1 - np.abs(tau) / m.stall_torque) - np.abs(w)
     np.testing.assert_allclose(margin, expected, rtol=1e-12)
-    four = jl.envelope_margin(
+    four = envelope_margin(
         tau, w, m.torque_constant, m.winding_resistance, m.nominal_voltage, "four-quadrant"
     )
     assert np.all(four >= margin - 1e-12)  # braking is helped by the back-EMF
@@ -121,7 +123,7 @@ def test_streamed_envelope_margin_equals_the_recorded_minimum_and_decides_feasib
     m = case.motors[0][1].motor
     start = b.options.steady_index
     tau, w = b.series["motor_torque"][0, start:, 0], b.series["motor_speed"][0, start:, 0]
-    ref = jl.envelope_margin(tau, w, m.torque_constant, m.winding_resistance, m.nominal_voltage)
+    ref = envelope_margin(tau, w, m.torque_constant, m.winding_resistance, m.nominal_voltage)
     assert b.envelope_margin[0, 0] == pytest.approx(ref.min(), rel=1e-12)
     # the thesis's SEA passes the stall/no-load box but not the voltage envelope
     assert b.torque_ok[0, 0] and b.speed_ok[0, 0] and b.envelope_margin[0, 0] < 0
@@ -136,11 +138,11 @@ def test_thermal_step_is_exact_for_constant_and_ramped_power():
     r, tau, dt, n = 2.0, 3.0, 0.01, 500
     rise, t = np.zeros(1), dt * n
     for _ in range(n):
-        rise = jl.thermal_step(rise, 5.0, 5.0, dt, r, tau)
+        rise = thermal_step(rise, 5.0, 5.0, dt, r, tau)
     assert rise[0] == pytest.approx(r * 5.0 * (1 - math.exp(-t / tau)), rel=1e-12)
     rise = np.zeros(1)  # P = c t: ΔT = R c (t − τ (1 − e^{−t/τ}))
     for k in range(n):
-        rise = jl.thermal_step(rise, k * dt, (k + 1) * dt, dt, r, tau)
+        rise = thermal_step(rise, k * dt, (k + 1) * dt, dt, r, tau)
     assert rise[0] == pytest.approx(r * (t - tau * (1 - math.exp(-t / tau))), rel=1e-10)
 
 
@@ -151,7 +153,7 @@ def test_winding_temperature_from_the_streamed_heat_power(illustrative):
     power = (b.series["motor_torque"][0, :, 0] / m.torque_constant) ** 2 * m.winding_resistance
     rise, peak = 0.0, 0.0
     for k in range(1, len(power)):
-        rise = jl.thermal_step(
+        rise = thermal_step(
             rise, power[k - 1], power[k], 1e-3, m.thermal_resistance, m.thermal_time_constant
         )
         peak = max(peak, rise)

@@ -18,6 +18,7 @@ from jointlab.design.redundant import (
     torque_map,
 )
 from jointlab.sim.integrate import jacobian
+from jointlab.sim.system import ClosedLoop, pack
 
 
 def test_chirp_instantaneous_frequency_and_value():
@@ -50,7 +51,7 @@ def test_analytic_loop_response_dc_bandwidth_and_the_model(derivative):
         (jl.Joint(sea, jl.JointController(jl.PositionPD(1, 1), loop)),),
         jl.Sinusoid(1.0, 1.0),
     )
-    system = jl.ClosedLoop(jl.pack([case]), demand="torque", locked_link=True)
+    system = ClosedLoop(pack([case]), demand="torque", locked_link=True)
     jac = jacobian(system, system.initial_state())[0]
     s = system.slices
     motor = np.r_[s["theta"], s["omega"]]

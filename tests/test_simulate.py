@@ -6,6 +6,8 @@ import pytest
 from scipy.linalg import expm
 
 import jointlab as jl
+from jointlab.sim.system import ClosedLoop, pack
+from jointlab.thesis.designs import thesis_reference
 
 
 @pytest.mark.parametrize("method", ["rk4", "etdrk4"])
@@ -59,7 +61,7 @@ def test_energy_balance(catalog, kind, method, step, tol):
     opts = jl.SimOptions(duration=1.0, steady_from=0.5, max_step=step, method=method)
     res = jl.simulate(case, opts)[0]
     b = res.batch
-    system = jl.ClosedLoop(jl.pack([res.case]))
+    system = ClosedLoop(pack([res.case]))
     stored = (
         system.stored_energy(b.final_state)[0] - system.stored_energy(system.initial_state())[0]
     )
@@ -88,7 +90,7 @@ def test_qdd_with_unit_ratio_and_no_gearbox_equals_dd(catalog):
     ideal = jl.Gearhead("ideal", "no gearbox", mass=0.0, inertia=0.0, ratio=1.0, efficiency=1.0)
     pd = jl.thesis_position_pd(catalog=catalog)
     cases = [
-        jl.Case(jl.Arm(), (jl.Joint(a, jl.JointController(pd)),), jl.thesis_reference())
+        jl.Case(jl.Arm(), (jl.Joint(a, jl.JointController(pd)),), thesis_reference())
         for a in (jl.DirectDrive(motor), jl.QuasiDirectDrive(motor, ideal))
     ]
     dd, qdd = (jl.simulate(c, jl.SimOptions(duration=1.0)) for c in cases)
@@ -119,7 +121,7 @@ def test_sea_tends_to_the_rigid_joint_as_stiffness_grows(catalog):
         sea = jl.SeriesElastic(motor, gear, jl.Spring("k", "k", k))
         ctrl = jl.JointController(pd, jl.TorqueLoop(0.0, 1.0 / (gear.ratio * k)))
         case = jl.Case(jl.Arm(), (jl.Joint(sea, ctrl),), ref)
-        system = jl.ClosedLoop(jl.pack([case]))
+        system = ClosedLoop(pack([case]))
         loop = system.loop_states
         jac = jacobian(system, system.initial_state())[0][np.ix_(loop, loop)]
         assert np.linalg.eigvals(jac).real.max() < 0
@@ -180,7 +182,7 @@ def test_batched_equals_one_at_a_time(catalog, method):
 
 def _unstable(catalog):
     joint = jl.Joint(jl.thesis_actuator("qdd", catalog), jl.JointController(jl.PositionPD(50, -5)))
-    return jl.Case(jl.Arm(), (joint,), jl.thesis_reference())
+    return jl.Case(jl.Arm(), (joint,), thesis_reference())
 
 
 def test_diverged_candidate_is_marked_not_nan(catalog):
@@ -316,7 +318,7 @@ def test_exponential_integrator_on_the_stiff_selection_loop(catalog, method):
     opts = jl.SimOptions(duration=1.0, steady_from=0.5, record=False, method=method)
     res = jl.simulate(case, opts)
     assert res.method[0] == method and res.substeps[0] == 1
-    system = jl.ClosedLoop(jl.pack([case]))
+    system = ClosedLoop(pack([case]))
     with np.errstate(over="ignore"):  # scipy's numerical Jacobian probes huge steps
         sol = solve_ivp(
             lambda t, x: system.evaluate(t, x[None])[0],
@@ -385,7 +387,7 @@ def test_nonlinear_rows_are_found_by_probing(catalog):
     from jointlab.sim.integrate import jacobian, nonlinear_rows
 
     def rows(case, **kw):
-        system = jl.ClosedLoop(jl.pack([case]), **kw)
+        system = ClosedLoop(pack([case]), **kw)
         x0 = system.initial_state()
         names = [k for k, sl in system.slices.items() for _ in range(sl.start, sl.stop)]
         wide = jacobian(system, x0, relative_step=1.0)

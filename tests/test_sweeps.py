@@ -11,12 +11,15 @@ import numpy as np
 import pytest
 
 import jointlab as jl
+from jointlab.components.synthetic import motor_scaling
+from jointlab.sim.parallel import map_chunks
+from jointlab.thesis.designs import thesis_reference
 
 SHORT = jl.SimOptions(duration=0.2, steady_from=0.1, record=False)
 
 
 def _qdd_cases(catalog):
-    pd, arm, ref = jl.thesis_position_pd(), jl.Arm(), jl.thesis_reference()
+    pd, arm, ref = jl.thesis_position_pd(), jl.Arm(), thesis_reference()
     return [
         jl.Case(arm, (jl.Joint(jl.QuasiDirectDrive(m, g), jl.JointController(pd)),), ref)
         for m, g in itertools.product(catalog.motors, catalog.gearheads)
@@ -33,7 +36,7 @@ def test_synthetic_catalog_is_seeded_and_plausible():
     # the power laws are fitted to the thesis's motors: at their powers they predict
     # them within a factor 1.7 (those motors scatter that much: the 60-120 W EC 45 flat
     # share one rotor, so inertia does not follow power among them)
-    law = jl.motor_scaling()
+    law = motor_scaling()
     for m in jl.thesis_catalog().motors:
         for name, (coef, exponent) in law.items():
             predicted = coef * (m.power / 100) ** exponent
@@ -107,7 +110,7 @@ def test_chunk_size_and_structure_are_checked_over_all_cases():
 def test_map_chunks_keeps_order_and_reports_progress():
     seen = []
     with ProcessPoolExecutor(2) as pool:
-        out = jl.map_chunks(pow, [3, 1, 4, 1, 5], 2, executor=pool, progress=seen.append)
+        out = map_chunks(pow, [3, 1, 4, 1, 5], 2, executor=pool, progress=seen.append)
     assert out == [9, 1, 16, 1, 25]
     assert seen[-1] == 1.0 and len(seen) == 5
-    assert jl.map_chunks(pow, [2, 3], 3) == [8, 27]
+    assert map_chunks(pow, [2, 3], 3) == [8, 27]

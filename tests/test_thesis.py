@@ -8,6 +8,7 @@ tolerance states how far each is known to differ, and why).
 import pytest
 
 import jointlab as jl
+from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
 SPEC_NOTES_HEAT = {"dd": 2018, "qdd": 1262, "sea": 261, "redundant": 462}
 SPEC_NOTES_FRICTION = {"dd": 0.27, "qdd": 9.5, "sea": 160, "redundant": 170}
@@ -38,7 +39,7 @@ THESIS = [
 @pytest.mark.parametrize(("kind", "quantity", "tol", "why"), THESIS)
 def test_tables_5_2_and_5_3(thesis_results, kind, quantity, tol, why):
     value = thesis_results[kind].energy("steady")[quantity]
-    assert value == pytest.approx(jl.THESIS_ENERGY_4_5_S[kind][quantity], rel=tol)
+    assert value == pytest.approx(THESIS_ENERGY_4_5_S[kind][quantity], rel=tol)
 
 
 def test_dd_friction_is_half_the_thesis_value(thesis_results):
@@ -63,7 +64,7 @@ def test_compare_arm_at_thesis_settings_reports_ratios(thesis_results):
         row = table[table["actuator"] == kind].iloc[0]
         assert row["heat_J"] == pytest.approx(res.energy()["heat_J"], rel=1e-12)
         assert row["ratio_total"] == pytest.approx(
-            res.energy()["total_J"] / jl.THESIS_ENERGY_4_5_S[kind]["total_J"]
+            res.energy()["total_J"] / THESIS_ENERGY_4_5_S[kind]["total_J"]
         )
     assert table["reduction_vs_dd"].iloc[3] == pytest.approx(0.682, abs=0.01)  # Table 5.3
 

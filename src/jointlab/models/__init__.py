@@ -1,1 +1,77 @@
 """Robots, references, controllers and physics: what a case is made of."""
+
+from jointlab.models.arm import (
+    GRAVITY,
+    Arm,
+    LoadModel,
+)
+from jointlab.models.case import (
+    Case,
+    Demand,
+    Joint,
+)
+from jointlab.models.chain import (
+    PlanarChain,
+    leg_position_gains,
+)
+from jointlab.models.control import (
+    JointController,
+    LowPassSplit,
+    PositionPD,
+    TorqueDerivative,
+    TorqueLoop,
+    position_gains,
+    torque_gains,
+)
+from jointlab.models.noise import (
+    BandLimitedNoise,
+    Disturbances,
+)
+from jointlab.models.physics import (
+    ILLUSTRATIVE_SOURCE,
+    EnvelopeQuadrants,
+    MissingPolicy,
+    Physics,
+    coulomb_friction_torque,
+    envelope_margin,
+    illustrative_catalog,
+    thermal_step,
+)
+from jointlab.models.references import (
+    Chirp,
+    Sinusoid,
+)
+from jointlab.models.squat import (
+    SquatProfile,
+)
+
+__all__ = [
+    "Arm",
+    "BandLimitedNoise",
+    "Case",
+    "Chirp",
+    "coulomb_friction_torque",
+    "Demand",
+    "Disturbances",
+    "envelope_margin",
+    "EnvelopeQuadrants",
+    "GRAVITY",
+    "illustrative_catalog",
+    "ILLUSTRATIVE_SOURCE",
+    "Joint",
+    "JointController",
+    "leg_position_gains",
+    "LoadModel",
+    "LowPassSplit",
+    "MissingPolicy",
+    "Physics",
+    "PlanarChain",
+    "position_gains",
+    "PositionPD",
+    "Sinusoid",
+    "SquatProfile",
+    "thermal_step",
+    "torque_gains",
+    "TorqueDerivative",
+    "TorqueLoop",
+]

@@ -1,1 +1,49 @@
 """The one simulation core: packing, integrators, results, sweeps."""
+
+from jointlab.sim.metrics import (
+    moving_average,
+    phase_lag,
+)
+from jointlab.sim.parallel import (
+    dask_client,
+    dask_executor,
+    map_chunks,
+)
+from jointlab.sim.periodic import (
+    PeriodicResult,
+    simulate_periods,
+)
+from jointlab.sim.results import (
+    BatchResult,
+    SimulationResult,
+    Window,
+)
+from jointlab.sim.simulate import (
+    CHUNK_SIZE,
+    Method,
+    SimOptions,
+    simulate,
+)
+from jointlab.sim.system import (
+    ClosedLoop,
+    pack,
+)
+
+__all__ = [
+    "BatchResult",
+    "CHUNK_SIZE",
+    "ClosedLoop",
+    "dask_client",
+    "dask_executor",
+    "map_chunks",
+    "Method",
+    "moving_average",
+    "pack",
+    "PeriodicResult",
+    "phase_lag",
+    "SimOptions",
+    "simulate",
+    "simulate_periods",
+    "SimulationResult",
+    "Window",
+]
