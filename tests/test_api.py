@@ -101,3 +101,13 @@ def test_the_top_level_names_come_from_the_subpackages():
     }
     errors = set(importlib.import_module("jointlab.errors").__dict__)
     assert set(jl.__all__) <= exported | errors
+
+
+def test_ci_runs_the_readme_test_command():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    command = next(
+        line.split("#")[0].strip() for line in readme.splitlines() if "pip install -e" in line
+    )
+    assert "python -m pytest" in command
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert command in [line.strip() for line in ci]

@@ -51,7 +51,7 @@ def sea_torque_loop_tf(sea: SeriesElastic, loop: TorqueLoop) -> signal.TransferF
 
 
 def bandwidth_3db(tf: signal.TransferFunction, w_max: float = 1e7) -> float:
-    """The lowest frequency where |H| falls to |H(0)| / √2 for good. [Hz]"""
+    """The lowest frequency where ``|H|`` falls to ``|H(0)| / √2`` for good. [Hz]"""
     dc = abs(np.polyval(tf.num, 0) / np.polyval(tf.den, 0))
     target = dc / math.sqrt(2.0)
     w = np.logspace(-2, math.log10(w_max), 4000)

@@ -65,7 +65,7 @@ def coulomb_friction_torque(friction, speed, smoothing_speed):
 def envelope_margin(torque, speed, kt, resistance, voltage, quadrants="symmetric"):
     """Speed margin to the voltage-limited speed–torque envelope. [rad/s]
 
-    Symmetric: (V − R|τ|/Kt)/Kt − |ω|; four-quadrant: (V − |R τ/Kt + Kt ω|)/Kt.
+    Symmetric: ``(V − R|τ|/Kt)/Kt − |ω|``; four-quadrant: ``(V − |R τ/Kt + Kt ω|)/Kt``.
     Negative where the nominal voltage cannot drive the operating point.
 
     Parameters

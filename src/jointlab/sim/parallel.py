@@ -19,7 +19,7 @@ def map_chunks(
     executor: Executor | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> list[_R]:
-    """[function(chunk, *args) for chunk in chunks], in order.
+    """``[function(chunk, *args) for chunk in chunks]``, in order.
 
     Without an executor the chunks run here, one after the other.  With one (a
     ``concurrent.futures`` process pool, or ``distributed.Client.get_executor()``), every

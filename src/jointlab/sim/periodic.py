@@ -47,10 +47,10 @@ class PeriodicResult:
     rms_sea_error : ndarray or None
         RMS of the SEA's demand minus its spring torque, per joint. [N·m]
     gain, phase : ndarray
-        Fundamental of the delivered joint torque relative to the demand: |H| [-] and
+        Fundamental of the delivered joint torque relative to the demand: ``|H|`` [-] and
         ∠H [rad], per joint (a simulated frequency response).
     peak_torque : ndarray
-        Peak |τ_m| per motor over the window. [N·m]
+        Peak ``|τ_m|`` per motor over the window. [N·m]
     status, message : ndarray
         "ok" or "diverged", and why.
     """

@@ -64,7 +64,7 @@ class SimOptions:
     initial_angle : float or "reference"
         Initial link angle, at rest [rad], or the reference's value at t = 0.
     stability_factor : float
-        RK4 step h = factor / |λ|max of the linearised closed loop (stability limit 2.785).
+        RK4 step ``h = factor / |λ|max`` of the linearised closed loop (stability limit 2.785).
     max_step : float or None
         Upper bound on the integrator step (ETDRK4 otherwise steps once per sample). [s]
     method : {"auto", "rk4", "etdrk4", "etdab4"}
