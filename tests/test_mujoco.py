@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from jointlab.cli import export as export_cli
-from jointlab.interop import MjcfExportError, MujocoRunError, cross_check, mjcf_joints, to_mjcf
-from jointlab.interop.mjcf import ROTOR_BODY_INERTIA
+from jointlab.interop.closed_loop import MujocoRunError, cross_check
+from jointlab.interop.mjcf import ROTOR_BODY_INERTIA, MjcfExportError, mjcf_joints, to_mjcf
 from jointlab.models.arm import Arm
 from jointlab.models.chain import PlanarChain
 from jointlab.models.physics import Physics
@@ -228,7 +228,7 @@ def test_saturated_qdd_matches_jointlab():
 
 def test_mismatched_design_fails_the_targets():
     """The comparison can fail: MuJoCo's QDD against jointlab's DD differs by far."""
-    from jointlab.interop import simulate_mujoco
+    from jointlab.interop.closed_loop import simulate_mujoco
 
     run = simulate_mujoco(thesis_case("qdd"), ARM, stability_factor=1.0)
     ours = simulate(thesis_case("dd"), ARM)

@@ -2,8 +2,13 @@ import numpy as np
 import pytest
 
 import jointlab as jl
-from jointlab import select_qdd, select_sea
-from jointlab.design.selection import normalise, validate_weights, weighted_total
+from jointlab.design.selection import (
+    normalise,
+    select_qdd,
+    select_sea,
+    validate_weights,
+    weighted_total,
+)
 from jointlab.thesis.numbers import TABLE_4_5, TABLE_4_7
 
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import jointlab as jl
-from jointlab import propose_alpha, sweep_position_alpha, sweep_torque_alpha
+from jointlab.design.tuning import propose_alpha, sweep_position_alpha, sweep_torque_alpha
 from jointlab.thesis.numbers import SEC_3_1
 
 

@@ -3,6 +3,11 @@
 Implements the thesis *Design and Control of Efficient and Powerful Robot Joints*:
 component catalogues, DD / QDD / SEA / QDD+SEA actuators, pole-placement controllers,
 and one batched simulator for all of them.
+
+The top level holds what a user composes: parts and actuators, cases, `simulate`, the
+design studies and `reproduce`. Each layer's full public API is its subpackage
+(`jointlab.components`, `.models`, `.sim`, `.thesis`, `.design`, `.report`); the thesis's
+constants and printed numbers are in `jointlab.thesis`.
 """
 
 from jointlab.components.actuators import (
@@ -33,7 +38,7 @@ from jointlab.components.parts import (
     viscous_loss_power,
     winding_resistance,
 )
-from jointlab.components.synthetic import motor_scaling, synthetic_catalog, write_catalog
+from jointlab.components.synthetic import synthetic_catalog, write_catalog
 from jointlab.constants import (
     ActuatorKind,
     Demand,
@@ -45,44 +50,13 @@ from jointlab.constants import (
     TorqueDerivative,
     Window,
 )
-from jointlab.design.codesign import CodesignResult, codesign, codesign_case, codesign_exhaustive
-from jointlab.design.codesign_config import (
-    CODESIGN_OBJECTIVES,
-    CODESIGN_WEIGHTS,
-    THESIS_DESIGN,
-    CodesignConfig,
-    Levels,
-)
-from jointlab.design.leg import (
-    LegSummary,
-    LegTuning,
-    leg_summary,
-    leg_trajectory,
-    simulate_leg,
-    tune_leg,
-)
-from jointlab.design.leg_screen import (
-    LEG_SELECTION_CUTOFFS,
-    JointLoad,
-    joint_loads,
-    leg_bandwidths,
-    screen_joint,
-)
-from jointlab.design.leg_selection import (
-    LEG_MASS_LIMIT,
-    LEG_SELECTION_COSTS,
-    LEG_SELECTION_WEIGHTS,
-    JointDesign,
-    LegSelection,
-    per_joint_leg_case,
-    select_leg,
-    thesis_joint_design,
-    thesis_leg_candidates,
-)
+from jointlab.design import codesign
+from jointlab.design.codesign import CodesignResult, codesign_case, codesign_exhaustive
+from jointlab.design.codesign_config import THESIS_DESIGN, CodesignConfig, Levels
+from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg, tune_leg
+from jointlab.design.leg_selection import JointDesign, LegSelection, per_joint_leg_case, select_leg
 from jointlab.design.pareto import pareto_mask, scalarise
 from jointlab.design.redundant import (
-    MAP_CUTOFFS,
-    MAP_LEVELS,
     BandwidthStudy,
     ChirpResult,
     TorqueMap,
@@ -95,37 +69,9 @@ from jointlab.design.redundant import (
     sea_torque_loop_tf,
     torque_map,
 )
-from jointlab.design.selection import (
-    QDD_COSTS,
-    QDD_WEIGHTS,
-    SEA_COSTS,
-    SEA_WEIGHTS,
-    SelectionResult,
-    mass_budget,
-    normalise,
-    sea_cases,
-    select_qdd,
-    select_sea,
-    validate_weights,
-    weighted_total,
-)
-from jointlab.design.studies import (
-    EXTENSIONS,
-    ROBUSTNESS_KINDS,
-    ArmComparison,
-    RobustnessResult,
-    compare_arm,
-    physics_comparison,
-    robustness,
-)
-from jointlab.design.tuning import (
-    POSITION_ALPHAS,
-    TORQUE_ALPHAS,
-    propose_alpha,
-    sweep_position_alpha,
-    sweep_torque_alpha,
-    thesis_tuning_seas,
-)
+from jointlab.design.selection import SelectionResult, mass_budget, select_qdd, select_sea
+from jointlab.design.studies import RobustnessResult, compare_arm, physics_comparison, robustness
+from jointlab.design.tuning import propose_alpha, sweep_position_alpha, sweep_torque_alpha
 from jointlab.errors import (
     CatalogError,
     ConfigError,
@@ -133,7 +79,7 @@ from jointlab.errors import (
     JointlabError,
     UnknownComponentError,
 )
-from jointlab.models.arm import GRAVITY, Arm
+from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.control import (
@@ -145,47 +91,34 @@ from jointlab.models.control import (
     torque_gains,
 )
 from jointlab.models.noise import BandLimitedNoise, Disturbances
-from jointlab.models.physics import (
-    ILLUSTRATIVE_SOURCE,
-    Physics,
-    coulomb_friction_torque,
-    envelope_margin,
-    illustrative_catalog,
-    thermal_step,
-)
+from jointlab.models.physics import Physics, illustrative_catalog
 from jointlab.models.references import Chirp, Sinusoid
 from jointlab.models.squat import SquatProfile
-from jointlab.report.experiments import EXPERIMENTS, Artifacts, Experiment
-from jointlab.report.reproduce import reproduce
+from jointlab.report import reproduce
+from jointlab.report.experiments import EXPERIMENTS, Experiment
+from jointlab.sim import simulate
 from jointlab.sim.metrics import moving_average, phase_lag
-from jointlab.sim.parallel import dask_client, dask_executor, map_chunks
+from jointlab.sim.parallel import dask_client, dask_executor
 from jointlab.sim.periodic import PeriodicResult, simulate_periods
 from jointlab.sim.results import BatchResult, SimulationResult
-from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate, simulate_chunk
-from jointlab.sim.system import ClosedLoop, pack
-from jointlab.thesis.designs import (
-    CUTOFF_HZ,
-    POSITION_ALPHA,
-    SELECTION_TORQUE_ALPHA,
-    TORQUE_ALPHA,
-    thesis_actuator,
-    thesis_case,
-    thesis_joint,
-    thesis_position_pd,
-    thesis_reference,
-)
-from jointlab.thesis.leg import LEG_ALPHAS, LEG_CUTOFFS, leg_case, squat_profile, thesis_leg
-from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S, THESIS_GAINS, THESIS_TABLE_6_2
+from jointlab.sim.simulate import SimOptions
+from jointlab.thesis.designs import thesis_actuator, thesis_case, thesis_position_pd
+from jointlab.thesis.leg import thesis_leg
 
 __version__ = "0.1.0"
+
+from jointlab.components import load_mgdb
+from jointlab.design import ArmComparison, LegSummary, LegTuning
+from jointlab.errors import OutputPathError
+from jointlab.interop import cross_check, simulate_mujoco, to_mjcf, write_mjcf
+from jointlab.sim import FeasibilityReport
 
 __all__ = [
     "AbstractActuator",
     "Actuator",
     "ActuatorKind",
-    "ArmComparison",
     "Arm",
-    "Artifacts",
+    "ArmComparison",
     "BandLimitedNoise",
     "bandwidth_3db",
     "bandwidth_study",
@@ -197,20 +130,15 @@ __all__ = [
     "Chirp",
     "chirp_tracking",
     "ChirpResult",
-    "CHUNK_SIZE",
-    "ClosedLoop",
     "codesign",
     "codesign_case",
     "codesign_exhaustive",
-    "CODESIGN_OBJECTIVES",
-    "CODESIGN_WEIGHTS",
     "CodesignConfig",
     "CodesignResult",
     "compare_arm",
     "ConfigError",
     "copper_loss_power",
-    "coulomb_friction_torque",
-    "CUTOFF_HZ",
+    "cross_check",
     "cutoff_sweep",
     "dask_client",
     "dask_executor",
@@ -218,100 +146,72 @@ __all__ = [
     "DirectDrive",
     "Disturbances",
     "Drive",
-    "envelope_margin",
     "EnvelopeQuadrants",
     "Experiment",
     "EXPERIMENTS",
-    "EXTENSIONS",
+    "FeasibilityReport",
     "frequency_response",
     "gearbox_viscous_friction",
     "Gearhead",
-    "GRAVITY",
     "illustrative_catalog",
-    "ILLUSTRATIVE_SOURCE",
     "InfeasibleDesignError",
     "Joint",
-    "joint_loads",
     "JointController",
     "JointDesign",
     "JointlabError",
-    "JointLoad",
-    "LEG_ALPHAS",
-    "leg_bandwidths",
-    "leg_case",
-    "LEG_CUTOFFS",
-    "LEG_MASS_LIMIT",
     "leg_position_gains",
-    "LEG_SELECTION_COSTS",
-    "LEG_SELECTION_CUTOFFS",
-    "LEG_SELECTION_WEIGHTS",
     "leg_summary",
-    "LegSummary",
-    "LegTuning",
     "leg_trajectory",
     "LegSelection",
+    "LegSummary",
+    "LegTuning",
     "Levels",
     "load_catalog",
     "load_gearheads",
+    "load_mgdb",
     "load_motors",
     "load_springs",
     "LoadModel",
     "LowPassSplit",
-    "map_chunks",
-    "MAP_CUTOFFS",
-    "MAP_LEVELS",
     "mass_budget",
     "Method",
     "MissingPolicy",
     "Motor",
-    "motor_scaling",
     "motor_viscous_friction",
     "moving_average",
     "Normalisation",
-    "normalise",
-    "pack",
+    "OutputPathError",
     "pareto_mask",
     "per_joint_leg_case",
     "PeriodicResult",
+    "phase_lag",
     "Physics",
     "physics_comparison",
-    "phase_lag",
     "PlanarChain",
-    "POSITION_ALPHA",
-    "POSITION_ALPHAS",
     "position_gains",
     "PositionPD",
     "propose_alpha",
-    "QDD_COSTS",
-    "QDD_WEIGHTS",
     "QuasiDirectDrive",
     "Redundant",
     "redundant_joint",
     "reproduce",
     "robustness",
-    "ROBUSTNESS_KINDS",
     "RobustnessResult",
     "scalarise",
-    "screen_joint",
-    "sea_cases",
-    "SEA_COSTS",
     "sea_torque_loop_tf",
-    "SEA_WEIGHTS",
     "select_leg",
     "select_qdd",
     "select_sea",
-    "SELECTION_TORQUE_ALPHA",
     "SelectionResult",
     "SeriesElastic",
     "SimOptions",
     "simulate",
-    "simulate_chunk",
     "simulate_leg",
+    "simulate_mujoco",
     "simulate_periods",
     "SimulationResult",
     "Sinusoid",
     "Spring",
-    "squat_profile",
     "SquatProfile",
     "sweep_position_alpha",
     "sweep_torque_alpha",
@@ -320,19 +220,9 @@ __all__ = [
     "thesis_case",
     "thesis_catalog",
     "THESIS_DESIGN",
-    "THESIS_ENERGY_4_5_S",
-    "THESIS_GAINS",
-    "thesis_joint",
-    "thesis_joint_design",
     "thesis_leg",
-    "thesis_leg_candidates",
     "thesis_position_pd",
-    "thesis_reference",
-    "THESIS_TABLE_6_2",
-    "thermal_step",
-    "thesis_tuning_seas",
-    "TORQUE_ALPHA",
-    "TORQUE_ALPHAS",
+    "to_mjcf",
     "torque_constant",
     "torque_gains",
     "torque_map",
@@ -341,10 +231,9 @@ __all__ = [
     "TorqueMap",
     "tune_leg",
     "UnknownComponentError",
-    "validate_weights",
     "viscous_loss_power",
-    "weighted_total",
     "winding_resistance",
     "Window",
     "write_catalog",
+    "write_mjcf",
 ]
