@@ -1,10 +1,16 @@
 """The squat profile of Fig. 3.5 (missing from the thesis; defined here, SPEC-NOTES).
 
-Per cycle the hip rests at `high`, moves straight down over the ankle to `low`, rests,
-and rises again; the trunk stays upright.  Moves use the minimum-jerk blend
-s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero speed and acceleration at both ends).  Three cycles of
-4.5 s at three speeds (moves of 1.5, 1.0 and 0.5 s) make the 13.5 s of Table 6.2.
-Joint angles follow by inverse kinematics, the knee in front of the shank–thigh line.
+Per cycle the hip rests at `high`, moves down to `low`, rests, and rises again.  Moves use
+the minimum-jerk blend s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero speed and acceleration at both ends).
+Three cycles of 4.5 s at three speeds (moves of 1.5, 1.0 and 0.5 s) make the 13.5 s of
+Table 6.2.  Joint angles follow by inverse kinematics, the knee in front of the
+shank–thigh line.
+
+By default the hip moves straight down over the ankle and the trunk stays upright.  The
+squat's progress p = (high − y) / (high − low) (0 standing, 1 at the bottom) can also
+carry the hip forward or back (`shift_high` → `shift_low`) and lean the trunk
+(`lean_high` → `lean_low`), both linearly in p: the free parameters of the fitted profile
+(docs/thesis.md, "The squat profile, fitted").
 """
 
 from __future__ import annotations
@@ -30,6 +36,12 @@ class SquatProfile:
         Length of one rest–descend–rest–rise cycle. [s]
     moves : tuple of float
         Duration of the descent (and of the rise) in each cycle, one cycle per entry. [s]
+    shift_high, shift_low : float
+        Horizontal position of the hip ahead of the ankle (negative: behind it), standing
+        and at the bottom; linear in the squat's progress in between. [m]
+    lean_high, lean_low : float
+        Forward lean of the trunk from vertical, standing and at the bottom; linear in
+        the squat's progress in between. [rad]
     """
 
     shank: float = 0.3
@@ -38,6 +50,10 @@ class SquatProfile:
     low: float = 0.35
     cycle: float = 4.5
     moves: tuple[float, ...] = (1.5, 1.0, 0.5)
+    shift_high: float = 0.0
+    shift_low: float = 0.0
+    lean_high: float = 0.0
+    lean_low: float = 0.0
 
     def __post_init__(self) -> None:
         reach = self.shank + self.thigh
@@ -45,6 +61,23 @@ class SquatProfile:
             raise ValueError(
                 f"SquatProfile needs |L1 - L2| < low < high < L1 + L2 = {reach:g} m, got "
                 f"low={self.low:g}, high={self.high:g}"
+            )
+        for name in ("shift_high", "shift_low", "lean_high", "lean_low"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"SquatProfile.{name} must be finite, got {getattr(self, name)}")
+        for name in ("lean_high", "lean_low"):
+            if abs(getattr(self, name)) >= math.pi / 2:
+                raise ValueError(f"SquatProfile.{name} must be under 90° [rad]")
+        # the hip's distance from the ankle along the path (x, y both linear in progress)
+        p = np.linspace(0.0, 1.0, 101)
+        x = self.shift_high + (self.shift_low - self.shift_high) * p
+        y = self.high - (self.high - self.low) * p
+        r = np.hypot(x, y)
+        if not (np.all(r > abs(self.shank - self.thigh)) and np.all(r < reach)):
+            raise ValueError(
+                f"SquatProfile: the hip leaves the leg's reach ({abs(self.shank - self.thigh):g}"
+                f" to {reach:g} m from the ankle) with shift_high={self.shift_high:g}, "
+                f"shift_low={self.shift_low:g} m"
             )
         for move in self.moves:
             if not 0 < 2 * move < self.cycle:
@@ -71,15 +104,28 @@ class SquatProfile:
         up = blend((local - 2 * rest - move) / move)
         return self.high - (self.high - self.low) * (down - up)
 
+    def progress(self, height) -> np.ndarray:
+        """How far down the squat is, (high − y) / (high − low): 0 standing, 1 at the bottom."""
+        return (self.high - np.asarray(height, dtype=float)) / (self.high - self.low)
+
     def angles(self, height) -> np.ndarray:
         """Joint angles (q1 ankle from horizontal, q2 knee, q3 hip) for a hip height. [rad]"""
         y = np.asarray(height, dtype=float)
         l1, l2 = self.shank, self.thigh
-        ky = (y**2 + l1**2 - l2**2) / (2 * y)
-        kx = np.sqrt(l1**2 - ky**2)
-        q1 = np.arctan2(ky, kx)
-        thigh = np.arctan2(y - ky, -kx)
-        return np.stack([q1, thigh - q1, math.pi / 2 - thigh], axis=-1)
+        p = self.progress(y)
+        lean = self.lean_high + (self.lean_low - self.lean_high) * p
+        if self.shift_high == 0.0 and self.shift_low == 0.0:  # the hip over the ankle
+            ky = (y**2 + l1**2 - l2**2) / (2 * y)
+            kx = np.sqrt(l1**2 - ky**2)
+            q1 = np.arctan2(ky, kx)
+            thigh = np.arctan2(y - ky, -kx)
+        else:
+            x = self.shift_high + (self.shift_low - self.shift_high) * p
+            r2 = x**2 + y**2
+            # shank angle: direction to the hip less the triangle's angle at the ankle
+            q1 = np.arctan2(y, x) - np.arccos((l1**2 + r2 - l2**2) / (2 * l1 * np.sqrt(r2)))
+            thigh = np.arctan2(y - l1 * np.sin(q1), x - l1 * np.cos(q1))
+        return np.stack([q1, thigh - q1, math.pi / 2 - lean - thigh], axis=-1)
 
     def value(self, t) -> np.ndarray:
         """q*(t), shape (..., 3). [rad]"""
