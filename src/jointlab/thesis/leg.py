@@ -138,7 +138,7 @@ def rigid_leg_losses(
     m = drive.motor
     heat = np.trapezoid((tau / m.torque_constant) ** 2 * m.winding_resistance, t, axis=0)
     friction = np.trapezoid(drive.damping * v**2, t, axis=0)
-    return heat, friction
+    return np.asarray(heat), np.asarray(friction)
 
 
 def fit_squat_profile(
