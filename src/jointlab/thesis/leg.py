@@ -105,7 +105,7 @@ def rigid_leg_losses(
     kind: LegKind = "dd",
     profile: SquatProfile | None = None,
     step: float = 0.01,
-    energy_model: str = "consistent",
+    energy_model: EnergyModel = "consistent",
 ) -> tuple[np.ndarray, np.ndarray]:
     """Heat and friction per joint of the DD leg following `profile` exactly. [J]
 
@@ -141,7 +141,7 @@ def fit_squat_profile(
     *,
     lean: Literal["follow", "fixed"] = "follow",
     step: float = 0.01,
-    energy_model: str = "consistent",
+    energy_model: EnergyModel = "consistent",
 ) -> tuple[SquatProfile, dict[str, Any]]:
     """Fit depth, hip shift and trunk lean to the DD leg's heat per joint (Table 6.2).
 
