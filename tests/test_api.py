@@ -4,6 +4,7 @@ README's and docs' Python examples use."""
 import ast
 import importlib
 import inspect
+import pkgutil
 import re
 from pathlib import Path
 
@@ -93,14 +94,25 @@ def test_each_subpackage_exports_its_names_explicitly(layer):
             assert home is not None and home.startswith(f"jointlab.{layer}."), name
     source = Path(package.__file__).read_text(encoding="utf-8")
     assert "import *" not in source
+    # an export named like a submodule would hide the module (`import jointlab.sim.simulate`)
+    submodules = {info.name for info in pkgutil.iter_modules(package.__path__)}
+    assert set(package.__all__).isdisjoint(submodules)
+    for name in submodules:
+        assert importlib.import_module(f"jointlab.{layer}.{name}") is getattr(package, name)
 
 
 def test_the_top_level_names_come_from_the_subpackages():
-    exported = {
-        name for layer in LAYERS for name in importlib.import_module(f"jointlab.{layer}").__all__
+    layers = [importlib.import_module(f"jointlab.{layer}") for layer in LAYERS]
+    exported = {name for package in layers for name in package.__all__}
+    errors = set(vars(importlib.import_module("jointlab.errors")))
+    # a function named like its module (jointlab.sim.simulate.simulate) is the exception
+    named_like_module = {
+        name
+        for name in jl.__all__
+        if getattr(getattr(jl, name), "__module__", "").endswith(f".{name}")
     }
-    errors = set(importlib.import_module("jointlab.errors").__dict__)
-    assert set(jl.__all__) <= exported | errors
+    assert named_like_module == {"simulate", "codesign", "reproduce"}
+    assert set(jl.__all__) <= exported | errors | named_like_module
 
 
 def test_ci_runs_the_readme_test_command():

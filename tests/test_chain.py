@@ -106,6 +106,7 @@ def test_one_link_chain_is_the_arm():
     )
 
 
+@pytest.mark.slow
 def test_passive_leg_conserves_energy():
     """No friction, no input: kinetic + potential energy stays put (to the tolerance)."""
     arrays = PlanarChain.pack([thesis_leg()])
@@ -158,6 +159,7 @@ def test_squat_profile_inverse_kinematics():
         SquatProfile(high=0.7)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["dd", "redundant"])
 def test_leg_through_the_one_core_balances_energy(kind):
     """The 3-joint leg runs through the same ClosedLoop as the arm: motor work equals
@@ -223,6 +225,7 @@ def test_leg_gains_reproduce_table_6_1(kind, alphas, table):
     assert consistent[0].kd > gains[0].kd  # more inertia: actuator masses move too
 
 
+@pytest.mark.slow
 def test_saved_leg_trajectory_is_the_inverse_dynamics_of_its_motion(tmp_path):
     """tau1..tau3 in the CSV equal M(q) q̈ + h(q, q̇) + G(q) of the saved q, q̇, q̈."""
     import pandas as pd
@@ -247,6 +250,7 @@ def test_saved_leg_trajectory_is_the_inverse_dynamics_of_its_motion(tmp_path):
     assert {"qdd1_torque", "sea3_speed"} <= set(frame.columns)
 
 
+@pytest.mark.slow
 def test_simulate_leg_command_json(capsys, tmp_path):
     import json
 
@@ -282,6 +286,7 @@ def test_simulate_leg_command_json(capsys, tmp_path):
     assert main(["simulate", "leg", "--actuator", "redundant", "--cutoffs", "1,2"]) == 2
 
 
+@pytest.mark.slow
 def test_locked_joints_hold_still_and_marginal_rule():
     from jointlab.models.squat import SquatProfile
     from jointlab.thesis.leg import leg_case

@@ -124,6 +124,7 @@ def test_catalog_command_lists_a_table(capsys):
     assert data["motors"][4]["torque_constant"] == pytest.approx(24 / 586.43)
 
 
+@pytest.mark.slow
 def test_compare_arm_writes_tables_with_thesis_ratios(capsys, tmp_path):
     code, out, _ = run(
         capsys, "compare", "arm", "--duration", "1", "--out", str(tmp_path), "--json"
@@ -202,6 +203,7 @@ def test_select_rejects_bad_weights(capsys, weights, words):
     assert code == 2 and "--weights" in err and words in err
 
 
+@pytest.mark.slow
 def test_select_with_no_feasible_candidate_is_an_outcome(capsys, tmp_path):
     code, out, _ = run(
         capsys,
@@ -235,6 +237,7 @@ def test_select_sea_user_catalogue(capsys, tmp_path):
     assert data["per_motor"][0]["motor_id"] == "M4.3-1"
 
 
+@pytest.mark.slow
 def test_tune_commands(capsys, tmp_path):
     code, out, _ = run(capsys, "tune", "position", "--alphas", "10.1,15.1,17.1,20.1", "--json")
     data = json.loads(out)

@@ -151,6 +151,7 @@ def test_de_front_equals_exhaustive_front():
     assert len(b) == jl.pareto_mask(feasible[OBJ].to_numpy(float)).sum()
 
 
+@pytest.mark.slow
 def test_seeded_runs_are_reproducible():
     options = dict(
         family="qdd",
@@ -173,6 +174,7 @@ def test_seeded_runs_are_reproducible():
     assert set(one.archive["qdd_motor_id"]) <= {"M4.1-3", "M4.1-5"}
 
 
+@pytest.mark.slow
 def test_thesis_design_is_the_thesis_case_and_its_energies():
     assert jl.codesign_case(jl.THESIS_DESIGN) == jl.thesis_case("redundant")
     config = jl.CodesignConfig(
@@ -303,6 +305,7 @@ def test_cli_json_schema(tmp_path, capsys):
     assert len(data["dominating_thesis"]) == sum(r["dominates_thesis"] for r in data["front"])
 
 
+@pytest.mark.slow
 def test_cli_out_writes_tables_and_figures(tmp_path, capsys):
     path = tmp_path / "tiny.toml"
     path.write_text(TINY_TOML)

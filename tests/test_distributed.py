@@ -45,6 +45,7 @@ def catalog():
     return jl.synthetic_catalog(10, 8, 1, seed=3)
 
 
+@pytest.mark.slow
 def test_selection_on_dask_equals_the_local_run(cluster, catalog):
     _, client = cluster
     kw = dict(options=OPTIONS, chunk_size=13)  # 80 candidates in 7 chunks
@@ -77,6 +78,7 @@ def _chunk_that_may_die(job, options, log_dir, victim):
     return simulate_chunk(cases, options)
 
 
+@pytest.mark.slow
 def test_a_lost_worker_costs_only_its_chunks(cluster, catalog, tmp_path):
     _, client = cluster
     cases = jl.select_qdd(catalog.motors, catalog.gearheads, options=OPTIONS).cases
@@ -105,6 +107,7 @@ def test_a_lost_worker_costs_only_its_chunks(cluster, catalog, tmp_path):
         np.testing.assert_array_equal(part.final, simulate_chunk(chunk, OPTIONS).final)
 
 
+@pytest.mark.slow
 def test_cli_scheduler_option(cluster, capsys):
     import json
 
@@ -120,6 +123,7 @@ def test_cli_scheduler_option(cluster, capsys):
     assert there["chosen"] == here["chosen"]
 
 
+@pytest.mark.slow
 def test_cli_names_an_unreachable_scheduler(capsys):
     from jointlab.cli import main
 
@@ -127,6 +131,7 @@ def test_cli_names_an_unreachable_scheduler(capsys):
     assert "--scheduler tcp://127.0.0.1:9: cannot reach it" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_torque_map_on_dask_equals_the_process_pool(cluster):
     _, client = cluster
     grid = dict(frequencies=[1.0, 10.0], amplitudes=[5.0, 30.0], cutoffs=[2.0])

@@ -105,6 +105,7 @@ def test_per_joint_case_puts_each_actuator_and_its_mass_on_its_joint(catalog):
     assert [j.controller.split.cutoff_hz for j in case.joints] == [5.0, 2.0, 5.0]
 
 
+@pytest.mark.slow
 def test_screen_agrees_with_the_closed_loop_for_the_thesis_design(selection):
     sim = selection.summaries()["one_design"]
     for j, joint in enumerate(JOINT_NAMES):
@@ -114,6 +115,7 @@ def test_screen_agrees_with_the_closed_loop_for_the_thesis_design(selection):
         assert screen["friction_J"] == pytest.approx(simulated["friction_J"], rel=SCREEN_TOLERANCE)
 
 
+@pytest.mark.slow
 def test_chosen_designs_are_feasible_in_the_full_simulation(selection):
     assert selection.designs is not None
     s = selection.summaries()["per_joint"]
@@ -128,6 +130,7 @@ def test_chosen_designs_are_feasible_in_the_full_simulation(selection):
         assert row["heat_J"] == pytest.approx(s["joints"][j]["heat_J"], rel=SCREEN_TOLERANCE)
 
 
+@pytest.mark.slow
 def test_per_joint_losses_come_from_the_simulation(selection):
     table = selection.to_pandas()
     mine = table[table["design"] == "per_joint"].set_index("joint")
@@ -145,6 +148,7 @@ def test_per_joint_losses_come_from_the_simulation(selection):
     assert "table_6_2" not in set(table["design"])
 
 
+@pytest.mark.slow
 def test_selection_ranks_by_normalised_weighted_costs(selection):
     table = selection.rankings["knee"]
     assert len(table) == 64 * 968 * len(LEG_SELECTION_CUTOFFS)
@@ -157,6 +161,7 @@ def test_selection_ranks_by_normalised_weighted_costs(selection):
     )
 
 
+@pytest.mark.slow
 def test_cli_json_schema_and_out_files(tmp_path, monkeypatch, capsys):
     import jointlab.thesis.leg as leg
 

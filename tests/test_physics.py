@@ -66,6 +66,7 @@ def test_smoothed_coulomb_torque():
     np.testing.assert_allclose(tau, [-0.01, 0.0, 1e-5, 0.01], rtol=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["qdd", "sea"])
 def test_coulomb_is_a_loss_in_the_dynamics_and_the_balance_closes(illustrative, kind):
     """Rigid drives reflect it through n to the link, elastic ones act on θ; the energy
@@ -258,6 +259,7 @@ def test_inputs_route_to_rk4_and_refuse_exponential_integrators(catalog):
         jl.simulate([noisy, _case("sea", catalog)], jl.SimOptions(**SHORT))
 
 
+@pytest.mark.slow
 def test_sensor_noise_reaches_only_the_torque_loop_and_the_balance_closes(catalog):
     noise = jl.Disturbances(1, torque_noise=jl.BandLimitedNoise(0.05, 100.0))
     opts = jl.SimOptions(**SHORT, method="rk4", max_step=2.5e-4)
@@ -275,6 +277,7 @@ def test_sensor_noise_reaches_only_the_torque_loop_and_the_balance_closes(catalo
     assert abs(residual) < 1e-6 * scale
 
 
+@pytest.mark.slow
 def test_robustness_is_reproducible_per_seed():
     opts = jl.SimOptions(**SHORT)
     first = jl.robustness([0, 1], kinds=("qdd", "redundant"), options=opts)
@@ -296,6 +299,7 @@ def test_robustness_is_reproducible_per_seed():
         jl.robustness(0)
 
 
+@pytest.mark.slow
 def test_cli_robustness_and_physics_flags(capsys):
     argv = ["robustness", "--seeds", "2", "--duration", "0.6", "--steady-from", "0.3"]
     assert main([*argv, "--json"]) == 0
@@ -314,6 +318,7 @@ def test_cli_robustness_and_physics_flags(capsys):
     assert out["physics"]["skipped"] == [] and out["motors"][0]["peak_winding_temperature_C"]
 
 
+@pytest.mark.slow
 def test_reproduce_has_the_appendices_in_its_report(tmp_path):
     import jointlab.report.reproduce as rep
 

@@ -73,6 +73,7 @@ def test_simulated_frequency_response_matches_the_analytic_one():
     np.testing.assert_allclose(fr["simulated_phase_rad"], fr["analytic_phase_rad"], atol=1e-3)
 
 
+@pytest.mark.slow
 def test_map_agrees_with_one_at_a_time_simulations():
     """A few grid points against single runs with other timing: a 2-s settle, a whole
     period, RK4 at its default (stability-bound) step."""
@@ -102,6 +103,7 @@ def test_map_agrees_with_one_at_a_time_simulations():
         assert m.error[ci, ai, fi] == pytest.approx(one, rel=2e-3, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_half_a_period_gives_the_rms_of_a_whole_one():
     """The locked loop is odd, so its periodic response is half-wave symmetric."""
     f, a, c = np.array([0.5, 7.0]), np.array([12.0, 30.0]), [2.0]
@@ -134,6 +136,7 @@ def _arm_json(capsys, *argv):
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.slow
 def test_extra_load_qdd_infeasible_redundant_within_both_limits(capsys):
     """Sec. 5.3.1, Fig. 5.10-5.11: 3.5 kg at the tip (thesis reading: its weight)."""
     qdd = _arm_json(capsys, "--actuator", "qdd", "--load", "3.5")
@@ -158,6 +161,7 @@ def test_extra_load_qdd_infeasible_redundant_within_both_limits(capsys):
     assert not heavy["feasible"]
 
 
+@pytest.mark.slow
 def test_map_and_bandwidth_commands(capsys, tmp_path):
     code = main(
         [

@@ -10,6 +10,7 @@ from jointlab.cli import main
 from jointlab.report.experiments import Experiment
 
 
+@pytest.mark.slow
 def test_reproduce_chapter_3_writes_a_self_contained_report(tmp_path):
     out = tmp_path / "report"
     summary = rep.reproduce(out, only=["3"], quick=True)
@@ -62,6 +63,7 @@ def test_only_names_the_valid_choices(tmp_path):
         rep.reproduce(tmp_path / "r", only=["9"])
 
 
+@pytest.mark.slow
 def test_report_renders_in_headless_chromium(tmp_path):
     """Every figure loads and no script fails; the screenshot is kept with the report
     (under ./jointlab-report-ci in CI, as an artefact)."""

@@ -89,6 +89,7 @@ def sea_selection():
     return select_sea([cat.motor("M4.3-1")], t44.gearheads, t44.springs)
 
 
+@pytest.mark.slow
 def test_sea_selection_against_the_thesis(sea_selection):
     """Table 4.5 chose n = 26, k = 910.  jointlab also picks n = 26 but k = 1000, because
     E1 falls monotonically with stiffness at fixed ratio while E3, E4 barely change; the
@@ -106,6 +107,7 @@ def test_sea_selection_against_the_thesis(sea_selection):
     assert thesis["E3"] == pytest.approx(154.126, rel=0.05)
 
 
+@pytest.mark.slow
 def test_sea_batched_costs_equal_one_at_a_time(sea_selection):
     r = sea_selection
     row = r.table.iloc[7]

@@ -10,6 +10,7 @@ from jointlab.sim.system import ClosedLoop, pack
 from jointlab.thesis.designs import thesis_reference
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["rk4", "etdrk4"])
 def test_linear_case_matches_exact_solution(catalog, method):
     """A DD arm without gravity is linear: compare with the closed-form forced response."""
@@ -33,6 +34,7 @@ def test_linear_case_matches_exact_solution(catalog, method):
     np.testing.assert_allclose(res.batch.series["dq"][0, :, 0], x[1], rtol=0, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_integrator_is_fourth_order(catalog):
     """Halving the step divides the error by ~16 (steps below the stability bound)."""
     case = jl.thesis_case("redundant", catalog=catalog)
@@ -49,6 +51,7 @@ def test_integrator_is_fourth_order(catalog):
     assert np.all((orders > 3.6) & (orders < 4.4)), orders
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("method", "step", "tol"), [("rk4", 5e-5, 1e-8), ("etdrk4", None, 1e-4)])
 @pytest.mark.parametrize("kind", ["dd", "qdd", "sea", "redundant"])
 def test_energy_balance(catalog, kind, method, step, tol):
@@ -155,6 +158,7 @@ def _variants(catalog):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["rk4", "auto"])
 def test_batched_equals_one_at_a_time(catalog, method):
     cases = _variants(catalog)
@@ -305,6 +309,7 @@ def test_consistent_across_frequency_amplitude_and_cutoff(catalog):
     assert np.all(np.diff(qdd.rms_error()[:, 0]) > 0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["etdrk4", "etdab4"])
 def test_exponential_integrator_on_the_stiff_selection_loop(catalog, method):
     """α = 100 (|λ| ≈ 3.5e4 1/s): one step per ms against Radau at rtol 1e-9.
@@ -366,6 +371,7 @@ def test_exponential_adams_weights_are_exact_for_polynomial_forcing(order):
         assert step == pytest.approx(exact, rel=1e-10, abs=1e-14)
 
 
+@pytest.mark.slow
 def test_exponential_adams_converges_at_fourth_order(catalog):
     """Final link state of the QDD arm (nonlinear remainder: gravity) against RK4 at a
     64 times finer step.  (Energies are trapezoidal, order 2, by design.)"""
@@ -401,6 +407,7 @@ def test_nonlinear_rows_are_found_by_probing(catalog):
     assert rows(offset, locked_link=True) == {"omega"}
 
 
+@pytest.mark.slow
 def test_auto_uses_etdab4_for_slow_time_inputs_only(catalog):
     """The squat (a slow input of time) goes to ETDAB4 and matches a fine RK4; a 100-Hz
     chirp stays with RK4."""

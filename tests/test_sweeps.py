@@ -78,6 +78,7 @@ def test_chunks_and_executors_do_not_change_results():
         assert other.cases == whole.cases
 
 
+@pytest.mark.slow
 def test_working_memory_is_bounded_by_the_chunk_size():
     """Peak allocations of a 4N-candidate sweep in chunks of N stay near those of N."""
     cases = _qdd_cases(jl.synthetic_catalog(40, 20, seed=0))  # 800 candidates

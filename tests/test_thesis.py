@@ -57,6 +57,7 @@ def test_ranking_and_tracking(thesis_results):
         assert res.to_dict()["feasible"]
 
 
+@pytest.mark.slow
 def test_compare_arm_at_thesis_settings_reports_ratios(thesis_results):
     table, results = jl.compare_arm()
     assert list(table["actuator"]) == ["dd", "qdd", "sea", "redundant"]

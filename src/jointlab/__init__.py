@@ -53,7 +53,6 @@ from jointlab.design import (
     bandwidth_3db,
     bandwidth_study,
     chirp_tracking,
-    codesign,
     codesign_case,
     codesign_exhaustive,
     compare_arm,
@@ -79,6 +78,7 @@ from jointlab.design import (
     torque_map,
     tune_leg,
 )
+from jointlab.design.codesign import codesign
 from jointlab.errors import (
     CatalogError,
     ConfigError,
@@ -114,8 +114,8 @@ from jointlab.models import (
 from jointlab.report import (
     EXPERIMENTS,
     Experiment,
-    reproduce,
 )
+from jointlab.report.reproduce import reproduce
 from jointlab.sim import (
     BatchResult,
     Method,
@@ -127,9 +127,9 @@ from jointlab.sim import (
     dask_executor,
     moving_average,
     phase_lag,
-    simulate,
     simulate_periods,
 )
+from jointlab.sim.simulate import simulate
 from jointlab.thesis import (
     thesis_actuator,
     thesis_case,

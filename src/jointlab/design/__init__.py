@@ -1,8 +1,11 @@
-"""Design algorithms: tuning, selection, co-design, studies."""
+"""Design algorithms: tuning, selection, co-design, studies.
+
+`codesign` itself is not re-exported here: the name is its module's,
+`jointlab.design.codesign`. Use `jointlab.codesign` or `jointlab.design.codesign.codesign`.
+"""
 
 from jointlab.design.codesign import (
     CodesignResult,
-    codesign,
     codesign_case,
     codesign_exhaustive,
 )
@@ -94,7 +97,6 @@ __all__ = [
     "BandwidthStudy",
     "chirp_tracking",
     "ChirpResult",
-    "codesign",
     "codesign_case",
     "codesign_exhaustive",
     "CODESIGN_OBJECTIVES",

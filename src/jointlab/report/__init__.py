@@ -1,17 +1,17 @@
-"""The report: experiments registry, HTML and `jointlab reproduce`."""
+"""The report: experiments registry, HTML and `jointlab reproduce`.
+
+`reproduce` itself is not re-exported here: the name is its module's,
+`jointlab.report.reproduce`. Use `jointlab.reproduce` or `jointlab.report.reproduce.reproduce`.
+"""
 
 from jointlab.report.experiments import (
     EXPERIMENTS,
     Artifacts,
     Experiment,
 )
-from jointlab.report.reproduce import (
-    reproduce,
-)
 
 __all__ = [
     "Artifacts",
     "Experiment",
     "EXPERIMENTS",
-    "reproduce",
 ]

@@ -1,4 +1,8 @@
-"""The one simulation core: packing, integrators, results, sweeps."""
+"""The one simulation core: packing, integrators, results, sweeps.
+
+`simulate` itself is not re-exported here: the name is its module's,
+`jointlab.sim.simulate`. Use `jointlab.simulate` or `jointlab.sim.simulate.simulate`.
+"""
 
 from jointlab.sim.metrics import (
     moving_average,
@@ -22,7 +26,6 @@ from jointlab.sim.simulate import (
     CHUNK_SIZE,
     Method,
     SimOptions,
-    simulate,
 )
 from jointlab.sim.system import (
     ClosedLoop,
@@ -42,7 +45,6 @@ __all__ = [
     "PeriodicResult",
     "phase_lag",
     "SimOptions",
-    "simulate",
     "simulate_periods",
     "SimulationResult",
     "Window",
