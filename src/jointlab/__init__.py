@@ -109,9 +109,12 @@ __version__ = "0.1.0"
 
 from jointlab.components import load_mgdb
 from jointlab.design import ArmComparison, LegSummary, LegTuning
+from jointlab.design.codesign import codesign
 from jointlab.errors import OutputPathError
 from jointlab.interop import cross_check, simulate_mujoco, to_mjcf, write_mjcf
+from jointlab.report.reproduce import reproduce
 from jointlab.sim import FeasibilityReport
+from jointlab.sim.simulate import simulate
 
 __all__ = [
     "AbstractActuator",

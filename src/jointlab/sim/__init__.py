@@ -1,4 +1,8 @@
-"""The one simulation core: packing, integrators, results, sweeps."""
+"""The one simulation core: packing, integrators, results, sweeps.
+
+`simulate` itself is not re-exported here: the name is its module's,
+`jointlab.sim.simulate`. Use `jointlab.simulate` or `jointlab.sim.simulate.simulate`.
+"""
 
 from jointlab.constants import Method, Window
 from jointlab.sim.feasibility import Check, FeasibilityReport, Limits
@@ -16,7 +20,7 @@ from jointlab.sim.periodic import (
     simulate_periods,
 )
 from jointlab.sim.results import BatchResult, SimulationResult
-from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
+from jointlab.sim.simulate import CHUNK_SIZE, SimOptions
 from jointlab.sim.system import (
     ClosedLoop,
     pack,
@@ -38,7 +42,6 @@ __all__ = [
     "PeriodicResult",
     "phase_lag",
     "SimOptions",
-    "simulate",
     "simulate_periods",
     "SimulationResult",
     "Window",
