@@ -11,8 +11,8 @@ class SchedulerError(JointlabError, ConnectionError):
     """The Dask scheduler named by the user cannot be reached (or Dask is missing)."""
 
 
-class CatalogError(JointlabError, ValueError):
-    """A catalogue file is malformed; the message names file, row and column."""
+class _FileCellError(JointlabError, ValueError):
+    """A data file is malformed; the message names file, row and column."""
 
     def __init__(self, path: str, row: int | None, column: str | None, problem: str) -> None:
         self.path = path
@@ -25,6 +25,15 @@ class CatalogError(JointlabError, ValueError):
         if column is not None:
             where += f", column '{column}'"
         super().__init__(f"{where}: {problem}")
+
+
+class CatalogError(_FileCellError):
+    """A catalogue file is malformed; the message names file, row and column."""
+
+
+class TaskError(_FileCellError):
+    """A task (trajectory or torque profile, e.g. a CSV file) is malformed; the message
+    names the file, row and column."""
 
 
 class UnknownComponentError(JointlabError, KeyError):

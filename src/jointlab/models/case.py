@@ -15,10 +15,14 @@ from jointlab.models.noise import Disturbances
 from jointlab.models.physics import Physics
 from jointlab.models.references import Chirp, Sinusoid
 from jointlab.models.squat import SquatProfile
+from jointlab.models.task import Task
 
 Demand = Literal["position", "torque", "zero"]
 """Where the joint-torque demand τ* comes from: the position PD tracking the reference,
 the reference itself read as a torque [N·m], or zero (the transparency test)."""
+
+Reference = Sinusoid | Chirp | SquatProfile | Task
+"""Every reference a Case may carry: built-in signals, or a task from data."""
 
 
 class RobotArrays(Protocol):
@@ -85,7 +89,7 @@ class Case:
         The robot.
     joints : tuple of Joint
         One per robot joint.
-    reference : Sinusoid or Chirp
+    reference : Sinusoid, Chirp, SquatProfile or Task
         Joint-angle reference [rad] (or torque demand [N·m] under ``demand="torque"``).
     physics : Physics
         Motor physics beyond the thesis (Coulomb friction, voltage envelope, winding
@@ -96,7 +100,7 @@ class Case:
 
     robot: Arm | PlanarChain
     joints: tuple[Joint, ...]
-    reference: Sinusoid | Chirp | SquatProfile = field(default_factory=Sinusoid)
+    reference: Reference = field(default_factory=Sinusoid)
     physics: Physics = field(default_factory=Physics)
     disturbances: Disturbances | None = None
 

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from numpy.polynomial import polynomial as P
 from scipy.linalg import expm
 
+from jointlab.models.case import ReferenceArrays
 from jointlab.sim.system import ClosedLoop
 
 RK4_REAL_AXIS_LIMIT = 2.785
@@ -145,17 +147,47 @@ def nonlinear_rows(system: ClosedLoop, x0: np.ndarray, linear: np.ndarray) -> np
     rng = np.random.default_rng(0)
     scale = np.maximum(1.0, np.abs(x0[:, :n]))
     keep = np.zeros(n, dtype=bool)
+    probes = [system]
+    reference = system.params.reference
+    if reference.n_states == 0:
+        # an input of time (a task) may vanish at t = 0 and so hide the rows it feeds:
+        # probe it moved by a constant as well
+        moved = replace(system.params, reference=_MovedReference(reference))
+        probes.append(ClosedLoop(moved, system.demand, system.locked_link, system.locked_joints))
     for k in range(4):
         x = x0.copy()
         if k:
             x[:, :n] += scale * rng.uniform(-1.0, 1.0, size=scale.shape)
-        with np.errstate(all="ignore"):
-            f = system.evaluate(0.0, x, dynamics_only=True)
-            lx = linear * x[:, None, :n]
-            size = np.abs(f) + np.abs(lx).sum(axis=2)
-            remainder = np.abs(f - lx.sum(axis=2))
-        keep |= ~(remainder <= NONLINEAR_TOLERANCE * size).all(axis=0)
+        for probe in probes:
+            with np.errstate(all="ignore"):
+                f = probe.evaluate(0.0, x, dynamics_only=True)
+                lx = linear * x[:, None, :n]
+                size = np.abs(f) + np.abs(lx).sum(axis=2)
+                remainder = np.abs(f - lx.sum(axis=2))
+            keep |= ~(remainder <= NONLINEAR_TOLERANCE * size).all(axis=0)
     return np.flatnonzero(keep)
+
+
+class _MovedReference:
+    """A time-based reference plus 1 (rad or N·m) in value and rate: a probe only."""
+
+    n_states = 0
+
+    def __init__(self, reference: ReferenceArrays) -> None:
+        self.reference = reference
+        self.bandwidth_hz = reference.bandwidth_hz
+
+    def initial_states(self) -> np.ndarray:
+        return self.reference.initial_states()
+
+    def state_derivative(self, z: np.ndarray) -> np.ndarray:
+        return z
+
+    def signal(self, t: float, z: np.ndarray) -> np.ndarray:
+        return self.reference.signal(t, z) + 1.0
+
+    def rate(self, t: float, z: np.ndarray) -> np.ndarray:
+        return self.reference.rate(t, z) + 1.0
 
 
 def adams_weights(phis: Sequence[np.ndarray], order: int) -> list[np.ndarray]:
@@ -250,8 +282,9 @@ class ExponentialAdams:
     through its last p values (:func:`adams_weights`).  One field evaluation per step,
     which the caller needs anyway for the recorded signals: the cost of a step is that
     evaluation and one batched mat-vec.  The first p − 1 steps use the orders 1 … p − 1,
-    which share the same φ-functions.  Accumulators use the trapezoidal rule on the end
-    points, as in ETDRK4.  Not for saturating motors (see ExponentialRK4).
+    which share the same φ-functions; with an input of time (a reference without
+    generator states) they are ETDRK4 steps instead.  Accumulators use the trapezoidal
+    rule on the end points, as in ETDRK4.  Not for saturating motors (see ExponentialRK4).
     """
 
     def __init__(
@@ -285,6 +318,11 @@ class ExponentialAdams:
             for k in range(1, order + 1)
         ]
         self.history: list[np.ndarray] = []
+        # An input of time (a task) sits in N: the low-order start would miss how it
+        # moves over the first steps, so ETDRK4 takes them while the history fills.
+        self.starter = None
+        if system.params.reference.n_states == 0:
+            self.starter = ExponentialRK4(system, x0, h, linear)
 
     def step(self, t: float, x: np.ndarray, f: np.ndarray, signals: bool = False) -> Step:
         """Advance the batch from t to t + h; `f` is the field at (t, x)."""
@@ -293,6 +331,8 @@ class ExponentialAdams:
         remainder = f[:, self.rows] - np.einsum("bij,bj->bi", self.linear_rows, xd)
         self.history.insert(0, remainder)
         del self.history[self.order :]
+        if self.starter is not None and len(self.history) < self.order:
+            return self.starter.step(t, x, f, signals)
         matrix = self.matrices[len(self.history) - 1]
         out = x.copy()
         out[:, :n] = np.einsum("bij,bj->bi", matrix, np.concatenate([xd, *self.history], axis=1))

@@ -20,7 +20,7 @@ from jointlab.components.actuators import (
 )
 from jointlab.components.catalog import Catalog, thesis_catalog
 from jointlab.models.arm import Arm
-from jointlab.models.case import Case, Joint
+from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import (
     JointController,
     LowPassSplit,
@@ -124,7 +124,7 @@ def thesis_case(
     kind: ActuatorKind,
     *,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     **joint_options,
 ) -> Case:
     """A ready-to-simulate 1-DOF case; keyword options go to :func:`thesis_joint`."""

@@ -10,6 +10,7 @@ from jointlab.models.case import Case, Joint
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.control import JointController
 from jointlab.models.squat import SquatProfile
+from jointlab.models.task import Task
 from jointlab.thesis.designs import thesis_actuator, thesis_joint
 
 JOINT_NAMES = ("ankle", "knee", "hip")
@@ -33,7 +34,7 @@ LegKind = Literal["dd", "redundant"]
 def leg_case(
     kind: LegKind,
     *,
-    profile: SquatProfile | None = None,
+    profile: SquatProfile | Task | None = None,
     cutoffs: Sequence[float] = LEG_CUTOFFS,
     alphas: Sequence[float] | None = None,
     inertia_model: str = "appendix",
@@ -44,7 +45,9 @@ def leg_case(
 
     The position gains come from :func:`leg_position_gains` at the thesis's α with the
     Appendix A inertia, which reproduces Table 6.1; the dynamics are the physically
-    consistent chain (SPEC-NOTES).  Actuator masses sit at knee and hip.
+    consistent chain (SPEC-NOTES).  Actuator masses sit at knee and hip.  `profile` is
+    the squat (default) or any three-joint task (columns q1, q2, q3, e.g. from
+    :func:`jointlab.models.task.load_task`).
     """
     if kind not in ("dd", "redundant"):
         raise ValueError(f"the leg takes actuator 'dd' or 'redundant', got {kind!r}")
