@@ -114,10 +114,11 @@ from jointlab.errors import (
     ConfigError,
     InfeasibleDesignError,
     JointlabError,
+    TaskError,
     UnknownComponentError,
 )
 from jointlab.models.arm import GRAVITY, Arm, LoadModel
-from jointlab.models.case import Case, Demand, Joint
+from jointlab.models.case import Case, Demand, Joint, Reference
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.control import (
     JointController,
@@ -140,7 +141,9 @@ from jointlab.models.physics import (
     thermal_step,
 )
 from jointlab.models.references import Chirp, Sinusoid
+from jointlab.models.robot_file import load_robot
 from jointlab.models.squat import SquatProfile
+from jointlab.models.task import DutyCycle, Task, TaskKind, load_task
 from jointlab.report.experiments import EXPERIMENTS, Artifacts, Experiment
 from jointlab.report.reproduce import reproduce
 from jointlab.sim.metrics import moving_average, phase_lag
@@ -203,6 +206,7 @@ __all__ = [
     "DirectDrive",
     "Disturbances",
     "Drive",
+    "DutyCycle",
     "envelope_margin",
     "EnvelopeQuadrants",
     "Experiment",
@@ -237,7 +241,9 @@ __all__ = [
     "load_catalog",
     "load_gearheads",
     "load_motors",
+    "load_robot",
     "load_springs",
+    "load_task",
     "LoadModel",
     "LowPassSplit",
     "map_chunks",
@@ -270,6 +276,7 @@ __all__ = [
     "QuasiDirectDrive",
     "Redundant",
     "redundant_joint",
+    "Reference",
     "reproduce",
     "robustness",
     "ROBUSTNESS_KINDS",
@@ -299,6 +306,9 @@ __all__ = [
     "sweep_position_alpha",
     "sweep_torque_alpha",
     "synthetic_catalog",
+    "Task",
+    "TaskError",
+    "TaskKind",
     "thesis_actuator",
     "thesis_case",
     "thesis_catalog",

@@ -28,7 +28,8 @@ starts at t = 0 in the simulation).  A *periodic* task repeats: t ↦ t mod T wi
 time of the last sample, whose values repeat the first sample's, and periodic spline
 ends make the repetition as smooth as the inside.  A task is periodic when declared
 (``periodic=True``, or a ``# periodic`` comment in the CSV) or, undeclared, when its
-first and last samples match within :data:`PERIOD_TOLERANCE` in value and slope.  A
+first and last samples match in value (:data:`PERIOD_TOLERANCE`) and slope
+(:data:`SLOPE_TOLERANCE`).  A
 non-periodic task *holds* its last sample beyond its end (rate zero there).
 
 The integrator
@@ -70,9 +71,13 @@ MIN_SAMPLES = DEGREE + 1
 """Fewest samples a task may have: a quintic spline needs six."""
 
 PERIOD_TOLERANCE = 1e-4
-"""Undeclared periodicity: the last sample's value matches the first's within this times
-the column's peak-to-peak range, and its slope within this times the column's peak
-slope.  A declared periodic task must meet the value test."""
+"""Periodicity: the last sample's value matches the first's within this times the
+column's peak-to-peak range (declared periodic tasks must pass this too)."""
+
+SLOPE_TOLERANCE = 1e-2
+"""Undeclared periodicity also needs the end slopes (of the non-periodic spline) to match
+within this times the column's peak slope; looser, since a spline's end slope is an
+estimate (about 1e-3 of the peak at 10 samples per period)."""
 
 BANDWIDTH_ENERGY = 0.999
 """Share of the rate's spectral energy below :attr:`Task.bandwidth_hz`."""
@@ -101,7 +106,8 @@ class Task:
         (see :data:`jointlab.models.case.Demand`).
     periodic : bool or None
         Repeat the task beyond its end (True), hold its last value (False), or decide
-        from the samples (None; see :data:`PERIOD_TOLERANCE`).  Resolved to a bool.
+        from the samples (None; see :data:`PERIOD_TOLERANCE`, :data:`SLOPE_TOLERANCE`).
+        Resolved to a bool.
     source : str
         Where the samples came from, named in error messages (a file path).
     rows : tuple of int, optional
@@ -203,7 +209,7 @@ class Task:
             )
 
     def _resolve_periodic(self) -> bool:
-        """Check a declared period, or detect one (value and slope, PERIOD_TOLERANCE)."""
+        """Check a declared period, or detect one (value and slope)."""
         v = self.values
         names = list(self.columns)
         if self.rates is not None:  # given rates must repeat too
@@ -226,7 +232,7 @@ class Task:
             return False
         slope = _derivatives(self._splines(periodic=False), self.time, 1)
         ends = np.abs(slope[-1] - slope[0])
-        return bool((ends <= PERIOD_TOLERANCE * np.abs(slope).max(axis=0)).all())
+        return bool((ends <= SLOPE_TOLERANCE * np.abs(slope).max(axis=0)).all())
 
     def _splines(self, periodic: bool) -> list[Any]:
         """One scipy piecewise polynomial per joint (see the module docstring)."""
@@ -291,7 +297,8 @@ class Task:
         The rate is evaluated on a uniform grid over one task length, spaced at the
         median sample interval (at most :data:`MAX_SPECTRUM_POINTS` points); a
         non-periodic task is Hann-windowed first (its rate need not match across the
-        ends).  Read by ``method="auto"`` (module docstring).
+        ends).  A rate at rounding level (a constant task) has none: 0 Hz.  Read by
+        ``method="auto"`` (module docstring).
         """
         big_t = self.duration
         dt = float(np.median(np.diff(self.time)))
@@ -304,10 +311,11 @@ class Task:
             grid = np.linspace(0.0, big_t, n + 1)
             rate = self.derivative(grid) * np.hanning(n + 1)[:, None]
             span = big_t * (n + 1) / n
+        rounding = 1e-12 * np.abs(self.values).max() / dt  # a constant's spline rate
+        if not np.abs(rate).max() > rounding:
+            return 0.0
         power = (np.abs(np.fft.rfft(rate, axis=0)) ** 2).sum(axis=1)
         total = power.sum()
-        if not total > 0:
-            return 0.0
         share = np.cumsum(power) / total
         k = int(np.searchsorted(share, BANDWIDTH_ENERGY))
         return float(min(k, len(power) - 1) / span)
