@@ -593,15 +593,11 @@ def _columns(name: str, row: int, header: Sequence[str]) -> dict[str, list[int]]
         for expected in range(1, len(joints) + 1):
             if expected not in found[values]:
                 raise TaskError(name, row, f"{values}{expected}", "column is missing")
-    suffix = [""] if joints == [0] else [str(j) for j in joints]
     for family in ("dq", "ddq"):
-        if family in found:
-            want = set(joints)
-            have = set(found[family])
-            if have != want:
-                gap = sorted(want - have) or sorted(have - want)
-                label = f"{family}{suffix[0] if joints == [0] else gap[0]}"
-                raise TaskError(name, row, label, f"{family} columns must match the q columns")
+        if family in found and set(found[family]) != set(joints):
+            odd = sorted(set(found[family]) ^ set(joints))[0]  # missing or extra
+            label = family + (str(odd) if odd else "")
+            raise TaskError(name, row, label, f"{family} columns must match the q columns")
     if "ddq" in found and "dq" not in found:
         raise TaskError(name, row, "ddq", "ddq needs dq")
     return {f: [found[f][j] for j in joints] for f in found if f != "t"} | {"t": [found["t"][0]]}
