@@ -257,9 +257,11 @@ def test_mixed_actuator_kinds_are_rejected(catalog):
 
 def test_phase_lag_and_moving_average():
     t = np.linspace(0, 2, 2001)
-    lag = jl.phase_lag(t, np.sin(2 * np.pi * 2 * t), 0.3 + np.sin(2 * np.pi * 2 * (t - 0.017)), 2)
+    lag = jl.sim.phase_lag(
+        t, np.sin(2 * np.pi * 2 * t), 0.3 + np.sin(2 * np.pi * 2 * (t - 0.017)), 2
+    )
     assert lag == pytest.approx(0.017, abs=1e-9)
-    smoothed = jl.moving_average(np.r_[np.zeros(5), np.ones(5)], 3)
+    smoothed = jl.sim.moving_average(np.r_[np.zeros(5), np.ones(5)], 3)
     np.testing.assert_allclose(smoothed[3:7], [0, 1 / 3, 2 / 3, 1])
 
 

@@ -50,7 +50,6 @@ from jointlab.constants import (
     TorqueDerivative,
     Window,
 )
-from jointlab.design import codesign
 from jointlab.design.codesign import CodesignResult, codesign_case, codesign_exhaustive
 from jointlab.design.codesign_config import THESIS_DESIGN, CodesignConfig, Levels
 from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg, tune_leg
@@ -77,6 +76,7 @@ from jointlab.errors import (
     ConfigError,
     InfeasibleDesignError,
     JointlabError,
+    TaskError,
     UnknownComponentError,
 )
 from jointlab.models.arm import Arm
@@ -93,10 +93,9 @@ from jointlab.models.control import (
 from jointlab.models.noise import BandLimitedNoise, Disturbances
 from jointlab.models.physics import Physics, illustrative_catalog
 from jointlab.models.references import Chirp, Sinusoid
+from jointlab.models.robot_file import load_robot
 from jointlab.models.squat import SquatProfile
-from jointlab.report import reproduce
 from jointlab.report.experiments import EXPERIMENTS, Experiment
-from jointlab.sim import simulate
 from jointlab.sim.metrics import moving_average, phase_lag
 from jointlab.sim.parallel import dask_client, dask_executor
 from jointlab.sim.periodic import PeriodicResult, simulate_periods
@@ -111,7 +110,7 @@ from jointlab.components import load_mgdb
 from jointlab.design import ArmComparison, LegSummary, LegTuning
 from jointlab.design.codesign import codesign
 from jointlab.errors import OutputPathError
-from jointlab.interop import cross_check, simulate_mujoco, to_mjcf, write_mjcf
+from jointlab.interop import cross_check, to_mjcf
 from jointlab.report.reproduce import reproduce
 from jointlab.sim import FeasibilityReport
 from jointlab.sim.simulate import simulate
@@ -145,11 +144,9 @@ __all__ = [
     "cutoff_sweep",
     "dask_client",
     "dask_executor",
-    "Demand",
     "DirectDrive",
     "Disturbances",
     "Drive",
-    "EnvelopeQuadrants",
     "Experiment",
     "EXPERIMENTS",
     "FeasibilityReport",
@@ -173,21 +170,19 @@ __all__ = [
     "load_gearheads",
     "load_mgdb",
     "load_motors",
+    "load_robot",
     "load_springs",
+    "load_task",
     "LoadModel",
     "LowPassSplit",
     "mass_budget",
     "Method",
-    "MissingPolicy",
     "Motor",
     "motor_viscous_friction",
-    "moving_average",
-    "Normalisation",
     "OutputPathError",
     "pareto_mask",
     "per_joint_leg_case",
     "PeriodicResult",
-    "phase_lag",
     "Physics",
     "physics_comparison",
     "PlanarChain",
@@ -210,7 +205,6 @@ __all__ = [
     "SimOptions",
     "simulate",
     "simulate_leg",
-    "simulate_mujoco",
     "simulate_periods",
     "SimulationResult",
     "Sinusoid",
@@ -219,6 +213,8 @@ __all__ = [
     "sweep_position_alpha",
     "sweep_torque_alpha",
     "synthetic_catalog",
+    "Task",
+    "TaskError",
     "thesis_actuator",
     "thesis_case",
     "thesis_catalog",
@@ -238,5 +234,4 @@ __all__ = [
     "winding_resistance",
     "Window",
     "write_catalog",
-    "write_mjcf",
 ]

@@ -14,6 +14,7 @@ from jointlab.models.case import Case, Joint
 from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.control import JointController
 from jointlab.models.squat import SquatProfile
+from jointlab.models.task import Task
 from jointlab.thesis.designs import thesis_actuator, thesis_joint
 
 LEG_ALPHAS = {"dd": (7.1, 7.6, 5.6), "redundant": (7.1, 7.1, 7.1)}
@@ -48,7 +49,7 @@ bottom, at most 15 cm ahead of or behind it, the trunk leaning 0–46°). [m, m,
 def leg_case(
     kind: LegKind,
     *,
-    profile: SquatProfile | None = None,
+    profile: SquatProfile | Task | None = None,
     cutoffs: Sequence[float] = LEG_CUTOFFS,
     alphas: Sequence[float] | None = None,
     inertia_model: InertiaModel = "appendix",
@@ -59,7 +60,9 @@ def leg_case(
 
     The position gains come from :func:`leg_position_gains` at the thesis's α with the
     Appendix A inertia, which reproduces Table 6.1; the dynamics are the physically
-    consistent chain (SPEC-NOTES).  Actuator masses sit at knee and hip.
+    consistent chain (SPEC-NOTES).  Actuator masses sit at knee and hip.  `profile` is
+    the squat (default) or any three-joint task (columns q1, q2, q3, e.g. from
+    :func:`jointlab.models.task.load_task`).
     """
     if kind not in LEG_KINDS:
         raise ValueError(f"the leg takes actuator 'dd' or 'redundant', got {kind!r}")
