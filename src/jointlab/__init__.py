@@ -114,6 +114,7 @@ from jointlab.errors import (
     ConfigError,
     InfeasibleDesignError,
     JointlabError,
+    ParameterError,
     UnknownComponentError,
 )
 from jointlab.models.arm import GRAVITY, Arm, LoadModel
@@ -255,6 +256,7 @@ __all__ = [
     "pack",
     "pareto_mask",
     "per_joint_leg_case",
+    "ParameterError",
     "PeriodicResult",
     "Physics",
     "physics_comparison",

@@ -57,3 +57,17 @@ class OutputPathError(JointlabError, ValueError):
         self.value = value
         self.problem = problem
         super().__init__(f"{argument} {value!r}: {problem}")
+
+
+class ParameterError(JointlabError, ValueError):
+    """A constructor or function argument is out of range or of the wrong kind.
+
+    The message names the field (``Motor.mass``, ``alpha``), the value given and what it
+    must be, e.g. ``Motor.mass must be a finite number >= 0, got -1``.
+    """
+
+    def __init__(self, field: str, value: object, problem: str) -> None:
+        self.field = field
+        self.value = value
+        self.problem = problem
+        super().__init__(f"{field} {problem}, got {value!r}")

@@ -8,8 +8,9 @@ clean, so a bad file is rejected whole with an error naming file, row and column
 from __future__ import annotations
 
 import csv
+import io
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -22,7 +23,7 @@ from jointlab.components.parts import (
     motor_viscous_friction,
     torque_constant,
 )
-from jointlab.errors import CatalogError, UnknownComponentError
+from jointlab.errors import CatalogError, ParameterError, UnknownComponentError
 
 _Check = Callable[[float], str | None]
 
@@ -87,26 +88,96 @@ SPRING_COLUMNS = _META + (
 )
 
 
+FIELD_LIMIT = 131_072
+"""Longest cell the reader takes, in characters (the ``csv`` module's default limit)."""
+
+
+class _Lines:
+    """Physical lines of CSV text, split only at \\n, \\r\\n and \\r; remembers the last.
+
+    ``str.splitlines`` would also split at U+2028, U+2029, U+0085, form feeds and the
+    like, breaking a row whose name holds one; ``io.StringIO(newline="")`` does not.
+    """
+
+    def __init__(self, text: str) -> None:
+        self._lines = io.StringIO(text, newline="")
+        self.last = ""
+
+    def __iter__(self):
+        for line in self._lines:
+            self.last = line
+            yield line
+
+
+def _long_cell(line: str, header: Sequence[str]) -> str | None:
+    """The column of the first cell longer than FIELD_LIMIT in one physical line."""
+    index, length, quoted = 0, 0, False
+    for char in line:
+        if char == '"':
+            quoted = not quoted
+        elif char == "," and not quoted:
+            index, length = index + 1, 0
+            continue
+        length += 1
+        if length > FIELD_LIMIT:
+            return header[index] if index < len(header) else None
+    return None
+
+
+def _records(path: Path | str, text: str) -> Iterator[tuple[int, list[str]]]:
+    """(row number, cells) of every non-blank record; the header is row 0."""
+    lines = _Lines(text)
+    reader = csv.reader(lines)
+    header: list[str] = []
+    number = -1
+    while True:
+        try:
+            cells = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as error:
+            row = max(number + 1, 0)
+            where = None if row == 0 else row
+            if "field larger than field limit" in str(error):
+                raise CatalogError(
+                    str(path),
+                    where,
+                    _long_cell(lines.last, header) if header else None,
+                    f"a cell is longer than {FIELD_LIMIT:,} characters",
+                ) from None
+            raise CatalogError(str(path), where, None, f"not valid CSV: {error}") from None
+        if not cells:
+            continue  # a blank line
+        number += 1
+        if number == 0:
+            header = cells
+        yield number, cells
+
+
 def _read_rows(path: Path | str, text: str, columns: Sequence[_Column]) -> list[dict[str, Any]]:
     """Parse and validate CSV text; return one dict per row or raise CatalogError."""
-    reader = csv.DictReader(text.splitlines())
-    header = reader.fieldnames or []
+    records = _records(path, text)
+    first = next(records, None)
+    header = first[1] if first else []
     if not header:
         raise CatalogError(str(path), None, None, "file is empty (no header row)")
     known = {c.name for c in columns}
-    for name in header:
+    for position, name in enumerate(header):
         if name not in known:
             raise CatalogError(
                 str(path), None, name, f"unknown column; valid columns: {', '.join(sorted(known))}"
             )
+        if name in header[:position]:
+            raise CatalogError(str(path), None, name, "column appears twice in the header")
     for column in columns:
         if column.required and column.name not in header:
             raise CatalogError(str(path), None, column.name, "required column is missing")
     rows: list[dict[str, Any]] = []
     seen: dict[str, int] = {}
-    for index, raw in enumerate(reader, start=1):
-        if None in raw:
+    for index, cells in records:
+        if len(cells) > len(header):
             raise CatalogError(str(path), index, None, "row has more cells than the header")
+        raw = dict(zip(header, cells, strict=False))
         row: dict[str, Any] = {}
         for column in columns:
             cell = (raw.get(column.name) or "").strip()
@@ -139,6 +210,8 @@ def _read_rows(path: Path | str, text: str, columns: Sequence[_Column]) -> list[
             )
         seen[row["id"]] = index
         rows.append(row)
+    if not rows:
+        raise CatalogError(str(path), None, None, "no rows below the header")
     return rows
 
 
@@ -206,16 +279,63 @@ def _spring(path: Path | str, index: int, row: dict[str, Any]) -> Spring:
     )
 
 
+_FIELD_COLUMNS = {
+    "mass": "mass_kg",
+    "rotor_inertia": "rotor_inertia_kgm2",
+    "viscous_friction": "viscous_friction_Nms_rad",
+    "no_load_speed": "no_load_speed_rad_s",
+    "stall_torque": "stall_torque_Nm",
+    "nominal_voltage": "nominal_voltage_V",
+    "power": "power_W",
+    "kt": "torque_constant_Nm_A",
+    "resistance": "resistance_ohm",
+    "coulomb_friction": "coulomb_friction_Nm",
+    "thermal_resistance": "thermal_resistance_K_W",
+    "thermal_time_constant": "thermal_time_constant_s",
+    "max_winding_temperature": "max_winding_temperature_C",
+    "inertia": "inertia_kgm2",
+    "stiffness": "stiffness_Nm_rad",
+}
+"""Constructor field -> catalogue column, to name the column when a row's values are
+refused by Motor/Gearhead/Spring (e.g. ratio < 1, or R = Kt V / τ_stall overflowing)."""
+
+
 def _load(path: Path | str, text: str, columns, build) -> tuple:
     rows = _read_rows(path, text, columns)
-    return tuple(build(path, index, row) for index, row in enumerate(rows, start=1))
+    parts = []
+    for index, row in enumerate(rows, start=1):
+        try:
+            parts.append(build(path, index, row))
+        except ParameterError as error:
+            field = error.field.rpartition(".")[2]
+            column = _FIELD_COLUMNS.get(field, field)
+            raise CatalogError(
+                str(path), index, column, f"{error.problem}, got {error.value!r}"
+            ) from None
+    return tuple(parts)
 
 
 def _read_text(path: Path | str) -> str:
     try:
-        return Path(path).read_text(encoding="utf-8-sig")
+        data = Path(path).read_bytes()
     except OSError as error:
         raise CatalogError(str(path), None, None, f"cannot read file: {error.strerror}") from None
+    return _decode(str(path), data)
+
+
+def _decode(path: str, data: bytes) -> str:
+    """UTF-8 text (a leading BOM dropped), or a CatalogError naming the file and line."""
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        line = data[: error.start].count(b"\n") + 1
+        raise CatalogError(
+            path,
+            None,
+            None,
+            f"not UTF-8 text: byte 0x{data[error.start]:02x} on line {line} "
+            "(save the file as UTF-8)",
+        ) from None
 
 
 def load_motors(path: Path | str) -> tuple[Motor, ...]:

@@ -6,7 +6,18 @@ and forward to them.  Everything is SI: N·m, rad/s, kg, kg·m², N·m·s/rad, �
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+from jointlab import checks
+from jointlab.errors import ParameterError
+
+MAX_NOMINAL_VOLTAGE = 1.0e4
+"""Highest nominal voltage a motor may have. [V]
+
+Ten times the highest bus voltage of industrial servo drives (about 1 kV; the thesis's
+Maxon motors run at 12–48 V).  Without a bound, ``nominal_voltage = 1e308`` gives
+R = V² / (ω_nl τ_stall) = inf and then a heat of inf or NaN."""
 
 
 def torque_constant(nominal_voltage: float, no_load_speed: float) -> float:
@@ -133,9 +144,9 @@ class Motor:
     stall_torque : float
         τ_stall at nominal voltage. [N·m]
     nominal_voltage : float
-        Nominal voltage. [V]
+        Nominal voltage, at most :data:`MAX_NOMINAL_VOLTAGE`. [V]
     power : float
-        Nominal power class (informative only). [W]
+        Nominal power class (informative only; NaN: not given). [W]
     kt : float or None
         Torque constant; None derives it as V / ω_nl. [N·m/A]
     resistance : float or None
@@ -170,6 +181,42 @@ class Motor:
     thermal_time_constant: float | None = None
     max_winding_temperature: float | None = None
 
+    def __post_init__(self) -> None:
+        for name in ("id", "name", "source"):
+            checks.text(f"Motor.{name}", getattr(self, name))
+        for name in ("mass", "rotor_inertia", "viscous_friction"):
+            checks.non_negative(f"Motor.{name}", getattr(self, name))
+        for name in ("no_load_speed", "stall_torque"):
+            checks.positive(f"Motor.{name}", getattr(self, name))
+        voltage = self.nominal_voltage
+        checks.positive("Motor.nominal_voltage", voltage)
+        if voltage > MAX_NOMINAL_VOLTAGE:
+            raise ParameterError(
+                "Motor.nominal_voltage", voltage, f"must be <= {MAX_NOMINAL_VOLTAGE:g} V"
+            )
+        if not (checks.is_number(self.power) and math.isnan(self.power)):  # NaN: not given
+            checks.non_negative("Motor.power", self.power)
+        for name in ("kt", "resistance", "thermal_resistance", "thermal_time_constant"):
+            checks.optional(checks.positive, f"Motor.{name}", getattr(self, name))
+        checks.optional(checks.non_negative, "Motor.coulomb_friction", self.coulomb_friction)
+        checks.optional(
+            checks.above, "Motor.max_winding_temperature", self.max_winding_temperature, -273.15
+        )
+        # derived from the datasheet point: must stay finite and > 0 (no overflow to inf,
+        # no underflow to 0), or heat and friction would be inf or NaN
+        derived = (
+            ("kt", self.torque_constant, "V / ω_nl"),
+            ("resistance", self.winding_resistance, "Kt V / τ_stall"),
+        )
+        for name, value, formula in derived:
+            if not (math.isfinite(value) and value > 0):
+                raise ParameterError(
+                    f"Motor.{name}",
+                    value,
+                    f"(derived as {formula}) must be finite and > 0: check nominal_voltage, "
+                    "no_load_speed and stall_torque",
+                )
+
     @property
     def torque_constant(self) -> float:
         """Torque constant Kt. [N·m/A]"""
@@ -198,7 +245,8 @@ class Gearhead:
     inertia : float
         Inertia at the input (motor) shaft. [kg·m²]
     ratio : float
-        Reduction ratio n (output speed = input speed / n). [-]
+        Reduction ratio n >= 1 (output speed = input speed / n); n = 1 is the
+        direct-drive limit, a speed-up (n < 1) is outside the thesis's model. [-]
     efficiency : float
         Efficiency η in (0, 1]. [-]
     source : str
@@ -216,6 +264,15 @@ class Gearhead:
     efficiency: float
     source: str = ""
     coulomb_friction: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("id", "name", "source"):
+            checks.text(f"Gearhead.{name}", getattr(self, name))
+        checks.non_negative("Gearhead.mass", self.mass)
+        checks.non_negative("Gearhead.inertia", self.inertia)
+        checks.at_least("Gearhead.ratio", self.ratio, 1.0, " (a reduction; 1 is the DD limit)")
+        checks.in_interval("Gearhead.efficiency", self.efficiency, 0.0, 1.0, "(0, 1]")
+        checks.optional(checks.non_negative, "Gearhead.coulomb_friction", self.coulomb_friction)
 
     def viscous_friction(self, motor: Motor) -> float:
         """Friction referred to the motor shaft when driven by `motor` (Eq. 2.2). [N·m·s/rad]"""
@@ -243,3 +300,9 @@ class Spring:
     stiffness: float
     mass: float = 0.0
     source: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("id", "name", "source"):
+            checks.text(f"Spring.{name}", getattr(self, name))
+        checks.positive("Spring.stiffness", self.stiffness)
+        checks.non_negative("Spring.mass", self.mass)

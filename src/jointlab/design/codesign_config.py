@@ -166,9 +166,18 @@ def _check_components(name: str, value: Any) -> Components:
     raise ValueError(f"{name} must be a thesis table like '4.1' or a list of ids, got {value!r}")
 
 
-def _check_int(name: str, value: Any, minimum: int) -> int:
+MAX_POPSIZE = 1000
+"""Largest DE population multiplier: 1000 × (up to 6 free variables) = 6000 simulated
+designs a generation, 400 times SciPy's default of 15; beyond it a run cannot finish."""
+MAX_MAXITER = 10_000
+"""Largest number of DE generations (the thesis-sized run takes 30)."""
+
+
+def _check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ValueError(f"{name} must be an integer <= {maximum}, got {value!r}")
     return int(value)
 
 
@@ -298,11 +307,24 @@ class CodesignConfig:
             Naming the file and the key, for a syntax error, an unknown key or a bad value.
         """
         path = Path(path)
-        with path.open("rb") as handle:
-            try:
-                data = tomllib.load(handle)
-            except tomllib.TOMLDecodeError as error:
-                raise ConfigError(str(path), None, f"not valid TOML: {error}") from None
+        try:
+            raw = path.read_bytes()
+        except OSError as error:
+            raise ConfigError(str(path), None, f"cannot read file: {error.strerror}") from None
+        try:
+            text = raw.decode("utf-8-sig")  # a leading BOM is dropped, as for the CSVs
+        except UnicodeDecodeError as error:
+            line = raw[: error.start].count(b"\n") + 1
+            raise ConfigError(
+                str(path),
+                None,
+                f"not UTF-8 text: byte 0x{raw[error.start]:02x} on line {line} "
+                "(save the file as UTF-8)",
+            ) from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as error:
+            raise ConfigError(str(path), None, f"not valid TOML: {error}") from None
         values: dict[str, Any] = {}
         for key, value in data.items():
             if key in TOML_SECTIONS:
@@ -396,9 +418,9 @@ def _check_field(name: str, value: Any) -> Any:
     if name in _COMPONENT_OPTIONS:
         return _check_components(name, value)
     if name == "maxiter":
-        return _check_int(name, value, 0)
+        return _check_int(name, value, 0, MAX_MAXITER)
     if name == "popsize":
-        return _check_int(name, value, 1)
+        return _check_int(name, value, 1, MAX_POPSIZE)
     if name == "seed":
         return _check_int(name, value, 0)
     if name == "weights":

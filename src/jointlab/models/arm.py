@@ -8,9 +8,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import ClassVar, Literal, get_args
 
 import numpy as np
+
+from jointlab import checks
 
 GRAVITY = 9.81
 """Gravitational acceleration used by the thesis. [m/s²]"""
@@ -61,15 +63,10 @@ class Arm:
 
     def __post_init__(self) -> None:
         for name in ("link_mass", "link_inertia", "length", "gravity"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"Arm.{name} must be > 0, got {getattr(self, name)!r}")
+            checks.positive(f"Arm.{name}", getattr(self, name))
         for name in ("com_distance", "joint_friction", "load_mass"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"Arm.{name} must be >= 0, got {getattr(self, name)!r}")
-        if self.load_model not in ("gravity", "point_mass"):
-            raise ValueError(
-                f"Arm.load_model must be gravity or point_mass, got {self.load_model!r}"
-            )
+            checks.non_negative(f"Arm.{name}", getattr(self, name))
+        checks.choice("Arm.load_model", self.load_model, get_args(LoadModel))
 
     @property
     def inertia(self) -> float:

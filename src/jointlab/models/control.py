@@ -8,13 +8,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, get_args
 
+from jointlab import checks
 from jointlab.components.actuators import Drive
 
 TorqueDerivative = Literal["measured", "error"]
 """Where the SEA loop's derivative acts: on the measured elastic torque (default,
 SPEC-NOTES) or on the torque error (same poles, kicks the motor at demand steps)."""
+
+_ALPHA_WHY = " (α = ω_cl / ω_n; α <= 1 gives Kp <= 0)"
+
+
+def _check_alpha(alpha: float) -> None:
+    checks.above("alpha", alpha, 1.0, _ALPHA_WHY)
 
 
 def position_gains(inertia: float, stiffness: float, damping: float, alpha: float):
@@ -37,7 +44,17 @@ def position_gains(inertia: float, stiffness: float, damping: float, alpha: floa
     -------
     tuple of float
         (Kp [N·m/rad], Kd [N·m·s/rad]).
+
+    Raises
+    ------
+    ParameterError
+        For α <= 1 (a non-positive Kp), a non-positive inertia, a negative stiffness or
+        a non-finite value, naming the argument.
     """
+    _check_alpha(alpha)
+    checks.positive("inertia", inertia)
+    checks.non_negative("stiffness", stiffness)
+    checks.finite("damping", damping)
     kp = stiffness * (alpha**2 - 1.0)
     kd = 2.0 * inertia * alpha * math.sqrt(stiffness / inertia) - damping
     return kp, kd
@@ -66,7 +83,18 @@ def torque_gains(ratio: float, stiffness: float, inertia: float, damping: float,
     -------
     tuple of float
         (Kp [-], Kd [s]) of the torque loop.
+
+    Raises
+    ------
+    ParameterError
+        For α <= 1, a non-positive ratio or stiffness, a negative inertia or a
+        non-finite value, naming the argument.
     """
+    _check_alpha(alpha)
+    checks.positive("ratio", ratio)
+    checks.positive("stiffness", stiffness)
+    checks.non_negative("inertia", inertia)
+    checks.finite("damping", damping)
     kp = (alpha**2 - 1.0) / ratio
     kd = (2.0 * alpha * math.sqrt(stiffness * inertia) - ratio * damping) / stiffness
     return kp, kd
@@ -86,6 +114,10 @@ class PositionPD:
 
     kp: float
     kd: float
+
+    def __post_init__(self) -> None:
+        checks.finite("PositionPD.kp", self.kp)
+        checks.finite("PositionPD.kd", self.kd)
 
     @classmethod
     def from_alpha(cls, inertia: float, stiffness: float, damping: float, alpha: float):
@@ -110,6 +142,11 @@ class TorqueLoop:
     kp: float
     kd: float
     derivative: TorqueDerivative = "measured"
+
+    def __post_init__(self) -> None:
+        checks.finite("TorqueLoop.kp", self.kp)
+        checks.finite("TorqueLoop.kd", self.kd)
+        checks.choice("TorqueLoop.derivative", self.derivative, get_args(TorqueDerivative))
 
     @classmethod
     def from_alpha(
@@ -138,6 +175,9 @@ class LowPassSplit:
     """
 
     cutoff_hz: float
+
+    def __post_init__(self) -> None:
+        checks.positive("LowPassSplit.cutoff_hz", self.cutoff_hz)
 
     @property
     def cutoff_rad_s(self) -> float:

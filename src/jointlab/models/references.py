@@ -5,8 +5,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal, get_args
 
 import numpy as np
+
+from jointlab import checks
+
+ChirpMethod = Literal["linear", "logarithmic"]
+"""How a chirp's frequency sweeps from f0 to f1: linearly or geometrically in time."""
 
 
 @dataclass(frozen=True)
@@ -28,8 +34,9 @@ class Sinusoid:
     offset: float = 0.0
 
     def __post_init__(self) -> None:
-        if not self.frequency_hz >= 0:
-            raise ValueError(f"Sinusoid.frequency_hz must be >= 0, got {self.frequency_hz!r}")
+        checks.finite("Sinusoid.amplitude", self.amplitude)
+        checks.non_negative("Sinusoid.frequency_hz", self.frequency_hz)
+        checks.finite("Sinusoid.offset", self.offset)
 
     def value(self, t):
         """r(t)."""
@@ -121,13 +128,13 @@ class Chirp:
     f0: float = 0.01
     f1: float = 100.0
     sweep_time: float = 100.0
-    method: str = "linear"
+    method: ChirpMethod = "linear"
 
     def __post_init__(self) -> None:
-        if not (self.f0 > 0 and self.f1 > 0 and self.sweep_time > 0):
-            raise ValueError("Chirp needs f0 > 0, f1 > 0 and sweep_time > 0")
-        if self.method not in ("linear", "logarithmic"):
-            raise ValueError(f"Chirp.method must be linear or logarithmic, got {self.method!r}")
+        checks.finite("Chirp.amplitude", self.amplitude)
+        for name in ("f0", "f1", "sweep_time"):
+            checks.positive(f"Chirp.{name}", getattr(self, name))
+        checks.choice("Chirp.method", self.method, get_args(ChirpMethod))
 
     def frequency(self, t):
         """Instantaneous frequency f(t) = φ'(t) / 2π. [Hz]"""

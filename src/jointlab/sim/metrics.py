@@ -7,13 +7,17 @@ import math
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
+RELATIVE_AMPLITUDE = 1e-9
+"""A fundamental below this fraction of the signal's largest magnitude counts as absent:
+the signal has no phase to compare (a zero-amplitude reference, a flat response)."""
 
-def _harmonic_phase(t: np.ndarray, y: np.ndarray, frequency_hz: float) -> float:
-    """Phase φ of the fundamental, y ≈ a sin(ωt + φ) + c, by linear least squares."""
+
+def _harmonic(t: np.ndarray, y: np.ndarray, frequency_hz: float) -> tuple[float, float]:
+    """Amplitude and phase φ of the fundamental, y ≈ a sin(ωt + φ) + c, by least squares."""
     w = 2 * math.pi * frequency_hz
     basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
     (a, b, _), *_ = np.linalg.lstsq(basis, y, rcond=None)
-    return math.atan2(b, a)
+    return math.hypot(a, b), math.atan2(b, a)
 
 
 def phase_lag(t, reference, response, frequency_hz: float) -> float:
@@ -27,11 +31,26 @@ def phase_lag(t, reference, response, frequency_hz: float) -> float:
         Signals at those times.
     frequency_hz : float
         The reference's frequency. [Hz]
+
+    Returns
+    -------
+    float
+        The lag in (−T/2, T/2]; NaN (``null`` in every table and JSON) where it is not
+        defined: a non-finite signal, a frequency that is not > 0, fewer than three
+        samples, or a signal without a fundamental (see :data:`RELATIVE_AMPLITUDE`).
     """
     t, reference, response = (np.asarray(a, dtype=float) for a in (t, reference, response))
     if not (np.isfinite(reference).all() and np.isfinite(response).all()):
         return math.nan
-    d = _harmonic_phase(t, reference, frequency_hz) - _harmonic_phase(t, response, frequency_hz)
+    if not (math.isfinite(frequency_hz) and frequency_hz > 0) or t.size < 3:
+        return math.nan
+    phases = []
+    for y in (reference, response):
+        amplitude, phase = _harmonic(t, y, frequency_hz)
+        if not amplitude > RELATIVE_AMPLITUDE * float(np.abs(y).max()):
+            return math.nan
+        phases.append(phase)
+    d = phases[0] - phases[1]
     d = (d + math.pi) % (2 * math.pi) - math.pi
     return d / (2 * math.pi * frequency_hz)
 

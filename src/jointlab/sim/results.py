@@ -263,13 +263,14 @@ class SimulationResult:
     def phase_lag(self) -> float:
         """Delay of the link angle behind the reference over the steady window. [s]
 
-        NaN without recorded series, a non-sinusoidal reference or a non-position demand.
+        NaN without recorded series, a non-sinusoidal reference, a non-position demand,
+        a diverged run, or a signal without a fundamental (:func:`phase_lag`).
         """
         from jointlab.models.references import Sinusoid
 
         b = self.batch
         ref = self.case.reference
-        if not isinstance(ref, Sinusoid) or ref.frequency_hz <= 0:
+        if not isinstance(ref, Sinusoid) or ref.frequency_hz <= 0 or self.status == "diverged":
             return math.nan
         if not b.series or b.options.demand != "position":
             return math.nan

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Sequence
+import math
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 
+from jointlab import checks
+from jointlab.errors import ParameterError
 from jointlab.models.case import Case, Demand
 from jointlab.models.physics import envelope_margin, thermal_step
 from jointlab.sim.integrate import (
@@ -86,21 +89,42 @@ class SimOptions:
     method: Method = "auto"
 
     def __post_init__(self) -> None:
-        checks = [
-            ("duration", self.duration > 0, "must be > 0"),
-            ("output_step", 0 < self.output_step <= self.duration, "must be in (0, duration]"),
-            ("steady_from", 0 <= self.steady_from < self.duration, "must be in [0, duration)"),
-            ("stability_factor", 0 < self.stability_factor <= 2.7, "must be in (0, 2.7]"),
-            ("max_step", self.max_step is None or self.max_step > 0, "must be > 0"),
-            (
-                "demand",
-                self.demand in ("position", "torque", "zero"),
-                "must be position|torque|zero",
-            ),
-        ]
-        for name, ok, what in checks:
-            if not ok:
-                raise ValueError(f"SimOptions.{name} {what}, got {getattr(self, name)!r}")
+        name = "SimOptions."
+        checks.positive(name + "duration", self.duration)
+        checks.positive(name + "output_step", self.output_step)
+        if self.output_step > self.duration:
+            raise ParameterError(name + "output_step", self.output_step, "must be <= duration")
+        if not math.isfinite(self.duration / self.output_step):
+            raise ParameterError(
+                name + "output_step", self.output_step, "gives too many samples for duration"
+            )
+        checks.non_negative(name + "steady_from", self.steady_from)
+        if self.steady_index >= self.n_samples - 1:  # energies need one output step at least
+            raise ParameterError(
+                name + "steady_from",
+                self.steady_from,
+                "must be <= duration - output_step (the steady window would be empty), "
+                f"with duration {self.duration!r} and output_step {self.output_step!r}",
+            )
+        checks.in_interval(name + "stability_factor", self.stability_factor, 0, 2.7, "(0, 2.7]")
+        checks.optional(checks.positive, name + "max_step", self.max_step)
+        checks.choice(name + "demand", self.demand, get_args(Demand))
+        checks.choice(name + "method", self.method, get_args(Method))
+        checks.flag(name + "locked_link", self.locked_link)
+        checks.flag(name + "record", self.record)
+        if self.locked_joints is not None:
+            if not isinstance(self.locked_joints, tuple):
+                raise ParameterError(
+                    name + "locked_joints", self.locked_joints, "must be None or a tuple of bool"
+                )
+            for i, locked in enumerate(self.locked_joints):
+                checks.flag(f"{name}locked_joints[{i}]", locked)
+        angle = self.initial_angle
+        if not (isinstance(angle, str) and angle == "reference"):
+            if not (checks.is_number(angle) and math.isfinite(angle)):
+                raise ParameterError(
+                    name + "initial_angle", angle, "must be a finite number or 'reference'"
+                )
 
     @property
     def n_samples(self) -> int:
@@ -156,7 +180,14 @@ def simulate(
     """
     if isinstance(cases, Case):
         cases = [cases]
+    if isinstance(cases, str | bytes) or not isinstance(cases, Sequence | Iterable):
+        raise ParameterError("cases", cases, "must be a Case or a sequence of Case")
     cases = list(cases)
+    for i, case in enumerate(cases):
+        if not isinstance(case, Case):
+            raise ParameterError(f"cases[{i}]", case, "must be a Case")
+    if options is not None and not isinstance(options, SimOptions):
+        raise ParameterError("options", options, "must be a SimOptions or None")
     options = options or SimOptions()
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")

@@ -8,8 +8,9 @@ compare against.
 from __future__ import annotations
 
 import math
-from typing import Literal, overload
+from typing import Literal, get_args, overload
 
+from jointlab import checks
 from jointlab.components.actuators import (
     Actuator,
     ActuatorKind,
@@ -19,6 +20,7 @@ from jointlab.components.actuators import (
     SeriesElastic,
 )
 from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.errors import ParameterError
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import (
@@ -63,9 +65,7 @@ def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> Actua
 
 def thesis_actuator(kind: ActuatorKind, catalog: Catalog | None = None) -> Actuator:
     """The actuator of Table 5.1 for `kind` in {"dd", "qdd", "sea", "redundant"}."""
-    kinds = ("dd", "qdd", "sea", "redundant")
-    if kind not in kinds:
-        raise ValueError(f"actuator kind must be one of {', '.join(kinds)}, got {kind!r}")
+    checks.choice("kind", kind, get_args(ActuatorKind))
     c = catalog or thesis_catalog()
     if kind == "dd":
         return DirectDrive(c.motor(DD_MOTOR))
@@ -106,7 +106,17 @@ def thesis_joint(
     position: PositionPD | None = None,
     catalog: Catalog | None = None,
 ) -> Joint:
-    """Actuator and controller of the thesis's 1-DOF comparison for one kind."""
+    """Actuator and controller of the thesis's 1-DOF comparison for one kind.
+
+    Every option is checked whatever the kind (a cutoff of a DD joint is refused too),
+    so a bad value never passes silently: ``cutoff_hz`` > 0, ``torque_alpha`` > 1.
+    """
+    checks.positive("cutoff_hz", cutoff_hz)
+    checks.above("torque_alpha", torque_alpha, 1.0, " (α = ω_cl / ω_n)")
+    checks.flag("saturate", saturate)
+    checks.choice("derivative", derivative, get_args(TorqueDerivative))
+    if position is not None and not isinstance(position, PositionPD):
+        raise ParameterError("position", position, "must be a PositionPD or None")
     actuator = thesis_actuator(kind, catalog)
     torque = None
     if actuator.elastic is not None and actuator.spring is not None:
