@@ -58,6 +58,12 @@ def in_interval(field: str, value: Any, low: float, high: float, text: str) -> N
         raise ParameterError(field, value, f"must be a finite number in {text}")
 
 
+def derived(field: str, value: Any, quantity: float, formula: str) -> None:
+    """A quantity derived from `value` (e.g. ω = 2π f) must be finite, not overflow."""
+    if not math.isfinite(quantity):
+        raise ParameterError(field, value, f"is too large: {formula} is not finite")
+
+
 def optional(check, field: str, value: Any, *args: Any) -> None:
     """Apply `check` unless `value` is None."""
     if value is not None:

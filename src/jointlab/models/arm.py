@@ -67,6 +67,8 @@ class Arm:
         for name in ("com_distance", "joint_friction", "load_mass"):
             checks.non_negative(f"Arm.{name}", getattr(self, name))
         checks.choice("Arm.load_model", self.load_model, get_args(LoadModel))
+        checks.derived("Arm.load_mass", self.load_mass, self.inertia, "I_l + m_load L²")
+        checks.derived("Arm.gravity", self.gravity, self.gravity_stiffness, "(m_l d_l + m L) g")
 
     @property
     def inertia(self) -> float:

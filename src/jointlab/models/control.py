@@ -12,6 +12,7 @@ from typing import Literal, get_args
 
 from jointlab import checks
 from jointlab.components.actuators import Drive
+from jointlab.errors import ParameterError
 
 TorqueDerivative = Literal["measured", "error"]
 """Where the SEA loop's derivative acts: on the measured elastic torque (default,
@@ -22,6 +23,14 @@ _ALPHA_WHY = " (α = ω_cl / ω_n; α <= 1 gives Kp <= 0)"
 
 def _check_alpha(alpha: float) -> None:
     checks.above("alpha", alpha, 1.0, _ALPHA_WHY)
+
+
+def _finite_gains(kp: float, kd: float, alpha: float) -> tuple[float, float]:
+    if not (math.isfinite(kp) and math.isfinite(kd)):
+        raise ParameterError(
+            "alpha", alpha, f"is too large: the gains overflow (Kp {kp}, Kd {kd})"
+        )
+    return kp, kd
 
 
 def position_gains(inertia: float, stiffness: float, damping: float, alpha: float):
@@ -55,9 +64,12 @@ def position_gains(inertia: float, stiffness: float, damping: float, alpha: floa
     checks.positive("inertia", inertia)
     checks.non_negative("stiffness", stiffness)
     checks.finite("damping", damping)
-    kp = stiffness * (alpha**2 - 1.0)
-    kd = 2.0 * inertia * alpha * math.sqrt(stiffness / inertia) - damping
-    return kp, kd
+    try:
+        kp = stiffness * (alpha**2 - 1.0)
+        kd = 2.0 * inertia * alpha * math.sqrt(stiffness / inertia) - damping
+    except OverflowError:
+        kp = kd = math.inf
+    return _finite_gains(kp, kd, alpha)
 
 
 def torque_gains(ratio: float, stiffness: float, inertia: float, damping: float, alpha: float):
@@ -95,9 +107,12 @@ def torque_gains(ratio: float, stiffness: float, inertia: float, damping: float,
     checks.positive("stiffness", stiffness)
     checks.non_negative("inertia", inertia)
     checks.finite("damping", damping)
-    kp = (alpha**2 - 1.0) / ratio
-    kd = (2.0 * alpha * math.sqrt(stiffness * inertia) - ratio * damping) / stiffness
-    return kp, kd
+    try:
+        kp = (alpha**2 - 1.0) / ratio
+        kd = (2.0 * alpha * math.sqrt(stiffness * inertia) - ratio * damping) / stiffness
+    except OverflowError:
+        kp = kd = math.inf
+    return _finite_gains(kp, kd, alpha)
 
 
 @dataclass(frozen=True)
@@ -178,6 +193,7 @@ class LowPassSplit:
 
     def __post_init__(self) -> None:
         checks.positive("LowPassSplit.cutoff_hz", self.cutoff_hz)
+        checks.derived("LowPassSplit.cutoff_hz", self.cutoff_hz, self.cutoff_rad_s, "2π f_c")
 
     @property
     def cutoff_rad_s(self) -> float:

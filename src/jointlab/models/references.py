@@ -10,6 +10,7 @@ from typing import Literal, get_args
 import numpy as np
 
 from jointlab import checks
+from jointlab.errors import ParameterError
 
 ChirpMethod = Literal["linear", "logarithmic"]
 """How a chirp's frequency sweeps from f0 to f1: linearly or geometrically in time."""
@@ -36,6 +37,9 @@ class Sinusoid:
     def __post_init__(self) -> None:
         checks.finite("Sinusoid.amplitude", self.amplitude)
         checks.non_negative("Sinusoid.frequency_hz", self.frequency_hz)
+        w = 2 * math.pi * self.frequency_hz
+        checks.derived("Sinusoid.frequency_hz", self.frequency_hz, w, "2π f")
+        checks.derived("Sinusoid.amplitude", self.amplitude, self.amplitude * w, "A · 2π f")
         checks.finite("Sinusoid.offset", self.offset)
 
     def value(self, t):
@@ -134,7 +138,15 @@ class Chirp:
         checks.finite("Chirp.amplitude", self.amplitude)
         for name in ("f0", "f1", "sweep_time"):
             checks.positive(f"Chirp.{name}", getattr(self, name))
+        for name in ("f0", "f1"):
+            w = 2 * math.pi * getattr(self, name)
+            checks.derived(f"Chirp.{name}", getattr(self, name), w, "2π f")
+            checks.derived("Chirp.amplitude", self.amplitude, self.amplitude * w, "A · 2π f")
         checks.choice("Chirp.method", self.method, get_args(ChirpMethod))
+        if self.method == "logarithmic":
+            ratio = self.f1 / self.f0
+            if not (math.isfinite(ratio) and ratio > 0):
+                raise ParameterError("Chirp.f1", self.f1, "over f0 must be a finite ratio > 0")
 
     def frequency(self, t):
         """Instantaneous frequency f(t) = φ'(t) / 2π. [Hz]"""
@@ -150,6 +162,8 @@ class Chirp:
         if self.method == "linear":
             return 2 * np.pi * (f0 * t + 0.5 * (f1 - f0) * t**2 / big_t)
         k = np.log(f1 / f0)
+        if k == 0:  # f0 = f1: the limit k → 0 is a constant frequency
+            return 2 * np.pi * f0 * t
         return 2 * np.pi * f0 * big_t / k * ((f1 / f0) ** (t / big_t) - 1)
 
     def value(self, t):

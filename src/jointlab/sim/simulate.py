@@ -99,7 +99,8 @@ class SimOptions:
                 name + "output_step", self.output_step, "gives too many samples for duration"
             )
         checks.non_negative(name + "steady_from", self.steady_from)
-        if self.steady_index >= self.n_samples - 1:  # energies need one output step at least
+        empty = self.steady_from >= self.duration  # (checked first: no overflow below)
+        if empty or self.steady_index >= self.n_samples - 1:  # energies need one step at least
             raise ParameterError(
                 name + "steady_from",
                 self.steady_from,
