@@ -13,7 +13,7 @@ import pytest
 import jointlab as jl
 
 ROOT = Path(__file__).resolve().parents[1]
-LAYERS = ("components", "models", "sim", "thesis", "design", "report")
+LAYERS = ("components", "models", "sim", "thesis", "design", "interop", "report")
 EXAMPLE_FILES = ("README.md", "docs/codesign.md", "docs/concepts.md", "docs/thesis.md")
 
 

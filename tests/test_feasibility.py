@@ -179,7 +179,7 @@ def test_missing_thermal_data_is_skipped_or_failed_with_the_reason(catalog, miss
 
 def test_a_diverged_run_runs_no_check(catalog):
     joint = jl.Joint(jl.thesis_actuator("qdd", catalog), jl.JointController(jl.PositionPD(50, -5)))
-    unstable = jl.Case(jl.Arm(), (joint,), jl.thesis_reference())
+    unstable = jl.Case(jl.Arm(), (joint,), jl.thesis.thesis_reference())
     batch = jl.simulate(unstable, jl.SimOptions(duration=2.0, record=False))
     report = batch.feasibility(0)
     assert report.status == "diverged" and not report.feasible

@@ -101,7 +101,7 @@ def test_rosenbrock_is_second_order_on_the_linear_sea_loop():
     e^{AT} x0.  ROS2's error falls as h², and a step per candidate changes nothing else
     (a candidate run alone with its step gives the same bits)."""
     cases = sea_cases((30.0, 5.0))
-    system = jl.ClosedLoop(jl.pack(cases), "torque", True)
+    system = jl.sim.ClosedLoop(jl.sim.pack(cases), "torque", True)
     x0 = system.initial_state()
     n = system.n_dynamic
     wide = jacobian(system, x0, relative_step=1.0)  # exact on linear rows
@@ -116,7 +116,7 @@ def test_rosenbrock_is_second_order_on_the_linear_sea_loop():
     assert ((1.85 < order) & (order < 2.15)).all(), order
     # one step per candidate: the second takes half the first's step, twice as many
     both = _run_rosenbrock(system, x0, np.array([duration / 80, duration / 160]), 160)
-    alone = jl.ClosedLoop(jl.pack(cases[1:]), "torque", True)
+    alone = jl.sim.ClosedLoop(jl.sim.pack(cases[1:]), "torque", True)
     x1 = _run_rosenbrock(alone, x0[1:], duration / 160, 160)
     np.testing.assert_array_equal(both[1], x1[0])
     error = np.abs(both[1, :n] - exact[1]).max() / np.abs(exact[1]).max()
@@ -126,7 +126,7 @@ def test_rosenbrock_is_second_order_on_the_linear_sea_loop():
 def test_rosenbrock_is_l_stable_at_steps_far_beyond_the_fastest_pole():
     """h |λ|max ≈ 10⁴: the stiff torque loop is damped, not amplified (L-stability)."""
     cases = sea_cases((0.01,))
-    system = jl.ClosedLoop(jl.pack(cases), "torque", True)
+    system = jl.sim.ClosedLoop(jl.sim.pack(cases), "torque", True)
     x0 = system.initial_state()
     x = _run_rosenbrock(system, x0, 10.0, 20)
     n = system.n_dynamic

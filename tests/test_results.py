@@ -63,8 +63,8 @@ def test_the_checks_and_the_cli_read_the_option_sets():
 
 def test_thesis_numbers_cite_their_tables_and_agree_with_each_other():
     assert numbers.THESIS_GAINS["position_kp"] == numbers.SEC_3_1["position_kp"] == 428.81
-    assert numbers.SEC_3_1["alpha"] == jl.POSITION_ALPHA
-    assert numbers.SEC_4_2_4["alpha"] == jl.TORQUE_ALPHA
+    assert numbers.SEC_3_1["alpha"] == jl.thesis.POSITION_ALPHA
+    assert numbers.SEC_4_2_4["alpha"] == jl.thesis.TORQUE_ALPHA
     for kind, e in numbers.THESIS_ENERGY_4_5_S.items():
         assert e["total_J"] == pytest.approx(e["heat_J"] + e["friction_J"], abs=0.011), kind
     dd = numbers.THESIS_ENERGY_4_5_S["dd"]["total_J"]
@@ -100,7 +100,7 @@ def test_torque_map_to_dict_is_the_json_of_the_map_command():
 
 
 def test_leg_summary_and_tuning_are_result_objects():
-    case = jl.leg_case("dd", profile=SHORT)
+    case = jl.thesis.leg_case("dd", profile=SHORT)
     batch = jl.simulate_leg(case)
     summary = jl.leg_summary(batch)
     assert isinstance(summary, LegSummary)

@@ -57,7 +57,7 @@ def test_example_script_writes_the_committed_csv(tmp_path):
 
 def test_example_csv_is_the_thesis_reference():
     task = load_task(SINUSOID_CSV)
-    ref = jl.thesis_reference()
+    ref = jl.thesis.thesis_reference()
     assert task.kind == "angle" and task.columns == ("q",) and task.periodic
     assert task.duration == 5.0 and len(task.time) == 5001
     t = np.linspace(0.0, 5.0, 7777)
@@ -154,10 +154,10 @@ def test_simulated_energy_converges_as_sampling_gets_finer():
 
     def sampled(rate: int) -> Task:
         t = np.arange(rate + 1) / rate
-        return Task(t, jl.thesis_reference().value(t))
+        return Task(t, jl.thesis.thesis_reference().value(t))
 
     finest = steady_loss(sampled(1000))
-    assert finest == pytest.approx(steady_loss(jl.thesis_reference()), rel=1e-5)
+    assert finest == pytest.approx(steady_loss(jl.thesis.thesis_reference()), rel=1e-5)
     errors = [abs(steady_loss(sampled(rate)) / finest - 1) for rate in (20, 40, 80)]
     assert errors[0] > errors[1] > errors[2]
     assert observed_order(errors) > 5.0

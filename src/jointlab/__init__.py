@@ -41,12 +41,8 @@ from jointlab.components.parts import (
 from jointlab.components.synthetic import synthetic_catalog, write_catalog
 from jointlab.constants import (
     ActuatorKind,
-    Demand,
-    EnvelopeQuadrants,
     LoadModel,
     Method,
-    MissingPolicy,
-    Normalisation,
     TorqueDerivative,
     Window,
 )
@@ -76,6 +72,7 @@ from jointlab.errors import (
     ConfigError,
     InfeasibleDesignError,
     JointlabError,
+    ParameterError,
     TaskError,
     UnknownComponentError,
 )
@@ -96,7 +93,6 @@ from jointlab.models.references import Chirp, Sinusoid
 from jointlab.models.robot_file import load_robot
 from jointlab.models.squat import SquatProfile
 from jointlab.report.experiments import EXPERIMENTS, Experiment
-from jointlab.sim.metrics import moving_average, phase_lag
 from jointlab.sim.parallel import dask_client, dask_executor
 from jointlab.sim.periodic import PeriodicResult, simulate_periods
 from jointlab.sim.results import BatchResult, SimulationResult
@@ -182,6 +178,7 @@ __all__ = [
     "OutputPathError",
     "pareto_mask",
     "per_joint_leg_case",
+    "ParameterError",
     "PeriodicResult",
     "Physics",
     "physics_comparison",

@@ -8,9 +8,26 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import get_args
 
+from jointlab import checks
 from jointlab.components.actuators import Drive
 from jointlab.constants import TorqueDerivative
+from jointlab.errors import ParameterError
+
+_ALPHA_WHY = " (α = ω_cl / ω_n; α <= 1 gives Kp <= 0)"
+
+
+def _check_alpha(alpha: float) -> None:
+    checks.above("alpha", alpha, 1.0, _ALPHA_WHY)
+
+
+def _finite_gains(kp: float, kd: float, alpha: float) -> tuple[float, float]:
+    if not (math.isfinite(kp) and math.isfinite(kd)):
+        raise ParameterError(
+            "alpha", alpha, f"is too large: the gains overflow (Kp {kp}, Kd {kd})"
+        )
+    return kp, kd
 
 
 def position_gains(inertia: float, stiffness: float, damping: float, alpha: float):
@@ -33,10 +50,23 @@ def position_gains(inertia: float, stiffness: float, damping: float, alpha: floa
     -------
     tuple of float
         (Kp [N·m/rad], Kd [N·m·s/rad]).
+
+    Raises
+    ------
+    ParameterError
+        For α <= 1 (a non-positive Kp), a non-positive inertia, a negative stiffness or
+        a non-finite value, naming the argument.
     """
-    kp = stiffness * (alpha**2 - 1.0)
-    kd = 2.0 * inertia * alpha * math.sqrt(stiffness / inertia) - damping
-    return kp, kd
+    _check_alpha(alpha)
+    checks.positive("inertia", inertia)
+    checks.non_negative("stiffness", stiffness)
+    checks.finite("damping", damping)
+    try:
+        kp = stiffness * (alpha**2 - 1.0)
+        kd = 2.0 * inertia * alpha * math.sqrt(stiffness / inertia) - damping
+    except OverflowError:
+        kp = kd = math.inf
+    return _finite_gains(kp, kd, alpha)
 
 
 def torque_gains(ratio: float, stiffness: float, inertia: float, damping: float, alpha: float):
@@ -62,10 +92,24 @@ def torque_gains(ratio: float, stiffness: float, inertia: float, damping: float,
     -------
     tuple of float
         (Kp [-], Kd [s]) of the torque loop.
+
+    Raises
+    ------
+    ParameterError
+        For α <= 1, a non-positive ratio or stiffness, a negative inertia or a
+        non-finite value, naming the argument.
     """
-    kp = (alpha**2 - 1.0) / ratio
-    kd = (2.0 * alpha * math.sqrt(stiffness * inertia) - ratio * damping) / stiffness
-    return kp, kd
+    _check_alpha(alpha)
+    checks.positive("ratio", ratio)
+    checks.positive("stiffness", stiffness)
+    checks.non_negative("inertia", inertia)
+    checks.finite("damping", damping)
+    try:
+        kp = (alpha**2 - 1.0) / ratio
+        kd = (2.0 * alpha * math.sqrt(stiffness * inertia) - ratio * damping) / stiffness
+    except OverflowError:
+        kp = kd = math.inf
+    return _finite_gains(kp, kd, alpha)
 
 
 @dataclass(frozen=True)
@@ -82,6 +126,10 @@ class PositionPD:
 
     kp: float
     kd: float
+
+    def __post_init__(self) -> None:
+        checks.finite("PositionPD.kp", self.kp)
+        checks.finite("PositionPD.kd", self.kd)
 
     @classmethod
     def from_alpha(cls, inertia: float, stiffness: float, damping: float, alpha: float):
@@ -106,6 +154,11 @@ class TorqueLoop:
     kp: float
     kd: float
     derivative: TorqueDerivative = "measured"
+
+    def __post_init__(self) -> None:
+        checks.finite("TorqueLoop.kp", self.kp)
+        checks.finite("TorqueLoop.kd", self.kd)
+        checks.choice("TorqueLoop.derivative", self.derivative, get_args(TorqueDerivative))
 
     @classmethod
     def from_alpha(
@@ -134,6 +187,10 @@ class LowPassSplit:
     """
 
     cutoff_hz: float
+
+    def __post_init__(self) -> None:
+        checks.positive("LowPassSplit.cutoff_hz", self.cutoff_hz)
+        checks.derived("LowPassSplit.cutoff_hz", self.cutoff_hz, self.cutoff_rad_s, "2π f_c")
 
     @property
     def cutoff_rad_s(self) -> float:

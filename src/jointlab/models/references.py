@@ -5,10 +5,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import get_args
 
 import numpy as np
 
-from jointlab.constants import CHIRP_METHODS, ChirpMethod
+from jointlab import checks
+from jointlab.constants import ChirpMethod
+from jointlab.errors import ParameterError
 
 
 @dataclass(frozen=True)
@@ -30,8 +33,12 @@ class Sinusoid:
     offset: float = 0.0
 
     def __post_init__(self) -> None:
-        if not self.frequency_hz >= 0:
-            raise ValueError(f"Sinusoid.frequency_hz must be >= 0, got {self.frequency_hz!r}")
+        checks.finite("Sinusoid.amplitude", self.amplitude)
+        checks.non_negative("Sinusoid.frequency_hz", self.frequency_hz)
+        w = 2 * math.pi * self.frequency_hz
+        checks.derived("Sinusoid.frequency_hz", self.frequency_hz, w, "2π f")
+        checks.derived("Sinusoid.amplitude", self.amplitude, self.amplitude * w, "A · 2π f")
+        checks.finite("Sinusoid.offset", self.offset)
 
     def value(self, t):
         """r(t)."""
@@ -126,10 +133,18 @@ class Chirp:
     method: ChirpMethod = "linear"
 
     def __post_init__(self) -> None:
-        if not (self.f0 > 0 and self.f1 > 0 and self.sweep_time > 0):
-            raise ValueError("Chirp needs f0 > 0, f1 > 0 and sweep_time > 0")
-        if self.method not in CHIRP_METHODS:
-            raise ValueError(f"Chirp.method must be linear or logarithmic, got {self.method!r}")
+        checks.finite("Chirp.amplitude", self.amplitude)
+        for name in ("f0", "f1", "sweep_time"):
+            checks.positive(f"Chirp.{name}", getattr(self, name))
+        for name in ("f0", "f1"):
+            w = 2 * math.pi * getattr(self, name)
+            checks.derived(f"Chirp.{name}", getattr(self, name), w, "2π f")
+            checks.derived("Chirp.amplitude", self.amplitude, self.amplitude * w, "A · 2π f")
+        checks.choice("Chirp.method", self.method, get_args(ChirpMethod))
+        if self.method == "logarithmic":
+            ratio = self.f1 / self.f0
+            if not (math.isfinite(ratio) and ratio > 0):
+                raise ParameterError("Chirp.f1", self.f1, "over f0 must be a finite ratio > 0")
 
     def frequency(self, t):
         """Instantaneous frequency f(t) = φ'(t) / 2π. [Hz]"""
@@ -145,6 +160,8 @@ class Chirp:
         if self.method == "linear":
             return 2 * np.pi * (f0 * t + 0.5 * (f1 - f0) * t**2 / big_t)
         k = np.log(f1 / f0)
+        if k == 0:  # f0 = f1: the limit k → 0 is a constant frequency
+            return 2 * np.pi * f0 * t
         return 2 * np.pi * f0 * big_t / k * ((f1 / f0) ** (t / big_t) - 1)
 
     def value(self, t):
