@@ -44,7 +44,7 @@ from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.sim.system import ClosedLoop, StateName, pack
 
 STABILITY_FACTOR = 0.5
-"""Default MuJoCo step h ≤ this / |λ|max of the linearised closed loop (jointlab's RK4
+"""Default MuJoCo step h ≤ this / ``|λ|max`` of the linearised closed loop (jointlab's RK4
 uses 1.0), rounded down to a power-of-two fraction of the output step."""
 
 SUBSTEPS_MIN = 4
@@ -169,7 +169,7 @@ def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str],
 
 
 def mujoco_timestep(case: Case, options: SimOptions, factor: float = STABILITY_FACTOR) -> float:
-    """RK4 step for MuJoCo: output step / 2^k with h ≤ factor / |λ|max (jointlab's rule)
+    """RK4 step for MuJoCo: output step / 2^k with h ≤ factor / ``|λ|max`` (jointlab's rule)
     and h ≤ output step / :data:`SUBSTEPS_MIN`.
 
     Parameters
@@ -177,7 +177,7 @@ def mujoco_timestep(case: Case, options: SimOptions, factor: float = STABILITY_F
     case : Case
     options : SimOptions
     factor : float
-        h |λ|max bound. [-]
+        h ``|λ|max`` bound. [-]
     """
     system = ClosedLoop(pack([case]), options.demand)
     linear = linearise(system, system.initial_state(options.initial_angle))
@@ -207,7 +207,7 @@ def simulate_mujoco(
         MuJoCo's step; it must divide the output step.  Default :func:`mujoco_timestep`.
         [s]
     stability_factor : float
-        h |λ|max bound of the default step (:func:`mujoco_timestep`). [-]
+        h ``|λ|max`` bound of the default step (:func:`mujoco_timestep`). [-]
 
     Returns
     -------
@@ -325,7 +325,7 @@ def simulate_mujoco(
 
 
 def _relative(a: np.ndarray, b: np.ndarray) -> float:
-    """Largest |a − b| / |b| over motors. [-]"""
+    """Largest ``|a − b| / |b|`` over motors. [-]"""
     return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300)))
 
 
@@ -349,7 +349,7 @@ def cross_check(
     timestep : float, optional
         MuJoCo's RK4 step. [s]
     stability_factor : float
-        h |λ|max bound of the default step. [-]
+        h ``|λ|max`` bound of the default step. [-]
 
     Returns
     -------
