@@ -10,8 +10,33 @@ from typing import Any
 
 import numpy as np
 
+from jointlab.components.catalog import thesis_catalog
 from jointlab.constants import ACTUATOR_KINDS, BANDWIDTH_PLOTS, JOINT_NAMES, LEG_KINDS
+from jointlab.design.leg import LEG_TUNING_ALPHAS, leg_summary, simulate_leg, tune_leg
+from jointlab.design.redundant import bandwidth_study, torque_map
+from jointlab.design.selection import select_qdd, select_sea
+from jointlab.design.studies import compare_arm, physics_comparison, robustness
+from jointlab.design.tuning import (
+    POSITION_ALPHAS,
+    TORQUE_ALPHAS,
+    propose_alpha,
+    sweep_position_alpha,
+    sweep_torque_alpha,
+    thesis_tuning_seas,
+)
+from jointlab.models.arm import Arm
+from jointlab.models.references import Chirp
+from jointlab.plotting import (
+    plot_cost_maps,
+    plot_feasibility,
+    plot_position_sweep,
+    plot_simulation,
+    plot_torque_sweep,
+    plot_total_by_motor,
+)
 from jointlab.thesis import numbers as thesis
+from jointlab.thesis.designs import thesis_actuator
+from jointlab.thesis.leg import leg_case, squat_profile
 
 
 @dataclass
@@ -58,8 +83,6 @@ def _mujoco_appendix(quick: bool) -> Artifacts:
 
 
 def _ch3_position(quick: bool) -> Artifacts:
-    from jointlab.design.tuning import POSITION_ALPHAS, propose_alpha, sweep_position_alpha
-    from jointlab.plotting import plot_position_sweep
 
     sec = thesis.SEC_3_1
     alpha = sec["alpha"]
@@ -86,14 +109,6 @@ def _ch3_position(quick: bool) -> Artifacts:
 
 
 def _ch3_torque(quick: bool) -> Artifacts:
-    from jointlab.design.tuning import (
-        TORQUE_ALPHAS,
-        propose_alpha,
-        sweep_torque_alpha,
-        thesis_tuning_seas,
-    )
-    from jointlab.plotting import plot_torque_sweep
-    from jointlab.thesis.designs import thesis_actuator
 
     sec = thesis.SEC_4_2_4
     alphas = TORQUE_ALPHAS[::10] + (sec["alpha"],) if quick else TORQUE_ALPHAS
@@ -122,9 +137,6 @@ def _ch3_torque(quick: bool) -> Artifacts:
 
 
 def _ch4_qdd(quick: bool) -> Artifacts:
-    from jointlab.components.catalog import thesis_catalog
-    from jointlab.design.selection import select_qdd
-    from jointlab.plotting import plot_cost_maps, plot_feasibility
 
     t41 = thesis_catalog().from_table("4.1")
     result = select_qdd(t41.motors, t41.gearheads)
@@ -153,9 +165,6 @@ def _ch4_qdd(quick: bool) -> Artifacts:
 
 
 def _ch4_sea(quick: bool) -> Artifacts:
-    from jointlab.components.catalog import thesis_catalog
-    from jointlab.design.selection import select_sea
-    from jointlab.plotting import plot_cost_maps, plot_feasibility, plot_total_by_motor
 
     cat = thesis_catalog()
     t44 = cat.from_table("4.4")
@@ -208,13 +217,11 @@ def _ch4_sea(quick: bool) -> Artifacts:
 @functools.lru_cache(maxsize=1)
 def _thesis_arm_comparison():
     """The 1-DOF comparison at the thesis's settings, shared by the experiments."""
-    from jointlab.design.studies import compare_arm
 
     return compare_arm(reference_energies=thesis.THESIS_ENERGY_4_5_S)
 
 
 def _ch5_arm(quick: bool) -> Artifacts:
-    from jointlab.plotting import plot_simulation
 
     comparison = _thesis_arm_comparison()
     art = Artifacts()
@@ -236,9 +243,6 @@ def _ch5_arm(quick: bool) -> Artifacts:
 
 
 def _ch5_load(quick: bool) -> Artifacts:
-    from jointlab.design.studies import compare_arm
-    from jointlab.models.arm import Arm
-    from jointlab.plotting import plot_simulation
 
     comparison = compare_arm(arm=Arm(load_mass=3.5), kinds=("qdd", "redundant"))
     art = Artifacts()
@@ -249,8 +253,6 @@ def _ch5_load(quick: bool) -> Artifacts:
 
 
 def _ch5_bandwidth(quick: bool) -> Artifacts:
-    from jointlab.design.redundant import bandwidth_study
-    from jointlab.models.references import Chirp
 
     study = bandwidth_study(chirp=Chirp(1.0, 0.01, 20.0, 10.0) if quick else Chirp())
     cutoffs, errors = list(study.cutoffs), study.sweep.rms_error
@@ -280,7 +282,6 @@ def _ch5_bandwidth(quick: bool) -> Artifacts:
 
 
 def _ch5_map(quick: bool) -> Artifacts:
-    from jointlab.design.redundant import torque_map
 
     f = np.logspace(-1, 2, 6) if quick else np.logspace(-2, 2, 17)
     a = np.linspace(1, 35, 6 if quick else 18)
@@ -293,9 +294,6 @@ def _ch5_map(quick: bool) -> Artifacts:
 
 def _ch6_leg(quick: bool) -> Artifacts:
     import pandas as pd
-
-    from jointlab.design.leg import leg_summary, simulate_leg
-    from jointlab.thesis.leg import leg_case, squat_profile
 
     art = Artifacts()
     table61 = thesis.TABLE_6_1
@@ -352,8 +350,6 @@ def _ch6_leg(quick: bool) -> Artifacts:
 def _catalogue(quick: bool) -> Artifacts:
     import pandas as pd
 
-    from jointlab.components.catalog import thesis_catalog
-
     cat = thesis_catalog()
     art = Artifacts()
     for table in ("3.1", "4.1", "4.3", "4.4", "4.6"):
@@ -380,8 +376,6 @@ def _catalogue(quick: bool) -> Artifacts:
 def _design_targets(quick: bool) -> Artifacts:
     """Sec. 2.1, 7.2, Table 5.1: mass against the DD's, torque capacity, energy saved."""
     import pandas as pd
-
-    from jointlab.thesis.designs import thesis_actuator
 
     table = _thesis_arm_comparison().table
     losses = dict(zip(table["actuator"], table["total_J"], strict=True))
@@ -427,7 +421,6 @@ def _design_targets(quick: bool) -> Artifacts:
 
 def _physics_appendix(quick: bool) -> Artifacts:
     """Sec. 7.3: Table 5.3 with each physics extension (illustrative parameters)."""
-    from jointlab.design.studies import physics_comparison
 
     baseline = _thesis_arm_comparison().table
     table = physics_comparison(baseline=baseline)
@@ -440,7 +433,6 @@ def _physics_appendix(quick: bool) -> Artifacts:
 
 def _robustness_appendix(quick: bool) -> Artifacts:
     """Sec. 7.3: QDD, SEA and QDD+SEA under torque-sensor noise and load disturbance."""
-    from jointlab.design.studies import robustness
 
     result = robustness(2 if quick else 5)
     art = Artifacts()
@@ -450,8 +442,6 @@ def _robustness_appendix(quick: bool) -> Artifacts:
 
 
 def _leg_tuning(quick: bool) -> Artifacts:
-    from jointlab.design.leg import LEG_TUNING_ALPHAS, tune_leg
-    from jointlab.thesis.leg import squat_profile
 
     art = Artifacts()
     for kind in LEG_KINDS:
