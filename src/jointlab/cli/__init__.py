@@ -6,14 +6,18 @@ and the one way to write and print results in :mod:`jointlab.cli.output`. A new
 command is a new module added to :data:`COMMANDS`.
 
 Exit codes: 0 ok, 1 a run diverged or no candidate is feasible, 2 bad input (a message
-naming the argument, file, row or column), 130 interrupted.
+naming the argument, file, row or column), 130 interrupted (Ctrl-C), 143 terminated
+(SIGTERM). Both interruptions unwind through the same cleanup (temporary files of
+atomic writes, the report's build folder) and print one line, no traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from jointlab.cli import (
@@ -60,6 +64,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that cleanup runs as on Ctrl-C."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the cleanup
+    raise Terminated
+
+
 def _fail(message: object) -> int:
     print(f"jointlab: error: {message}", file=sys.stderr)
     return 2
@@ -68,11 +81,16 @@ def _fail(message: object) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``jointlab`` console script."""
     args = build_parser().parse_args(argv)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         return args.handler(args)
     except KeyboardInterrupt:
         print("jointlab: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("jointlab: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except (JointlabError, ValueError) as error:
         if os.environ.get("JOINTLAB_DEBUG"):
             raise
@@ -85,6 +103,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         ):
             raise
         return _fail(message or error)
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":
