@@ -38,6 +38,10 @@ class InfeasibleDesignError(JointlabError, ValueError):
     """A design breaks a limit that the caller asked to enforce."""
 
 
+class BudgetError(JointlabError, ValueError):
+    """A run or a table would exceed a stated work or memory budget; names the parameter."""
+
+
 class ConfigError(JointlabError, ValueError):
     """A configuration file is malformed; the message names the file and the key."""
 

@@ -35,6 +35,7 @@ from jointlab.cli import (
 )
 from jointlab.cli.output import path_error
 from jointlab.errors import JointlabError
+from jointlab.sim.budget import work_budget
 
 #: The command modules, in the order ``jointlab --help`` lists them.
 COMMANDS = (
@@ -84,7 +85,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
-        return args.handler(args)
+        with work_budget(getattr(args, "max_steps", None)):
+            return args.handler(args)
     except KeyboardInterrupt:
         print("jointlab: interrupted", file=sys.stderr)
         return 130

@@ -6,7 +6,7 @@ import argparse
 
 import pandas as pd
 
-from jointlab.cli.options import float_list, path, positive, progress
+from jointlab.cli.options import add_budget_option, float_list, path, positive, progress
 from jointlab.cli.output import emit
 from jointlab.constants import CHIRP_METHODS
 from jointlab.design.redundant import BandwidthStudy, bandwidth_study
@@ -28,6 +28,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         help="cutoffs of the redundant joint's chirp test [Hz]",
     )
     bw.add_argument("--out", type=path, metavar="DIR")
+    add_budget_option(bw)
     bw.add_argument("--json", action="store_true")
     bw.set_defaults(handler=run)
 

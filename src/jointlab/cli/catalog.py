@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import re
 from typing import Any
 
-from jointlab.cli.options import arm_catalog, float_list, path
+from jointlab.cli.options import arm_catalog, count, float_list, path
 from jointlab.cli.output import emit
 from jointlab.components.catalog import Catalog
-from jointlab.components.synthetic import synthetic_catalog, write_catalog
+from jointlab.components.synthetic import MAX_PARTS, synthetic_catalog, write_catalog
+from jointlab.errors import BudgetError
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -24,7 +26,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         metavar="M,G,S",
         help="write a seeded synthetic catalogue of M motors, G gearheads, S springs to --out",
     )
-    cat.add_argument("--seed", type=int, default=0, help="seed of --synthetic")
+    cat.add_argument("--seed", type=count, default=0, help="seed of --synthetic")
     cat.add_argument("--out", type=path, metavar="DIR", help="folder for --synthetic's CSVs")
     cat.set_defaults(handler=run)
 
@@ -40,6 +42,17 @@ def to_dict(catalog: Catalog) -> dict[str, list[dict[str, Any]]]:
         "gearheads": [vars(g) for g in catalog.gearheads],
         "springs": [vars(s) for s in catalog.springs],
     }
+
+
+def thesis_tables(catalog: Catalog) -> list[str]:
+    """The thesis tables the parts of `catalog` come from ("Table 4.1, ..." sources)."""
+    found = set()
+    for item in (*catalog.motors, *catalog.gearheads, *catalog.springs):
+        match = re.match(r"Table (\d+\.\d+),", item.source)
+        if match:
+            found.add(match.group(1))
+    found |= {"4.6"} if "4.4" in found else set()  # 4.6 repeats 4.4's gearheads and springs
+    return sorted(found, key=lambda t: tuple(int(x) for x in t.split(".")))
 
 
 def format_text(rows: dict[str, list[dict[str, Any]]]) -> str:
@@ -58,8 +71,14 @@ def write_synthetic(args: argparse.Namespace) -> int:
         raise ValueError("--synthetic takes MOTORS,GEARHEADS,SPRINGS, positive integers")
     if args.out is None:
         raise ValueError("--synthetic needs --out DIR for the CSV files")
-    args.out.mkdir(parents=True, exist_ok=True)
+    for value, part in zip(counts, ("motors", "gearheads", "springs"), strict=True):
+        if value > MAX_PARTS:
+            raise BudgetError(
+                f"--synthetic: {value:.0f} {part} is over the {MAX_PARTS:,} parts of one kind "
+                "a synthetic catalogue may have (memory budget)"
+            )
     made = synthetic_catalog(*(int(c) for c in counts), seed=args.seed)
+    args.out.mkdir(parents=True, exist_ok=True)  # only once there is something to write
     for written in write_catalog(made, args.out):
         print(written)
     return 0
@@ -70,8 +89,13 @@ def run(args: argparse.Namespace) -> int:
     if args.synthetic:
         return write_synthetic(args)
     catalog = arm_catalog(args)
-    if args.table:
-        catalog = catalog.from_table(args.table)
+    if args.table is not None:
+        full, catalog = catalog, catalog.from_table(args.table)
+        if not (catalog.motors or catalog.gearheads or catalog.springs):
+            raise ValueError(
+                f"--table {args.table}: no component of this catalogue is from that table; "
+                f"valid tables: {', '.join(thesis_tables(full))}"
+            )
     rows = to_dict(catalog)
     emit(args, rows, lambda: format_text(rows))
     return 0

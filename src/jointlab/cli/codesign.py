@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from jointlab.cli.options import count, count_positive, path, progress
+from jointlab.cli.options import add_budget_option, count, count_positive, path, progress
 from jointlab.cli.output import emit, to_json
 from jointlab.constants import FAMILIES
 from jointlab.design.codesign import CodesignResult, codesign
@@ -24,6 +24,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     cod.add_argument("--seed", type=count, help="random seed")
     cod.add_argument("--out", type=path, metavar="DIR", help="front.csv, archive.csv, PNG")
     cod.add_argument("--plot", type=path, metavar="FILE", help="write the front as PNG")
+    add_budget_option(cod)
     cod.add_argument("--json", action="store_true", help="print one JSON object")
     cod.set_defaults(handler=run)
 

@@ -7,10 +7,20 @@ from typing import Any
 
 import numpy as np
 
-from jointlab.cli.options import add_executor_options, executor, float_list, path, positive
+from jointlab.cli.options import (
+    MAX_SWEEP,
+    add_budget_option,
+    add_executor_options,
+    count_positive,
+    executor,
+    float_list,
+    path,
+    positive,
+)
 from jointlab.cli.options import progress as progress_bar
 from jointlab.cli.output import emit, to_json
 from jointlab.design.redundant import MAP_LEVELS, TorqueMap, torque_map
+from jointlab.errors import BudgetError
 from jointlab.thesis.designs import TORQUE_ALPHA
 
 
@@ -19,10 +29,14 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     tmap = commands.add_parser(
         "map", help="torque-tracking map of the redundant joint (Fig. 5.12)"
     )
-    tmap.add_argument("--freqs", type=int, default=17, help="log-spaced input frequencies")
+    tmap.add_argument(
+        "--freqs", type=count_positive, default=17, help="log-spaced input frequencies"
+    )
     tmap.add_argument("--fmin", type=positive, default=0.01, help="[Hz]")
     tmap.add_argument("--fmax", type=positive, default=100.0, help="[Hz]")
-    tmap.add_argument("--amplitudes", type=int, default=18, help="linearly spaced amplitudes")
+    tmap.add_argument(
+        "--amplitudes", type=count_positive, default=18, help="linearly spaced amplitudes"
+    )
     tmap.add_argument("--amin", type=positive, default=1.0, help="[N·m]")
     tmap.add_argument("--amax", type=positive, default=35.0, help="[N·m]")
     tmap.add_argument("--cutoffs", default="1,2,3,5,6,8", help="low-pass cutoffs [Hz]")
@@ -40,6 +54,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     )
     tmap.add_argument("--out", type=path, metavar="DIR")
     add_executor_options(tmap, chunks=False)
+    add_budget_option(tmap)
     tmap.add_argument("--json", action="store_true")
     tmap.set_defaults(handler=run)
 
@@ -90,6 +105,12 @@ def run(args: argparse.Namespace) -> int:
     freqs = np.geomspace(args.fmin, args.fmax, args.freqs)
     amps = np.linspace(args.amin, args.amax, args.amplitudes)
     cutoffs = float_list(args.cutoffs, "--cutoffs")
+    size = args.freqs * args.amplitudes * len(cutoffs)
+    if size > MAX_SWEEP:
+        raise BudgetError(
+            f"--freqs × --amplitudes × --cutoffs = {size:,} candidates, over the "
+            f"{MAX_SWEEP:,} a sweep may have (memory budget)"
+        )
     with progress_bar(args, "torque map") as update, executor(args) as pool:
         result = torque_map(
             freqs,

@@ -22,10 +22,12 @@ from jointlab.constants import (
     NORMALISATIONS,
     TORQUE_DERIVATIVES,
 )
+from jointlab.errors import BudgetError
 from jointlab.models.arm import Arm
 from jointlab.models.control import PositionPD
 from jointlab.models.physics import Physics, illustrative_catalog
 from jointlab.models.references import Sinusoid
+from jointlab.sim.budget import WORK_BUDGET
 from jointlab.sim.parallel import dask_client
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions
 from jointlab.thesis.designs import CUTOFF_HZ, POSITION_ALPHA, TORQUE_ALPHA, thesis_position_pd
@@ -106,16 +108,30 @@ def parse_weights(text: str) -> list[float]:
         raise ValueError(f"--weights must be comma-separated numbers, got {text!r}") from None
 
 
+MAX_SWEEP = 100_000
+"""Most values a START:STOP:STEP sweep may expand to (each is a simulated candidate)."""
+
+
 def parse_alphas(text: str) -> list[float]:
     """The α's of --alphas: START:STOP:STEP or a comma list, each > 1."""
+    if not text.strip():
+        raise ValueError("--alphas is empty: give START:STOP:STEP or a comma list")
     try:
         if ":" in text:
             start, stop, step = (float(x) for x in text.split(":"))
             if not step > 0 or stop < start:
                 raise ValueError
+            size = (stop - start) / step + 1
+            if not size <= MAX_SWEEP:  # NaN too
+                raise BudgetError(
+                    f"--alphas {text}: {size:.3g} values, over the {MAX_SWEEP:,} a sweep may "
+                    "have (memory budget): use a larger STEP"
+                )
             values = [round(v, 10) for v in np.arange(start, stop + step / 2, step)]
         else:
             values = [float(x) for x in text.split(",")]
+    except BudgetError:
+        raise
     except ValueError:
         raise ValueError(
             f"--alphas must be START:STOP:STEP or a comma list, got {text!r}"
@@ -123,6 +139,20 @@ def parse_alphas(text: str) -> list[float]:
     if not all(math.isfinite(v) and v > 1 for v in values):
         raise ValueError(f"--alphas must all be finite and > 1 (α = ω_cl / ω_n), got {text!r}")
     return values
+
+
+# --- the work budget of the commands that simulate ---
+
+
+def add_budget_option(p: argparse.ArgumentParser) -> None:
+    """--max-steps: the candidate-steps a simulation may take (jointlab.sim.budget)."""
+    p.add_argument(
+        "--max-steps",
+        type=positive,
+        metavar="N",
+        help=f"allow N candidate-steps (substeps × candidates) per chunk; default "
+        f"{WORK_BUDGET:g}: a run estimated beyond it is refused before it starts",
+    )
 
 
 # --- the motion test and the 1-DOF arm ---
@@ -136,6 +166,7 @@ def add_motion_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--steady-from", type=non_negative, default=0.5, help="start of the steady window [s]"
     )
+    add_budget_option(p)
 
 
 def check_window(args: argparse.Namespace) -> None:
@@ -149,8 +180,14 @@ def check_window(args: argparse.Namespace) -> None:
 def motion(args: argparse.Namespace) -> tuple[Sinusoid, SimOptions]:
     """The reference and simulation options of the motion options."""
     check_window(args)
-    reference = Sinusoid(args.amplitude, args.freq)
-    return reference, SimOptions(duration=args.duration, steady_from=args.steady_from)
+    options = SimOptions(duration=args.duration, steady_from=args.steady_from)
+    nyquist = 0.5 / options.output_step
+    if args.freq >= nyquist:
+        raise ValueError(
+            f"--freq {args.freq:g} Hz must be below {nyquist:g} Hz, half the rate of the "
+            f"{options.output_step * 1e3:g}-ms output samples"
+        )
+    return Sinusoid(args.amplitude, args.freq), options
 
 
 def add_arm_options(p: argparse.ArgumentParser) -> None:
@@ -248,6 +285,8 @@ def arm_catalog(args: argparse.Namespace) -> Catalog:
         return thesis_catalog()
     base = thesis_catalog()
     user = load_catalog(args.motors, args.gearheads, args.springs)
+    given = {"motors": args.motors, "gearheads": args.gearheads, "springs": args.springs}
+    check_rows(user, given)
     return Catalog(
         user.motors or base.motors, user.gearheads or base.gearheads, user.springs or base.springs
     )
@@ -307,10 +346,25 @@ def user_parts(args: argparse.Namespace) -> Catalog:
         for part in ("motors", "gearheads", "springs"):
             if (args.catalog / f"{part}.csv").exists():
                 paths[part] = args.catalog / f"{part}.csv"
+        if not paths:
+            raise ValueError(
+                f"--catalog {args.catalog}: the folder has no motors.csv, gearheads.csv "
+                "or springs.csv"
+            )
     for part in ("motors", "gearheads", "springs"):
         if getattr(args, part):
             paths[part] = getattr(args, part)
-    return load_catalog(paths.get("motors"), paths.get("gearheads"), paths.get("springs"))
+    user = load_catalog(paths.get("motors"), paths.get("gearheads"), paths.get("springs"))
+    check_rows(user, paths)
+    return user
+
+
+def check_rows(catalog: Catalog, paths: dict[str, Path | None]) -> None:
+    """A catalogue file the user gave must hold parts: a header-only file is an error,
+    never a silent fall-back to the built-in catalogue."""
+    for part, file in paths.items():
+        if file is not None and not getattr(catalog, part):
+            raise ValueError(f"{file}: no {part} in it (only a header?)")
 
 
 def add_executor_options(p: argparse.ArgumentParser, chunks: bool = True) -> None:
@@ -337,6 +391,8 @@ def add_executor_options(p: argparse.ArgumentParser, chunks: bool = True) -> Non
 @contextlib.contextmanager
 def executor(args: argparse.Namespace) -> Iterator[Executor | None]:
     """The executor of --workers / --scheduler (None: here, in this process)."""
+    if getattr(args, "scheduler", None) is not None and not args.scheduler.strip():
+        raise ValueError("--scheduler is empty: give the scheduler's address, tcp://host:port")
     if getattr(args, "scheduler", None):
         client = dask_client(args.scheduler)
         try:

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from jointlab.cli.options import check_window, count_positive, non_negative, path, positive
+from jointlab.cli.options import (
+    add_budget_option,
+    check_window,
+    count_positive,
+    non_negative,
+    path,
+    positive,
+)
 from jointlab.cli.output import emit, to_json
 from jointlab.design.studies import RobustnessResult, robustness
 from jointlab.sim.simulate import SimOptions
@@ -29,6 +36,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         "--steady-from", type=non_negative, default=0.5, help="start of the steady window [s]"
     )
     rob.add_argument("--out", type=path, metavar="DIR", help="runs and summary as CSV, JSON")
+    add_budget_option(rob)
     rob.add_argument("--json", action="store_true", help="print one JSON object")
     rob.set_defaults(handler=run)
 

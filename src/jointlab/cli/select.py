@@ -10,6 +10,7 @@ import pandas as pd
 
 from jointlab.cli.options import (
     SPEEDS,
+    add_budget_option,
     add_selection_options,
     executor,
     float_list,
@@ -92,6 +93,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         help="heavier QDD+SEA actuators are infeasible (default the DD's 0.988 kg)",
     )
     sleg.add_argument("--out", type=path, metavar="DIR", help="write tables and a figure")
+    add_budget_option(sleg)
     sleg.add_argument("--json", action="store_true", help="print one JSON object")
     select.set_defaults(handler=run)
 

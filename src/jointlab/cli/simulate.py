@@ -10,6 +10,7 @@ from jointlab.cli.options import (
     ACTUATORS,
     SPEEDS,
     add_arm_options,
+    add_budget_option,
     arm_setup,
     float_list,
     path,
@@ -62,6 +63,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         metavar="FILE",
         help="CSV: t, q1..3, dq1..3, ddq1..3, tau1..3, motor torques and speeds",
     )
+    add_budget_option(leg)
     leg.add_argument("--json", action="store_true")
     sim.set_defaults(handler=run)
 

@@ -9,6 +9,7 @@ import pandas as pd
 
 from jointlab.cli.options import (
     SPEEDS,
+    add_budget_option,
     non_negative,
     parse_alphas,
     path,
@@ -50,6 +51,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         "--tolerance", type=non_negative, default=0.05, help="relative slack over the best error"
     )
     pos.add_argument("--out", type=path, metavar="DIR")
+    add_budget_option(pos)
     pos.add_argument("--json", action="store_true")
     tleg = loops.add_parser("leg", help="three-step per-joint tuning of the leg (Fig. 3.6, 6.1)")
     tleg.add_argument("--actuator", choices=LEG_KINDS, required=True)
@@ -61,6 +63,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         default=0.15,
         help="stop where the next α improves the error by less than this",
     )
+    add_budget_option(tleg)
     tleg.add_argument("--json", action="store_true")
     tq = loops.add_parser("torque", help="SEA torque loop, link locked (Fig. 3.4, 4.7)")
     tq.add_argument(
@@ -83,6 +86,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     tq.add_argument("--gearheads", type=path)
     tq.add_argument("--springs", type=path)
     tq.add_argument("--out", type=path, metavar="DIR")
+    add_budget_option(tq)
     tq.add_argument("--json", action="store_true")
     tune.set_defaults(handler=run)
 
@@ -94,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
 
 def run_position(args: argparse.Namespace) -> int:
     """Sweep the position loop's α and propose one by --rule."""
-    alphas = parse_alphas(args.alphas) if args.alphas else list(POSITION_ALPHAS)
+    alphas = parse_alphas(args.alphas) if args.alphas is not None else list(POSITION_ALPHAS)
     with progress(args, "position α sweep") as update:
         sweep = sweep_position_alpha(alphas, progress=update)
     if args.rule == "lag":
@@ -182,7 +186,7 @@ def torque_proposals(
 def run_torque(args: argparse.Namespace) -> int:
     """Sweep the SEA torque loop's α (link locked) and propose one per SEA by --rule."""
     seas = _seas(args)
-    alphas = parse_alphas(args.alphas) if args.alphas else list(TORQUE_ALPHAS)
+    alphas = parse_alphas(args.alphas) if args.alphas is not None else list(TORQUE_ALPHAS)
     with progress(args, "torque α sweep") as update:
         sweep = sweep_torque_alpha(seas, alphas, progress=update)
     rule, proposals = torque_proposals(args, sweep)
@@ -205,7 +209,7 @@ def run_torque(args: argparse.Namespace) -> int:
 
 def run_leg(args: argparse.Namespace) -> int:
     """Tune the leg joint by joint (ankle, then knee, then hip)."""
-    alphas = parse_alphas(args.alphas) if args.alphas else list(LEG_TUNING_ALPHAS)
+    alphas = parse_alphas(args.alphas) if args.alphas is not None else list(LEG_TUNING_ALPHAS)
     with progress(args, "leg α sweeps") as update:
         out = tune_leg(
             args.actuator,

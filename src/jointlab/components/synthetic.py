@@ -19,10 +19,15 @@ import numpy as np
 
 from jointlab.components.catalog import Catalog, thesis_catalog
 from jointlab.components.parts import Gearhead, Motor, Spring
+from jointlab.errors import BudgetError
 from jointlab.files import atomic_write_text
 
 VOLTAGES = (12.0, 18.0, 24.0, 36.0, 48.0, 60.0)
 """Nominal voltages drawn from. [V]"""
+MAX_PARTS = 1_000_000
+"""Most parts of one kind a synthetic catalogue may have (about 1 GB of Python objects
+per million motors): beyond it, :func:`synthetic_catalog` refuses before drawing."""
+
 POWER_RANGE = (20.0, 600.0)
 """Rated power, drawn log-uniformly. [W]"""
 RATIO_RANGE = (3.0, 100.0)
@@ -71,6 +76,11 @@ def synthetic_catalog(
     ):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if value > MAX_PARTS:
+            raise BudgetError(
+                f"{name} = {value} is over the {MAX_PARTS:,} parts a synthetic catalogue "
+                "may have (memory budget)"
+            )
     rng = np.random.default_rng(seed)
     law = motor_scaling()
 

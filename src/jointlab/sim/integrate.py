@@ -114,15 +114,25 @@ def fastest_pole(linear: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(fastest), fastest, np.inf)
 
 
+MAX_SUBSTEPS = 2.0**62
+"""Most RK4 substeps per output interval :func:`substeps` gives (int64 holds it)."""
+
+
 def substeps(fastest: np.ndarray, output_step: float, factor: float, max_step: float | None):
     """RK4 substeps per output interval: h ≤ factor / |λ|max, rounded up to a power of two.
 
-    Powers of two let candidates of similar stiffness share one batch.
+    Powers of two let candidates of similar stiffness share one batch.  At most
+    :data:`MAX_SUBSTEPS`; one where the pole is not finite.
     """
     h = np.minimum(output_step, factor / np.maximum(fastest, 1e-300))
     if max_step is not None:
         h = np.minimum(h, max_step)
-    n = np.ceil(output_step / h - 1e-9).astype(np.int64)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        n = np.ceil(output_step / h - 1e-9)
+    # a finite pole too fast for int64 steps takes the most steps there are, not an
+    # overflowed count (the work budget, jointlab.sim.budget, then refuses the run); a
+    # non-finite linearisation takes one step, and escaped() flags it at once
+    n = np.where(np.isfinite(fastest), np.minimum(n, MAX_SUBSTEPS), 1.0)
     return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -12,6 +13,7 @@ import numpy as np
 from jointlab.constants import DEMANDS, Demand, Method
 from jointlab.models.case import Case
 from jointlab.models.physics import envelope_margin, thermal_step
+from jointlab.sim.budget import check_memory, check_work, resolve_budget, without_coulomb
 from jointlab.sim.integrate import (
     DIVERGENCE_LIMIT,  # noqa: F401  (re-exported: its home was here)
     ClassicalRK4,
@@ -60,6 +62,10 @@ class SimOptions:
         RK4 step ``h = factor / |λ|max`` of the linearised closed loop (stability limit 2.785).
     max_step : float or None
         Upper bound on the integrator step (ETDRK4 otherwise steps once per sample). [s]
+    max_steps : float or None
+        Candidate-steps (substeps × candidates) a chunk may take; None: the budget of
+        :func:`jointlab.sim.budget.work_budget`, else :data:`~jointlab.sim.budget.WORK_BUDGET`.
+        A run estimated beyond it is refused before it starts.
     method : {"auto", "rk4", "etdrk4", "etdab4"}
         Integrator (see :data:`Method`); the exponential ones refuse saturating motors.
     record : bool
@@ -75,6 +81,7 @@ class SimOptions:
     initial_angle: float | Literal["reference"] = 0.0
     stability_factor: float = 1.0
     max_step: float | None = None
+    max_steps: float | None = None
     record: bool = True
     method: Method = "auto"
 
@@ -162,11 +169,13 @@ def simulate(
                     "follow a saturated stiff loop: use method='rk4' or 'auto'"
                 )
     chunks = [cases[i : i + chunk_size] for i in range(0, len(cases), chunk_size)]
+    # resolved here: a work_budget() set by the caller does not reach other processes
+    run_chunk = functools.partial(simulate_chunk, budget=resolve_budget(options.max_steps))
     if len(chunks) == 1 and executor is None:
-        part = simulate_chunk(chunks[0], options, progress)
+        part = run_chunk(chunks[0], options, progress)
     else:
         part = ChunkMetrics.concatenate(
-            map_chunks(simulate_chunk, chunks, options, executor=executor, progress=progress)
+            map_chunks(run_chunk, chunks, options, executor=executor, progress=progress)
         )
     if progress is not None:
         progress(1.0)
@@ -174,7 +183,11 @@ def simulate(
 
 
 def simulate_chunk(
-    cases: Sequence[Case], options: SimOptions, progress: Callable[[float], None] | None = None
+    cases: Sequence[Case],
+    options: SimOptions,
+    progress: Callable[[float], None] | None = None,
+    *,
+    budget: float | None = None,
 ) -> ChunkMetrics:
     """Integrate one chunk of cases of one structure; its metrics, for :func:`simulate`.
 
@@ -186,6 +199,10 @@ def simulate_chunk(
         Timing and scenario.
     progress : callable, optional
         Called with the fraction of the chunk done, in [0, 1].
+    budget : float, optional
+        Candidate-steps allowed (:mod:`jointlab.sim.budget`); resolved from the options
+        when not given.  A chunk estimated beyond it, or whose recorded series would
+        exceed the memory budget, raises ``BudgetError`` before integrating.
 
     Returns
     -------
@@ -223,13 +240,36 @@ def simulate_chunk(
     if bandwidth > 0:  # ≥ 20 RK4 steps per period of the fastest noise component
         step = 1.0 / (20.0 * bandwidth)
         rk4_limit = step if rk4_limit is None else min(step, rk4_limit)
-    rk4_substeps = substeps(
-        fastest_pole(linear), options.output_step, options.stability_factor, rk4_limit
-    )
+    poles = fastest_pole(linear)
+    rk4_substeps = substeps(poles, options.output_step, options.stability_factor, rk4_limit)
     etd_substeps = 1
     if options.max_step is not None:
         etd_substeps = int(substeps(np.zeros(1), options.output_step, 1.0, options.max_step)[0])
     nsub = np.where(chosen == "rk4", rk4_substeps, etd_substeps)
+
+    def pole_without_coulomb(i: int) -> float:
+        one = ClosedLoop(
+            pack([without_coulomb(cases[i])]),
+            options.demand,
+            options.locked_link,
+            options.locked_joints,
+        )
+        return float(fastest_pole(linearise(one, one.initial_state(options.initial_angle)))[0])
+
+    check_work(
+        cases,
+        nsub,
+        poles,
+        step if bandwidth > 0 else None,
+        options.n_samples - 1,
+        options.output_step,
+        resolve_budget(options.max_steps) if budget is None else budget,
+        pole_without_coulomb,
+    )
+    if options.record:
+        _, probe = system.evaluate(0.0, x0, signals=True)
+        widths = sum(v.shape[1] for v in probe.values())
+        check_memory(len(cases), options.n_samples, widths, options.duration)
     collector = _Collector(system, options, len(cases))
     groups = [
         (str(method), int(n), np.flatnonzero((nsub == n) & (chosen == method)))
