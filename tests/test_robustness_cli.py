@@ -240,3 +240,38 @@ def test_negative_counts_are_refused_by_the_parser(capsys, argv, named):
         main(argv.split())
     assert exit_.value.code == 2
     assert f"argument {named}: must be an integer" in capsys.readouterr().err
+
+
+# --- every command's --json is strict JSON on degenerate input (item 4) ---
+
+
+def no_constant(name: str) -> None:
+    raise AssertionError(f"{name} in the JSON")
+
+
+SHORT = ("--duration", "0.2", "--steady-from", "0.1")
+DEGENERATE = [
+    ("simulate", "leg", "--actuator", "redundant", "--cutoffs", "1e300,1e300,1e300", "--json"),
+    ("simulate", "arm", "--actuator", "redundant", "--cutoff", "1e300", *SHORT, "--json"),
+    ("simulate", "arm", "--actuator", "sea", "--amplitude", "0", *SHORT, "--json"),
+    ("compare", "arm", "--amplitude", "0", *SHORT, "--json"),
+    ("select", "qdd", "--amplitude", "0", *SHORT, "--json"),
+    (
+        "map --freqs 2 --fmin 1 --fmax 2 --amplitudes 2 --amin 1e200 --amax 1e300 "
+        "--cutoffs 5 --no-saturate --json"
+    ).split(),
+    ("tune", "position", "--alphas", "1.5,1e6", "--json"),
+    ("robustness", "--seeds", "1", *SHORT, "--json"),
+    ("catalog", "--table", "4.1", "--json"),
+]
+
+
+@pytest.mark.parametrize("argv", DEGENERATE, ids=lambda a: " ".join(a[:2]))
+def test_json_is_strict_on_degenerate_input(capsys, argv):
+    code, out, err = cli(capsys, *argv)
+    assert code in (0, 1, 2), err
+    assert "Traceback" not in err
+    if code != 2:
+        json.loads(out, parse_constant=no_constant)  # NaN / Infinity raise
+    else:
+        assert out == "" and len(err.strip().splitlines()) == 1
