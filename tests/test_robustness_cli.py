@@ -275,3 +275,18 @@ def test_json_is_strict_on_degenerate_input(capsys, argv):
         json.loads(out, parse_constant=no_constant)  # NaN / Infinity raise
     else:
         assert out == "" and len(err.strip().splitlines()) == 1
+
+
+# --- --workers beyond the work (item 6) ---
+
+
+def test_workers_are_started_only_for_the_chunks_there_are(capsys):
+    from jointlab.cli.options import OnDemandPool
+
+    with OnDemandPool(50) as pool:
+        assert pool.submit(abs, -3).result(timeout=120) == 3
+        assert len(pool._processes) == 1  # not 50
+    args = ("select", "qdd", "--workers", "1000", *SHORT, "--json")
+    code, out, err = cli(capsys, *args)
+    assert code == 0 and json.loads(out)["ranking"]
+    assert "--workers 1000: only 1 chunk(s) of work" in err

@@ -47,8 +47,11 @@ def to_dict(catalog: Catalog) -> dict[str, list[dict[str, Any]]]:
 def thesis_tables(catalog: Catalog) -> list[str]:
     """The thesis tables the parts of `catalog` come from ("Table 4.1, ..." sources)."""
     found = set()
-    for item in (*catalog.motors, *catalog.gearheads, *catalog.springs):
-        match = re.match(r"Table (\d+\.\d+),", item.source)
+    sources = [
+        p.source for parts in (catalog.motors, catalog.gearheads, catalog.springs) for p in parts
+    ]
+    for source in sources:
+        match = re.match(r"Table (\d+\.\d+),", source)
         if match:
             found.add(match.group(1))
     found |= {"4.6"} if "4.4" in found else set()  # 4.6 repeats 4.4's gearheads and springs

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import multiprocessing
 import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -388,6 +389,22 @@ def add_executor_options(p: argparse.ArgumentParser, chunks: bool = True) -> Non
         )
 
 
+class OnDemandPool(ProcessPoolExecutor):
+    """A process pool that starts a worker only when a chunk finds none idle.
+
+    So ``--workers 1000`` for one chunk of work starts one process, not 1000.  Workers
+    come from a fork server (Python starts fork-based pools' workers all at once).
+    """
+
+    def __init__(self, workers: int) -> None:
+        super().__init__(workers, mp_context=multiprocessing.get_context("forkserver"))
+        self.submitted = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.submitted += 1
+        return super().submit(fn, *args, **kwargs)
+
+
 @contextlib.contextmanager
 def executor(args: argparse.Namespace) -> Iterator[Executor | None]:
     """The executor of --workers / --scheduler (None: here, in this process)."""
@@ -400,8 +417,14 @@ def executor(args: argparse.Namespace) -> Iterator[Executor | None]:
         finally:
             client.close()
     elif getattr(args, "workers", None):
-        with ProcessPoolExecutor(args.workers) as pool:
+        with OnDemandPool(args.workers) as pool:
             yield pool
+        if pool.submitted < args.workers:
+            print(
+                f"jointlab: warning: --workers {args.workers}: only {pool.submitted} chunk(s) "
+                f"of work, so at most {pool.submitted} process(es) were started",
+                file=sys.stderr,
+            )
     else:
         yield None
 
