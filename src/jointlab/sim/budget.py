@@ -125,11 +125,17 @@ def check_work(
         cause = _coulomb(cases[worst], worst, poles[worst], pole_without_coulomb) or _stiffness(
             cases[worst], worst, poles[worst], noise_step, output_step
         )
-    need = f"{work:.3g}" if math.isfinite(work) else "more"
+    need = f"{_round_up(work):.3g}" if math.isfinite(work) else "more"
     raise BudgetError(
         f"{head}: {cause}. To run it anyway, allow the work with "
         f"SimOptions(max_steps={need}) (--max-steps {need} on the command line)"
     )
+
+
+def _round_up(value: float) -> float:
+    """`value` rounded up to 3 significant digits (a --max-steps that suffices)."""
+    scale = 10.0 ** (math.floor(math.log10(value)) - 2)
+    return math.ceil(value / scale) * scale
 
 
 def _stiffness(
