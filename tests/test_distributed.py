@@ -138,3 +138,11 @@ def test_torque_map_on_dask_equals_the_process_pool(cluster):
     here = jl.torque_map(**grid)
     there = jl.torque_map(**grid, executor=client.get_executor())
     np.testing.assert_array_equal(there.error, here.error)
+
+
+def test_a_tls_scheduler_without_tls_configuration_is_a_clear_error(capsys):
+    from jointlab.cli import main
+
+    code = main(["select", "qdd", "--scheduler", "tls://127.0.0.1:1", "--json"])
+    assert code == 2
+    assert "--scheduler tls://127.0.0.1:1: cannot connect" in capsys.readouterr().err

@@ -72,6 +72,8 @@ def dask_client(address: str, timeout: float = 10.0) -> Any:
         return Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError, ValueError) as error:
         raise SchedulerError(f"--scheduler {address}: cannot reach it ({error})") from error
+    except TypeError as error:  # e.g. tls:// without a TLS configuration
+        raise SchedulerError(f"--scheduler {address}: cannot connect ({error})") from error
 
 
 MMAP_THRESHOLD = 16 * 2**20
