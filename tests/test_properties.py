@@ -407,7 +407,9 @@ def _cli_parser(name):
     """A CLI option parser by name, wherever the CLI keeps it now (None if gone)."""
     for module in ("jointlab.cli", "jointlab.cli.options"):
         try:
-            found = getattr(importlib.import_module(module), name, None)
+            found = getattr(importlib.import_module(module), name, None) or getattr(
+                importlib.import_module(module), name.lstrip("_"), None
+            )
         except ImportError:
             continue
         if found is not None:

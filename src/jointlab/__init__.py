@@ -92,6 +92,7 @@ from jointlab.models.physics import Physics, illustrative_catalog
 from jointlab.models.references import Chirp, Sinusoid
 from jointlab.models.robot_file import load_robot
 from jointlab.models.squat import SquatProfile
+from jointlab.models.task import DutyCycle, Task, load_task
 from jointlab.report.experiments import EXPERIMENTS, Experiment
 from jointlab.sim.parallel import dask_client, dask_executor
 from jointlab.sim.periodic import PeriodicResult, simulate_periods
@@ -143,6 +144,7 @@ __all__ = [
     "DirectDrive",
     "Disturbances",
     "Drive",
+    "DutyCycle",
     "Experiment",
     "EXPERIMENTS",
     "FeasibilityReport",

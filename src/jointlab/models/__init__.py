@@ -37,9 +37,11 @@ from jointlab.models.references import (
     Chirp,
     Sinusoid,
 )
+from jointlab.models.robot_file import load_robot
 from jointlab.models.squat import (
     SquatProfile,
 )
+from jointlab.models.task import DutyCycle, Task, TaskKind, load_task
 
 __all__ = [
     "Arm",
@@ -49,6 +51,7 @@ __all__ = [
     "coulomb_friction_torque",
     "Demand",
     "Disturbances",
+    "DutyCycle",
     "envelope_margin",
     "EnvelopeQuadrants",
     "GRAVITY",
@@ -57,6 +60,8 @@ __all__ = [
     "Joint",
     "JointController",
     "leg_position_gains",
+    "load_robot",
+    "load_task",
     "LoadModel",
     "LowPassSplit",
     "MissingPolicy",
@@ -66,6 +71,8 @@ __all__ = [
     "PositionPD",
     "Sinusoid",
     "SquatProfile",
+    "Task",
+    "TaskKind",
     "thermal_step",
     "torque_gains",
     "TorqueDerivative",
