@@ -213,8 +213,8 @@ MOTOR_HEADER = (
     ("argv", "named"),
     [
         ("select qdd --catalog {empty}", "--catalog"),
-        ("select qdd --motors {header}", "no motors in it"),
-        ("simulate arm --actuator qdd --motors {header}", "no motors in it"),
+        ("select qdd --motors {header}", "m.csv: no rows below the header"),
+        ("simulate arm --actuator qdd --motors {header}", "m.csv: no rows below the header"),
         ("tune position --alphas=", "--alphas is empty"),
         ("select qdd --scheduler=", "--scheduler is empty"),
         ("catalog --table 9.9", "valid tables: 3.1, 4.1, 4.3, 4.4, 4.6"),
