@@ -162,3 +162,19 @@ def test_a_figure_is_saved_in_the_format_its_suffix_names(tmp_path):
     with pytest.raises(ValueError, match="suffix must be one of .png, .pdf, .svg"):
         save_figure(plt.figure(), tmp_path / "f.jpg")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.pdf", "f.png"]
+
+
+def test_a_hostile_marker_never_deletes_outside_the_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    outside = tmp_path / "outside.txt"
+    outside.write_text("keep me")
+    out = tmp_path / "r"
+    out.mkdir()
+    (out / "t.csv").write_text("old")
+    (out / REPORT_MARKER).write_text("jointlab report\nt.csv\n../outside.txt\n")
+    built = tmp_path / ".build"
+    built.mkdir()
+    (built / "t.csv").write_text("new")
+    publish_report_folder(built, check_report_folder(out))
+    assert (out / "t.csv").read_text() == "new"
+    assert outside.read_text() == "keep me"

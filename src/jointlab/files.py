@@ -183,6 +183,10 @@ def publish_report_folder(built: Path, out: Path) -> None:
         return
     if not any(out.iterdir()):  # the user's empty folder: fill it, keep the folder
         for path in sorted(built.iterdir(), key=lambda p: p.name == REPORT_MARKER):
+            if (out / path.name).exists() or (out / path.name).is_symlink():
+                raise OutputPathError(
+                    "--out", str(out), f"{path.name} appeared in it during the run"
+                )
             os.replace(path, out / path.name)
         built.rmdir()
         return
@@ -200,7 +204,13 @@ def remove_report_folder(folder: Path) -> None:
     """Delete a folder jointlab made: only the files its marker lists, then the folder."""
     manifest = _manifest(folder) or set()
     for name in (*manifest, REPORT_MARKER):
-        (folder / name).unlink(missing_ok=True)
+        path = folder / name
+        # only plain names of regular files directly in the folder: a marker that lists
+        # "../x" or a sub-folder never makes jointlab delete outside its own files
+        if Path(name).name != name or name in ("", ".", ".."):
+            continue
+        if path.is_file() and not path.is_symlink():
+            path.unlink()
     folder.rmdir()  # fails, and keeps the folder, if anything else is in it
 
 
