@@ -7,7 +7,7 @@ import pytest
 
 import jointlab.report.reproduce as rep
 from jointlab.cli import main
-from jointlab.report.experiments import Experiment
+from jointlab.report.experiments import READINGS, Experiment
 
 
 @pytest.mark.slow
@@ -26,7 +26,10 @@ def test_reproduce_chapter_3_writes_a_self_contained_report(tmp_path):
         "jointlab",
         "relative_difference",
         "note",
+        "reading",
     ]
+    known = set(READINGS)
+    assert all(set(r.split("; ")) <= known for r in frame["reading"])
     assert frame[["thesis", "jointlab", "relative_difference"]].notna().all().all()
     kp = frame[(frame["table"] == "Sec. 3.1") & (frame["column"] == "Kp")].iloc[0]
     assert kp["relative_difference"] < 1e-4

@@ -46,9 +46,17 @@ class Artifacts:
     figures: dict[str, Callable[[], Any]] = field(default_factory=dict)
     tables: dict[str, Any] = field(default_factory=dict)
     comparisons: list[dict[str, Any]] = field(default_factory=list)
+    reading: str = ""  # the readings of the thesis its numbers rest on (READINGS keys)
 
     def compare(
-        self, table: str, row: str, column: str, thesis: float, value: float, note: str = ""
+        self,
+        table: str,
+        row: str,
+        column: str,
+        thesis: float,
+        value: float,
+        note: str = "",
+        reading: str | None = None,
     ) -> None:
         self.comparisons.append(
             {
@@ -58,8 +66,37 @@ class Artifacts:
                 "thesis": float(thesis),
                 "jointlab": float(value),
                 "note": note,
+                "reading": self.reading if reading is None else reading,
             }
         )
+
+
+READINGS: dict[str, str] = {
+    "gains=pole-placement": "position gains by pole placement on the DD arm, I = I_l + J_r, "
+    "d = B_r (Eq. 3.1-3.4)",
+    "torque-gains=eq3.10": "SEA torque gains from Eq. 3.10, derivative on the measured "
+    "torque (derivative='rate')",
+    "kt-r=derived": "Kt = V/ω_nl and R = Kt V/τ_stall; QDD ω_nl = 586.43 rad/s (Tables 4.1, 4.2)",
+    "sea=eq2.7": "SEA motor equation Eq. 2.7 (Eq. 2.5 drops θ_s)",
+    "window=steady": "energies and RMS over [0.5, 5] s of a 5-s run",
+    "energy=consistent": "losses as plain integrals, friction at the motor speed "
+    "(energy_model='consistent')",
+    "fv=0": "no joint friction (Sec. 2.1's f_v = 0)",
+    "split=first-order": "first-order Butterworth low-pass split (Fig. 5.3)",
+    "squat=upright": "jointlab's upright squat (Fig. 3.5 is missing)",
+    "squat=fitted": "the squat fitted to the DD leg's Table 6.2 heat",
+    "rule=jointlab": "a choice rule jointlab states (the thesis weighs it by eye)",
+    "capacity=stall×ratio": "torque capacity = stall torque × gear ratio (Sec. 7.2)",
+}
+"""The readings of the thesis that ``comparison.csv``'s ``reading`` column names (a number
+rests on the ``;``-joined keys); docs/thesis.md gives the evidence for each."""
+
+
+def _reading(*keys: str) -> str:
+    unknown = [k for k in keys if k not in READINGS]
+    if unknown:
+        raise KeyError(f"unknown readings {unknown}; known: {sorted(READINGS)}")
+    return "; ".join(keys)
 
 
 @dataclass(frozen=True)
@@ -91,7 +128,7 @@ def _ch3_position(quick: bool) -> Artifacts:
     chosen = propose_alpha(
         sweep["alpha"], sweep["phase_lag_s"], rule="below", bound=sec["phase_lag_bound_s"]
     )
-    art = Artifacts()
+    art = Artifacts(reading=_reading("gains=pole-placement", "kt-r=derived", "rule=jointlab"))
     art.tables["position_alpha_sweep"] = sweep
     art.figures["fig3_2_position_alpha_sweep"] = lambda: plot_position_sweep(sweep, alpha)
     row = sweep[sweep["alpha"] == alpha].iloc[0]
@@ -113,7 +150,7 @@ def _ch3_torque(quick: bool) -> Artifacts:
     sec = thesis.SEC_4_2_4
     alphas = TORQUE_ALPHAS[::10] + (sec["alpha"],) if quick else TORQUE_ALPHAS
     alphas = tuple(sorted(set(alphas)))
-    art = Artifacts()
+    art = Artifacts(reading=_reading("torque-gains=eq3.10", "sea=eq2.7", "rule=jointlab"))
     sweep = sweep_torque_alpha(thesis_tuning_seas(), alphas)
     art.tables["torque_alpha_sweep"] = sweep
     art.figures["fig3_4_torque_alpha_sweep"] = lambda: plot_torque_sweep(sweep)
@@ -140,7 +177,7 @@ def _ch4_qdd(quick: bool) -> Artifacts:
 
     t41 = thesis_catalog().from_table("4.1")
     result = select_qdd(t41.motors, t41.gearheads)
-    art = Artifacts()
+    art = Artifacts(reading=_reading("kt-r=derived", "window=steady", "energy=consistent", "fv=0"))
     art.tables["table4_1_qdd_ranking"] = result.table
     art.figures["fig4_1_qdd_cost_maps"] = lambda: plot_cost_maps(result)
     art.figures["fig4_2_feasibility_rank1"] = lambda: plot_feasibility(
@@ -170,7 +207,9 @@ def _ch4_sea(quick: bool) -> Artifacts:
     t44 = cat.from_table("4.4")
     motors = (cat.motor("M4.3-1"),) if quick else cat.from_table("4.6").motors
     result = select_sea(motors, t44.gearheads, t44.springs)
-    art = Artifacts()
+    art = Artifacts(
+        reading=_reading("kt-r=derived", "sea=eq2.7", "window=steady", "energy=consistent", "fv=0")
+    )
     art.tables["table4_7_sea_ranking"] = result.table
     art.tables["table4_7_best_per_motor"] = result.per_motor()
     art.figures["fig4_5_sea_cost_maps"] = lambda: plot_cost_maps(
@@ -224,7 +263,16 @@ def _thesis_arm_comparison():
 def _ch5_arm(quick: bool) -> Artifacts:
 
     comparison = _thesis_arm_comparison()
-    art = Artifacts()
+    art = Artifacts(
+        reading=_reading(
+            "kt-r=derived",
+            "sea=eq2.7",
+            "split=first-order",
+            "window=steady",
+            "energy=consistent",
+            "fv=0",
+        )
+    )
     art.tables["table5_3_arm_comparison"] = comparison.table
     for kind, res in comparison.results.items():
         art.figures[f"fig5_1_5_2_{kind}"] = functools.partial(plot_simulation, res)
@@ -256,7 +304,7 @@ def _ch5_bandwidth(quick: bool) -> Artifacts:
 
     study = bandwidth_study(chirp=Chirp(1.0, 0.01, 20.0, 10.0) if quick else Chirp())
     cutoffs, errors = list(study.cutoffs), study.sweep.rms_error
-    art = Artifacts()
+    art = Artifacts(reading=_reading("sea=eq2.7", "split=first-order"))
     art.tables["fig5_4_frequency_response"] = study.response
     art.tables["fig5_4_sea_chirp_error"] = study.single.table
     art.tables["fig5_5_cutoff_sweep"] = study.to_pandas()
@@ -295,7 +343,15 @@ def _ch5_map(quick: bool) -> Artifacts:
 def _ch6_leg(quick: bool) -> Artifacts:
     import pandas as pd
 
-    art = Artifacts()
+    art = Artifacts(
+        reading=_reading(
+            "gains=pole-placement",
+            "sea=eq2.7",
+            "split=first-order",
+            "energy=consistent",
+            "squat=upright",
+        )
+    )
     table61 = thesis.TABLE_6_1
     rows: list[dict[str, Any]] = []
     for kind in LEG_KINDS:
@@ -394,7 +450,7 @@ def _design_targets(quick: bool) -> Artifacts:
                 "energy_saved_vs_dd": 1 - losses[kind] / losses["dd"],
             }
         )
-    art = Artifacts()
+    art = Artifacts(reading=_reading("kt-r=derived", "capacity=stall×ratio"))
     art.tables["design_targets"] = pd.DataFrame(rows)
     red = thesis_actuator("redundant")
     limit = thesis.SEC_7_2["dd_torque_limit_Nm"]
@@ -443,7 +499,7 @@ def _robustness_appendix(quick: bool) -> Artifacts:
 
 def _leg_tuning(quick: bool) -> Artifacts:
 
-    art = Artifacts()
+    art = Artifacts(reading=_reading("gains=pole-placement", "squat=upright", "rule=jointlab"))
     for kind in LEG_KINDS:
         profile = squat_profile("high", cycle=1.5) if quick else squat_profile("high")
         alphas = (6.1, 7.1, 8.1) if quick else LEG_TUNING_ALPHAS

@@ -89,6 +89,7 @@ def reproduce(
                 "jointlab",
                 "relative_difference",
                 "note",
+                "reading",
             ],
         )
         frame.to_csv(tmp / "comparison.csv", index=False)
