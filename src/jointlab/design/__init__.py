@@ -17,6 +17,13 @@ from jointlab.design.codesign_config import (
     CodesignConfig,
     Levels,
 )
+from jointlab.design.joint import (
+    Candidates,
+    Design,
+    DesignResult,
+    cutoff_grid,
+    design_joint,
+)
 from jointlab.design.leg import (
     LegSummary,
     LegTuning,
@@ -108,7 +115,12 @@ __all__ = [
     "CodesignConfig",
     "CodesignResult",
     "compare_arm",
+    "cutoff_grid",
     "cutoff_sweep",
+    "Candidates",
+    "Design",
+    "design_joint",
+    "DesignResult",
     "EXTENSIONS",
     "frequency_response",
     "joint_loads",

@@ -20,9 +20,8 @@ from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
 from jointlab.models.arm import Arm
-from jointlab.models.case import Case, Joint
+from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
-from jointlab.models.references import Sinusoid
 from jointlab.sim.feasibility import within
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
 from jointlab.tables import json_ready, nullable
@@ -220,7 +219,7 @@ def select_qdd(
     *,
     weights: Sequence[float] = QDD_WEIGHTS,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     position: PositionPD | None = None,
     options: SimOptions | None = None,
     window: Window = "steady",
@@ -288,7 +287,7 @@ def sea_cases(
     *,
     alpha: float = SELECTION_TORQUE_ALPHA,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     position: PositionPD | None = None,
 ) -> list[Case]:
     """One motion-scenario case per motor × gearhead × spring, torque loop at α."""
@@ -311,7 +310,7 @@ def select_sea(
     weights: Sequence[float] = SEA_WEIGHTS,
     alpha: float = SELECTION_TORQUE_ALPHA,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     position: PositionPD | None = None,
     options: SimOptions | None = None,
     window: Window = "steady",

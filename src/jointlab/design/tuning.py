@@ -13,9 +13,10 @@ from jointlab.components.actuators import DirectDrive, QuasiDirectDrive, SeriesE
 from jointlab.components.catalog import thesis_catalog
 from jointlab.constants import Rule
 from jointlab.models.arm import Arm
-from jointlab.models.case import Case, Joint
+from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
 from jointlab.models.references import Sinusoid
+from jointlab.sim.metrics import phase_lag
 from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.thesis.designs import DD_MOTOR, thesis_position_pd, thesis_reference
 
@@ -92,16 +93,33 @@ def _progress(progress, k, total):
     return lambda f: progress((k + f) / total)
 
 
+def _lag(batch, index: int, reference) -> float:
+    """Phase lag of case `index`: at a sinusoid's own frequency (Sec. 3.1), or, for any
+    other reference (a task), at its bandwidth ``reference.bandwidth_hz``. [s]"""
+    if isinstance(reference, Sinusoid) or not batch.series:
+        return batch[index].phase_lag
+    start = batch.options.steady_index
+    return phase_lag(
+        batch.time[start:],
+        batch.series["reference"][index, start:, 0],
+        batch.series["q"][index, start:, 0],
+        reference.bandwidth_hz,
+    )
+
+
 def sweep_position_alpha(
     alphas: Sequence[float] = POSITION_ALPHAS,
     *,
     actuator: DirectDrive | QuasiDirectDrive | None = None,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     options: SimOptions | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> pd.DataFrame:
     """RMS error and phase lag against α of the position loop (Sec. 3.1, Fig. 3.2).
+
+    The phase lag is taken at the reference's frequency (a :class:`Sinusoid`) or, for a
+    task from data, at its bandwidth (:attr:`jointlab.models.task.Task.bandwidth_hz`).
 
     Gains by pole placement on the joint's own linearisation: I = I_l + n²(J_m + J_g),
     d = f_v + n²(B_m + B_g), k = the arm's gravity stiffness.  Default: the DD arm.
@@ -125,7 +143,7 @@ def sweep_position_alpha(
             "kd": [g.kd for g in gains],
             "rms_error_rad": batch.rms_error("full")[:, 0],
             "rms_error_steady_rad": batch.rms_error("steady")[:, 0],
-            "phase_lag_s": [batch[i].phase_lag for i in range(len(batch))],
+            "phase_lag_s": [_lag(batch, i, reference) for i in range(len(batch))],
             "status": batch.status,
         }
     )
@@ -136,7 +154,7 @@ def sweep_torque_alpha(
     alphas: Sequence[float] = TORQUE_ALPHAS,
     *,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     position: PositionPD | None = None,
     options: SimOptions | None = None,
     progress: Callable[[float], None] | None = None,

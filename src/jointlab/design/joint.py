@@ -1,0 +1,735 @@
+"""The thesis's whole method on the user's joint: gains, DD baseline, QDD, SEA, QDD+SEA.
+
+:func:`design_joint` runs the steps of thesis Ch. 3–5 on a task from data
+(:class:`~jointlab.models.task.Task`) and an arm from a file
+(:func:`~jointlab.models.robot_file.load_robot`), with the parts of a catalogue:
+
+1. the position gains by pole placement (Eq. 3.5) on the arm with the DD baseline's
+   rotor, α by the rule of Sec. 3.1 (:data:`LAG_BOUND`);
+2. the DD baseline: a named motor, or the motor-only candidate with the lowest loss;
+3. the QDD by the costs E1–E3 (Sec. 4.1, :func:`~jointlab.design.selection.select_qdd`);
+4. the SEA by the three tests of Fig. 4.4 (:func:`~jointlab.design.selection.select_sea`),
+   then its torque α re-tuned (Sec. 4.2.4, :data:`TORQUE_BOUND`);
+5. the redundant joint from the chosen QDD and SEA, its cutoff by :func:`cutoff_grid`;
+6. every design simulated in closed loop on the task.
+
+Every step reuses the library's own selection, tuning and simulation functions.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from jointlab.components.actuators import (
+    Actuator,
+    DirectDrive,
+    QuasiDirectDrive,
+    Redundant,
+    SeriesElastic,
+)
+from jointlab.components.catalog import Catalog, thesis_catalog
+from jointlab.components.parts import Gearhead, Motor, Spring
+from jointlab.constants import Window
+from jointlab.design.redundant import bandwidth_3db, sea_torque_loop_tf
+from jointlab.design.selection import SelectionResult, select_qdd, select_sea
+from jointlab.design.tuning import (
+    POSITION_ALPHAS,
+    TORQUE_ALPHAS,
+    propose_alpha,
+    sweep_position_alpha,
+    sweep_torque_alpha,
+)
+from jointlab.errors import ParameterError
+from jointlab.models.arm import Arm
+from jointlab.models.case import Case, Joint
+from jointlab.models.control import JointController, LowPassSplit, PositionPD, TorqueLoop
+from jointlab.models.task import Task
+from jointlab.sim.results import SimulationResult
+from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.tables import json_ready
+from jointlab.thesis.designs import POSITION_ALPHA, SELECTION_TORQUE_ALPHA
+
+LAG_BOUND = 0.020
+"""Position α rule (Sec. 3.1): the smallest α of :data:`POSITION_ALPHAS` whose phase lag,
+at the task's bandwidth, is at most 20 ms ("less than 20 ms, which is acceptable"). [s]"""
+TORQUE_BOUND = 0.02
+"""SEA α rule (Sec. 4.2.4): the smallest α of :data:`TORQUE_ALPHAS` whose RMS
+torque-tracking error (link locked) is at most 2 % of the RMS demand. [-]"""
+CUTOFF_POINTS = 9
+"""How many cutoffs :func:`cutoff_grid` proposes."""
+MAX_CASES = 20_000
+"""Most simulated candidates :func:`design_joint` accepts before refusing the catalogue."""
+KINDS = ("dd", "qdd", "sea", "redundant")
+
+Progress = Callable[[float], None]
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """The parts each actuator type is chosen from.
+
+    Parameters
+    ----------
+    dd_motors : tuple of Motor
+        Motor-only (DD) candidates.
+    qdd_motors, qdd_gearheads : tuple
+        Every motor × gearhead is a QDD candidate.
+    sea_motors, sea_gearheads, sea_springs : tuple
+        Every motor × gearhead × spring is an SEA candidate.
+    source : str
+        Where they came from, for the report.
+    """
+
+    dd_motors: tuple[Motor, ...]
+    qdd_motors: tuple[Motor, ...]
+    qdd_gearheads: tuple[Gearhead, ...]
+    sea_motors: tuple[Motor, ...]
+    sea_gearheads: tuple[Gearhead, ...]
+    sea_springs: tuple[Spring, ...]
+    source: str = ""
+
+    @classmethod
+    def thesis(cls, catalog: Catalog | None = None) -> Candidates:
+        """The thesis's candidate tables: DD Table 3.1, QDD Table 4.1, SEA Tables 4.6 × 4.4."""
+        c = catalog or thesis_catalog()
+        t44 = c.from_table("4.4")
+        return cls(
+            c.from_table("3.1").motors,
+            c.from_table("4.1").motors,
+            c.from_table("4.1").gearheads,
+            c.from_table("4.6").motors,
+            t44.gearheads,
+            t44.springs,
+            "thesis Tables 3.1 (DD), 4.1 (QDD), 4.6 × 4.4 (SEA)",
+        )
+
+    @classmethod
+    def from_catalog(cls, catalog: Catalog, source: str = "") -> Candidates:
+        """Every part for every role: each motor as DD, every motor × gearhead, ...
+
+        A compatibility list of the catalogue is not applied: the selections rank every
+        motor × gearhead (see docs/design.md).
+        """
+        m, g, s = catalog.motors, catalog.gearheads, catalog.springs
+        return cls(m, m, g, m, g, s, source)
+
+    @property
+    def cases(self) -> int:
+        """How many candidates the selections simulate (the SEA's three times)."""
+        qdd = len(self.qdd_motors) * len(self.qdd_gearheads)
+        sea = len(self.sea_motors) * len(self.sea_gearheads) * len(self.sea_springs)
+        return len(self.dd_motors) + qdd + 3 * sea
+
+    def check(self, max_cases: int) -> None:
+        """Refuse an empty role or more than `max_cases` simulated candidates."""
+        for name in ("dd_motors", "qdd_motors", "qdd_gearheads", "sea_motors"):
+            if not getattr(self, name):
+                raise ParameterError("catalog", self.source, f"has no {name.replace('_', ' ')}")
+        for name in ("sea_gearheads", "sea_springs"):
+            if not getattr(self, name):
+                raise ParameterError("catalog", self.source, f"has no {name.replace('_', ' ')}")
+        if self.cases > max_cases:
+            raise ParameterError(
+                "catalog",
+                self.source,
+                f"gives {self.cases} candidate simulations, over the limit of {max_cases}; "
+                "use a smaller catalogue folder (or raise max_cases)",
+            )
+
+
+def cutoff_grid(task_bandwidth_hz: float, sea_bandwidth_hz: float) -> np.ndarray:
+    """The cutoffs tried for the redundant joint's torque split. [Hz]
+
+    The rule: the SEA takes the low-pass part of the torque demand (Fig. 5.3), so the
+    cutoff must lie below the SEA torque loop's −3 dB bandwidth f_b (it cannot track
+    above it) and span the task's spectrum, whose bandwidth is f_t (99.9 % of the rate's
+    energy below it): :data:`CUTOFF_POINTS` log-spaced values from f_t / 4 (the QDD
+    carries almost all of the task) to min(f_b, 4 f_t) (the SEA carries almost all of it).
+    :func:`design_joint` simulates each on the task and keeps the feasible one (both
+    motors within their limits) with the lowest steady-window loss.
+    """
+    if not (math.isfinite(task_bandwidth_hz) and task_bandwidth_hz > 0):
+        raise ParameterError("task_bandwidth_hz", task_bandwidth_hz, "must be > 0 [Hz]")
+    high = min(sea_bandwidth_hz, 4.0 * task_bandwidth_hz)
+    low = min(task_bandwidth_hz / 4.0, high / 16.0)
+    return np.geomspace(low, high, CUTOFF_POINTS)
+
+
+@dataclass(frozen=True)
+class Design:
+    """One actuator type's design on the task, simulated in closed loop.
+
+    Attributes
+    ----------
+    actuator : {"dd", "qdd", "sea", "redundant"}
+    case : Case or None
+        None where nothing of this type was feasible in its selection.
+    result : SimulationResult or None
+        The closed-loop run on the task (with series).
+    reason : str
+        Why there is no design ("" when there is).
+    """
+
+    actuator: str
+    case: Case | None
+    result: SimulationResult | None = field(default=None, repr=False)
+    reason: str = ""
+
+    @property
+    def feasible(self) -> bool:
+        """Simulated, not diverged, and every limit check passed."""
+        return self.result is not None and self.result.feasible
+
+    def energy(self, window: Window = "steady") -> dict[str, float] | None:
+        """Heat, friction and total loss over all motors [J]; None without a design."""
+        return None if self.result is None else self.result.energy(window)
+
+    def to_dict(self, mass_limit: float | None = None) -> dict[str, Any]:
+        """The design's object in ``design.json``."""
+        if self.case is None or self.result is None:
+            return {"actuator": self.actuator, "feasible": False, "reason": self.reason}
+        joint = self.case.joints[0]
+        ctrl = joint.controller
+        gains: dict[str, Any] = {"position": {"kp": ctrl.position.kp, "kd": ctrl.position.kd}}
+        if ctrl.torque is not None:
+            gains["torque"] = {
+                "kp": ctrl.torque.kp,
+                "kd": ctrl.torque.kd,
+                "derivative": ctrl.torque.derivative,
+            }
+        if ctrl.split is not None:
+            gains["cutoff_Hz"] = ctrl.split.cutoff_hz
+        report = self.result.feasibility(mass_limit)
+        margins = {
+            f"{c.name}:{c.subject}": {"margin": c.margin, "unit": c.unit, "passed": c.passed}
+            for c in report.checks
+            if c.ran
+        }
+        return json_ready(
+            {
+                "actuator": self.actuator,
+                "parts": parts(joint.actuator),
+                "mass_kg": joint.actuator.mass,
+                "gains": gains,
+                "energy": {"full": self.energy("full"), "steady": self.energy("steady")},
+                "rms_error_rad": {
+                    "full": self.result.rms_error("full"),
+                    "steady": self.result.rms_error("steady"),
+                },
+                "motors": self.result.motors(),
+                "feasible": report.feasible,
+                "violations": report.violations,
+                "margins": margins,
+                "checks": [c.to_dict() for c in report.checks],
+            }
+        )
+
+
+def parts(actuator: Actuator) -> dict[str, str]:
+    """The catalogue ids of an actuator's parts, by role."""
+    out: dict[str, str] = {}
+    for role, drive in (("qdd", actuator.rigid), ("sea", actuator.elastic)):
+        if drive is None:
+            continue
+        name = "dd" if role == "qdd" and drive.gearhead is None else role
+        out[f"{name}_motor"] = drive.motor.id
+        if drive.gearhead is not None:
+            out[f"{name}_gearhead"] = drive.gearhead.id
+    if actuator.spring is not None:
+        out["sea_spring"] = actuator.spring.id
+    return out
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """Everything :func:`design_joint` decided and measured.
+
+    Attributes
+    ----------
+    task : Task
+    robot : Arm
+    designs : tuple of Design
+        DD, QDD, SEA, redundant, in that order.
+    recommended : str or None
+        The feasible type with the lowest total steady-window loss; None if none is.
+    why : str
+        The reason, and why each other type lost.
+    position_alpha, torque_alpha : float
+        α of the position loop and of the re-tuned SEA torque loop. [-]
+    sweeps : dict of DataFrame
+        ``position_alpha``, ``torque_alpha``, ``cutoff``, ``dd``: the tables behind
+        each choice.
+    qdd_selection, sea_selection : SelectionResult
+    settings : dict
+        The rules and options used.
+    """
+
+    task: Task
+    robot: Arm
+    designs: tuple[Design, ...]
+    recommended: str | None
+    why: str
+    position_alpha: float
+    torque_alpha: float | None
+    cutoff_hz: float | None
+    sweeps: dict[str, Any] = field(repr=False)
+    qdd_selection: SelectionResult = field(repr=False)
+    sea_selection: SelectionResult = field(repr=False)
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def design(self, actuator: str) -> Design:
+        """The design of one actuator type."""
+        for d in self.designs:
+            if d.actuator == actuator:
+                return d
+        raise KeyError(f"no design {actuator!r}; have {', '.join(KINDS)}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The object of ``design.json`` (schema in the README, "Design your own joint")."""
+        task, robot = self.task, self.robot
+        mass_limit = self.settings.get("mass_limit_kg")
+        return json_ready(
+            {
+                "task": {
+                    "source": task.source,
+                    "kind": task.kind,
+                    "duration_s": task.duration,
+                    "samples": int(np.asarray(task.time).size),
+                    "periodic": task.periodic,
+                    "bandwidth_Hz": task.bandwidth_hz,
+                },
+                "robot": {
+                    "link_mass_kg": robot.link_mass,
+                    "link_inertia_kg_m2": robot.link_inertia,
+                    "com_distance_m": robot.com_distance,
+                    "length_m": robot.length,
+                    "load_mass_kg": robot.load_mass,
+                    "joint_friction_Nms_rad": robot.joint_friction,
+                    "gravity_m_s2": robot.gravity,
+                },
+                "designs": [d.to_dict(mass_limit) for d in self.designs],
+                "recommended": {"actuator": self.recommended, "why": self.why},
+                "tuning": {
+                    "position_alpha": self.position_alpha,
+                    "torque_alpha": self.torque_alpha,
+                    "cutoff_Hz": self.cutoff_hz,
+                },
+                "selection": {
+                    "qdd": _selection_summary(self.qdd_selection),
+                    "sea": _selection_summary(self.sea_selection),
+                },
+                "settings": self.settings,
+            }
+        )
+
+
+def _selection_summary(result: SelectionResult) -> dict[str, Any]:
+    d = result.to_dict()
+    return {
+        "candidates": len(result.table),
+        "outcome": d["outcome"],
+        "reason": d["reason"],
+        "chosen": d["chosen"],
+        "passed_over": d["passed_over"],
+    }
+
+
+def _part(progress: Progress | None, start: float, share: float) -> Progress | None:
+    if progress is None:
+        return None
+    return lambda f: progress(start + share * min(max(f, 0.0), 1.0))
+
+
+def _position_gains(arm: Arm, dd: DirectDrive, alpha: float) -> PositionPD:
+    """Pole placement on the DD arm (Sec. 3.1, Eq. 3.5), as :func:`thesis_position_pd`."""
+    rotor = dd.rigid
+    return PositionPD.from_alpha(
+        arm.link_inertia + rotor.inertia,
+        arm.link_mass * arm.com_distance * arm.gravity,
+        arm.joint_friction + rotor.damping,
+        alpha,
+    )
+
+
+def _check_inputs(task: Task, robot: Any) -> None:
+    if not isinstance(task, Task):
+        raise ParameterError("task", type(task).__name__, "must be a Task (load_task)")
+    if task.kind != "angle":
+        raise ParameterError("task", task.source, "must be a joint-angle task (t, q), not torque")
+    if task.n_joints != 1:
+        raise ParameterError("task", task.source, f"has {task.n_joints} joints; design needs 1")
+    if not isinstance(robot, Arm):
+        raise ParameterError(
+            "robot",
+            type(robot).__name__,
+            "must be a 1-DOF Arm (an [arm] table); chains are "
+            "designed joint by joint with select leg",
+        )
+
+
+def design_joint(
+    task: Task,
+    robot: Arm,
+    catalog: Catalog | None = None,
+    *,
+    mass_limit: float | None = None,
+    dd_motor: str | None = None,
+    candidates: Candidates | None = None,
+    position_alpha: float | None = None,
+    lag_bound: float = LAG_BOUND,
+    torque_bound: float = TORQUE_BOUND,
+    window: Window = "steady",
+    max_cases: int = MAX_CASES,
+    progress: Progress | None = None,
+    executor: Executor | None = None,
+) -> DesignResult:
+    """Design DD, QDD, SEA and QDD+SEA for a task on an arm, and recommend one.
+
+    Parameters
+    ----------
+    task : Task
+        The joint-angle trajectory (one joint), e.g. from :func:`load_task`.
+    robot : Arm
+        The 1-DOF arm, e.g. from :func:`load_robot`.
+    catalog : Catalog, optional
+        Parts; default the thesis's, with its candidate tables (:meth:`Candidates.thesis`);
+        any other catalogue offers every part for every role.
+    mass_limit : float, optional
+        Mass budget of each actuator (QDD + SEA for the redundant joint). [kg]
+    dd_motor : str, optional
+        Id of the DD baseline's motor; default the feasible motor-only candidate with
+        the lowest steady-window loss (each with its own pole placement at α = 17.1).
+    candidates : Candidates, optional
+        Overrides the parts each type is chosen from.
+    position_alpha : float, optional
+        Pins the position α; default the rule of :data:`LAG_BOUND`.
+    lag_bound : float
+        Phase-lag bound of the position α rule. [s]
+    torque_bound : float
+        Relative RMS torque-error bound of the SEA α rule. [-]
+    window : {"steady", "full"}
+        Window of the selections' costs and of the energies that decide.
+    max_cases : int
+        Refuse a catalogue that needs more candidate simulations.
+    progress : callable, optional
+        Called with the fraction done in [0, 1].
+    executor : Executor, optional
+        Runs the selections' chunks (see :func:`select_qdd`).
+
+    Returns
+    -------
+    DesignResult
+
+    Notes
+    -----
+    Steps (thesis Ch. 3–5): (1) DD baseline, then the position α by the rule of Sec. 3.1
+    on its arm (Fig. 3.2) and the gains by pole placement (Eq. 3.5) on the arm with the
+    DD rotor; the same gains drive every design (Table 5.1). (2) QDD by E1–E3 (Eq. 4.1).
+    (3) SEA by the three tests of Fig. 4.4 at α = 100 (Sec. 3.2), then α re-tuned on the
+    chosen SEA (Sec. 4.2.4). (4) The redundant joint from the chosen QDD and SEA, cutoff
+    by :func:`cutoff_grid`. (5) Each design simulated on the task; the recommendation is
+    the feasible one with the lowest total loss over `window`.
+    """
+    _check_inputs(task, robot)
+    catalog = catalog or thesis_catalog()
+    if candidates is None:
+        thesis = catalog == thesis_catalog()
+        candidates = (
+            Candidates.thesis(catalog) if thesis else Candidates.from_catalog(catalog, "catalog")
+        )
+    if dd_motor is not None:
+        candidates = replace(candidates, dd_motors=(catalog.motor(dd_motor),))
+    candidates.check(max_cases)
+    if mass_limit is not None and not (math.isfinite(mass_limit) and mass_limit > 0):
+        raise ParameterError("mass_limit", mass_limit, "must be a finite number > 0 [kg]")
+    options = SimOptions(duration=task.duration, initial_angle="reference")
+    run = replace(options, record=False)
+    shares = {"dd": 0.03, "alpha": 0.07, "qdd": 0.1, "sea": 0.55, "retune": 0.1, "cut": 0.1}
+    start = 0.0
+
+    def step(name: str) -> Progress | None:
+        nonlocal start
+        part = _part(progress, start, shares[name])
+        start += shares[name]
+        return part
+
+    # (1) the DD baseline, compared at the thesis's α, each with its own pole placement
+    dds = [DirectDrive(m) for m in candidates.dd_motors]
+    dd_cases = [_case(robot, d, _position_gains(robot, d, POSITION_ALPHA), task) for d in dds]
+    dd_batch = simulate(dd_cases, run, step("dd"))
+    loss = dd_batch.total_loss(window)
+    ok = dd_batch.feasible_with(mass_limit) & np.isfinite(loss)
+    pick = int(np.argmin(np.where(ok, loss, np.inf))) if ok.any() else int(np.nanargmin(loss))
+    dd = dds[pick]
+    dd_table = _dd_table(dds, dd_batch, loss, ok, window, mass_limit)
+    # ... the position α by the rule on the DD arm, and the gains every design uses
+    sweep = sweep_position_alpha(
+        POSITION_ALPHAS,
+        actuator=dd,
+        arm=robot,
+        reference=task,
+        options=options,
+        progress=step("alpha"),
+    )
+    if position_alpha is None:
+        position_alpha = propose_alpha(
+            sweep["alpha"], sweep["phase_lag_s"], rule="below", bound=lag_bound
+        )
+    position = _position_gains(robot, dd, position_alpha)
+    common: dict[str, Any] = dict(
+        arm=robot, reference=task, position=position, options=run, window=window
+    )
+    # (2) QDD, E1–E3
+    qdd_sel = select_qdd(
+        candidates.qdd_motors,
+        candidates.qdd_gearheads,
+        mass_limit=mass_limit,
+        progress=step("qdd"),
+        executor=executor,
+        **common,
+    )
+    # (3) SEA, Fig. 4.4's three tests at the selection α, then the α re-tune
+    sea_sel = select_sea(
+        candidates.sea_motors,
+        candidates.sea_gearheads,
+        candidates.sea_springs,
+        mass_limit=mass_limit,
+        progress=step("sea"),
+        executor=executor,
+        **common,
+    )
+    qdd = _chosen_qdd(qdd_sel, candidates)
+    sea = _chosen_sea(sea_sel, candidates)
+    torque_alpha, torque_sweep, torque_note = None, None, ""
+    retune = step("retune")
+    if sea is not None:
+        torque_sweep = sweep_torque_alpha(
+            [sea],
+            TORQUE_ALPHAS,
+            arm=robot,
+            reference=task,
+            position=position,
+            options=options,
+            progress=retune,
+        )
+        try:
+            torque_alpha = propose_alpha(
+                torque_sweep["alpha"],
+                torque_sweep["relative_error"],
+                rule="below",
+                bound=torque_bound,
+            )
+        except ValueError as error:
+            torque_alpha = SELECTION_TORQUE_ALPHA
+            torque_note = f"no α meets the bound ({error}); kept the selection α"
+    # (4) the redundant joint and its cutoff
+    cutoff, cutoff_table, sea_bw = None, None, None
+    cut = step("cut")
+    if qdd is not None and sea is not None and torque_alpha is not None:
+        loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, torque_alpha)
+        sea_bw = bandwidth_3db(sea_torque_loop_tf(sea, loop))
+        grid = cutoff_grid(task.bandwidth_hz, sea_bw)
+        red = Redundant(qdd, sea)
+        red_cases = [_case(robot, red, position, task, loop, c) for c in grid]
+        red_batch = simulate(red_cases, run, cut)
+        cutoff, cutoff_table = _pick_cutoff(grid, red_batch, mass_limit, window)
+    # (5) every design in closed loop on the task, with series
+    designs = _final_designs(
+        robot,
+        task,
+        options,
+        position,
+        dd,
+        qdd,
+        sea,
+        torque_alpha,
+        cutoff,
+        {"qdd": qdd_sel.reason, "sea": sea_sel.reason},
+    )
+    if progress is not None:
+        progress(1.0)
+    recommended, why = _recommend(designs, window, mass_limit)
+    settings = {
+        "candidates": candidates.source,
+        "candidate_counts": {
+            "dd": len(candidates.dd_motors),
+            "qdd": len(candidates.qdd_motors) * len(candidates.qdd_gearheads),
+            "sea": len(candidates.sea_motors)
+            * len(candidates.sea_gearheads)
+            * len(candidates.sea_springs),
+        },
+        "dd_motor": dd.motor.id,
+        "dd_rule": "named" if dd_motor else "feasible motor-only candidate with the lowest loss",
+        "mass_limit_kg": mass_limit,
+        "window": window,
+        "duration_s": options.duration,
+        "initial_angle": options.initial_angle,
+        "position_alpha_rule": f"smallest α with phase lag <= {1e3 * lag_bound:g} ms at the "
+        f"task's bandwidth ({task.bandwidth_hz:g} Hz), Sec. 3.1",
+        "torque_alpha_rule": f"smallest α with RMS torque error <= {torque_bound:.1%} of the "
+        "RMS demand, link locked, Sec. 4.2.4" + (f"; {torque_note}" if torque_note else ""),
+        "selection_torque_alpha": SELECTION_TORQUE_ALPHA,
+        "cutoff_rule": "feasible cutoff with the lowest loss among "
+        f"{CUTOFF_POINTS} log-spaced from task bandwidth / 4 to min(SEA bandwidth, "
+        "4 × task bandwidth)",
+        "sea_bandwidth_Hz": sea_bw,
+        "recommend_rule": f"feasible design with the lowest total loss over the {window} window",
+    }
+    return DesignResult(
+        task=task,
+        robot=robot,
+        designs=designs,
+        recommended=recommended,
+        why=why,
+        position_alpha=float(position_alpha),
+        torque_alpha=torque_alpha,
+        cutoff_hz=cutoff,
+        sweeps={
+            "position_alpha": sweep,
+            "torque_alpha": torque_sweep,
+            "cutoff": cutoff_table,
+            "dd": dd_table,
+        },
+        qdd_selection=qdd_sel,
+        sea_selection=sea_sel,
+        settings=settings,
+    )
+
+
+def _case(robot, actuator, position, task, torque=None, cutoff=None) -> Case:
+    split = LowPassSplit(float(cutoff)) if cutoff is not None else None
+    return Case(robot, (Joint(actuator, JointController(position, torque, split)),), task)
+
+
+def _dd_table(dds, batch, loss, ok, window, mass_limit):
+    import pandas as pd
+
+    return pd.DataFrame(
+        {
+            "motor_id": [d.motor.id for d in dds],
+            "motor_name": [d.motor.name for d in dds],
+            "mass_kg": [d.mass for d in dds],
+            f"loss_{window}_J": loss,
+            "feasible": ok,
+            "violated": [
+                "; ".join(batch.feasibility(i, mass_limit).violations) for i in range(len(dds))
+            ],
+        }
+    )
+
+
+def _chosen_qdd(sel: SelectionResult, c: Candidates) -> QuasiDirectDrive | None:
+    if sel.chosen is None:
+        return None
+    m = Catalog(c.qdd_motors, c.qdd_gearheads)
+    return QuasiDirectDrive(m.motor(sel.chosen["motor_id"]), m.gearhead(sel.chosen["gearhead_id"]))
+
+
+def _chosen_sea(sel: SelectionResult, c: Candidates) -> SeriesElastic | None:
+    if sel.chosen is None:
+        return None
+    s = Catalog(c.sea_motors, c.sea_gearheads, c.sea_springs)
+    row = sel.chosen
+    return SeriesElastic(
+        s.motor(row["motor_id"]), s.gearhead(row["gearhead_id"]), s.spring(row["spring_id"])
+    )
+
+
+def _pick_cutoff(grid, batch, mass_limit, window):
+    import pandas as pd
+
+    loss = batch.total_loss(window)
+    ok = batch.feasible_with(mass_limit) & np.isfinite(loss)
+    table = pd.DataFrame(
+        {
+            "cutoff_Hz": grid,
+            f"loss_{window}_J": loss,
+            "rms_error_rad": batch.rms_error(window)[:, 0],
+            "feasible": ok,
+            "violated": [
+                "; ".join(batch.feasibility(i, mass_limit).violations) for i in range(len(grid))
+            ],
+        }
+    )
+    if not ok.any():
+        return None, table
+    return float(grid[int(np.argmin(np.where(ok, loss, np.inf)))]), table
+
+
+def _final_designs(robot, task, options, position, dd, qdd, sea, alpha, cutoff, reasons):
+    cases: dict[str, Case | None] = {"dd": _case(robot, dd, position, task)}
+    cases["qdd"] = None if qdd is None else _case(robot, qdd, position, task)
+    loop = None
+    if sea is not None and alpha is not None:
+        loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, alpha)
+        cases["sea"] = _case(robot, sea, position, task, loop)
+    else:
+        cases["sea"] = None
+    if qdd is not None and loop is not None and cutoff is not None:
+        cases["redundant"] = _case(robot, Redundant(qdd, sea), position, task, loop, cutoff)
+    else:
+        cases["redundant"] = None
+    reasons = dict(reasons)
+    reasons["redundant"] = (
+        "no feasible QDD or SEA to assemble"
+        if qdd is None or sea is None
+        else "no cutoff of the grid is feasible"
+    )
+    record = replace(options, record=True)
+    out = []
+    for kind in KINDS:  # one call per design: simulate takes one actuator kind per call
+        case = cases[kind]
+        if case is None:
+            out.append(Design(kind, None, None, reasons.get(kind, "not selected")))
+        else:
+            out.append(Design(kind, case, simulate(case, record)[0]))
+    return tuple(out)
+
+
+def _recommend(designs: Sequence[Design], window: Window, mass_limit) -> tuple[str | None, str]:
+    """The feasible design with the lowest total loss, and one sentence per other type."""
+    totals = {
+        d.actuator: d.energy(window)["total_J"]  # type: ignore[index]
+        for d in designs
+        if d.result is not None and d.result.feasibility(mass_limit).feasible
+    }
+    dd = designs[0].energy(window)
+    lost = []
+    if not totals:
+        for d in designs:
+            lost.append(f"{d.actuator.upper()}: {_failure(d, mass_limit)}")
+        return None, "no design is feasible. " + "; ".join(lost) + "."
+    best = min(totals, key=lambda k: totals[k])
+    head = (
+        f"{best.upper()} has the lowest {window}-window loss of the feasible designs, "
+        f"{totals[best]:.4g} J"
+    )
+    if dd is not None and best != "dd":
+        head += (
+            f" ({100 * (totals[best] / dd['total_J'] - 1):+.1f} % against DD's "
+            f"{dd['total_J']:.4g} J)"
+        )
+    for d in designs:
+        if d.actuator == best:
+            continue
+        if d.actuator in totals:
+            lost.append(
+                f"{d.actuator.upper()} loses {totals[d.actuator]:.4g} J "
+                f"({totals[d.actuator] / totals[best]:.2f}×)"
+            )
+        else:
+            lost.append(f"{d.actuator.upper()} is out: {_failure(d, mass_limit)}")
+    return best, head + ". " + "; ".join(lost) + "."
+
+
+def _failure(design: Design, mass_limit) -> str:
+    if design.result is None:
+        return design.reason
+    violations = design.result.feasibility(mass_limit).violations
+    return "; ".join(violations) or "feasible"
