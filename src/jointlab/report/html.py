@@ -1,4 +1,5 @@
-"""The report's self-contained ``index.html``."""
+"""The reports' self-contained ``index.html``: one page shell (summary first, a table of
+contents, a layout that fits a 1280-px-wide window) for ``reproduce`` and ``design``."""
 
 from __future__ import annotations
 
@@ -40,61 +41,122 @@ def _relative(row: dict[str, Any]) -> float:
     return abs(value - thesis) / abs(thesis) if thesis else math.inf
 
 
-def _img(path: Path) -> str:
+def _img(path: Path, caption: str | None = None) -> str:
     data = base64.b64encode(path.read_bytes()).decode()
-    keys = [k for k in CAPTIONS if path.stem.startswith(k)]
-    caption = CAPTIONS[max(keys, key=len)] if keys else path.stem
+    if caption is None:
+        keys = [k for k in CAPTIONS if path.stem.startswith(k)]
+        thesis = CAPTIONS[max(keys, key=len)] if keys else path.stem
+        caption_html = f"Thesis: <i>{html.escape(thesis)}</i> — jointlab: "
+    else:
+        caption_html = f"{html.escape(caption)} — "
     return (
         f'<figure><img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
-        f"<figcaption>Thesis: <i>{html.escape(caption)}</i> — jointlab: "
-        f"{html.escape(path.name)}</figcaption></figure>"
+        f"<figcaption>{caption_html}{html.escape(path.name)}</figcaption></figure>"
+    )
+
+
+STYLE = (
+    # fits a 1280-px-wide window: the page never scrolls sideways; a wide table scrolls
+    # inside its own box (div.wide), long words wrap, images shrink to the column
+    "*{box-sizing:border-box}"
+    "body{font-family:sans-serif;max-width:1100px;margin:auto;padding:0 16px;"
+    "overflow-wrap:anywhere}"
+    "img{max-width:100%;height:auto;border:1px solid #ddd;margin:8px 0}figure{margin:0}"
+    "div.wide{max-width:100%;overflow-x:auto}"
+    "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
+    "padding:2px 6px;overflow-wrap:normal}.bad{background:#fdd}.ok{background:#dfd}"
+    "nav.toc{background:#f6f6f6;padding:4px 12px;margin:12px 0}nav.toc li{margin:2px 0}"
+    ".summary{border-left:4px solid #48c;padding:4px 12px;background:#f4f8fc}"
+)
+PAGE_SCRIPT = (
+    # count script errors where the browser test can read them
+    "<script>window.onerror=function(){var d=document.documentElement.dataset;"
+    "d.errors=String(Number(d.errors||0)+1)}</script>"
+)
+END_SCRIPT = (
+    "<script>document.body.dataset.images=String("
+    "Array.from(document.images).filter(i=>i.complete&&i.naturalWidth>0).length);"
+    "document.body.dataset.scrollWidth=String(document.scrollingElement.scrollWidth)"
+    "</script>"
+)
+
+
+def anchor(text: str) -> str:
+    """An HTML id made of the letters and digits of `text`."""
+    return "".join(c if c.isalnum() else "-" for c in text.lower()).strip("-") or "s"
+
+
+def wide(table_html: str) -> str:
+    """A table inside a box that scrolls sideways on its own (the page never does)."""
+    return f"<div class='wide'>{table_html}</div>"
+
+
+def page(title: str, summary_html: str, sections: list[tuple[int, str, str]]) -> str:
+    """A self-contained report page: title, summary first, table of contents, sections.
+
+    Parameters
+    ----------
+    title : str
+        The page's title and heading.
+    summary_html : str
+        The summary block (already HTML).
+    sections : list of (level, heading, body html)
+        Level 2 or 3 headings, in order; each gets an id and a line in the contents.
+    """
+    toc, body, seen = [], [], set()
+    for level, heading, content in sections:
+        key = anchor(heading)
+        while key in seen:
+            key += "-"
+        seen.add(key)
+        indent = "" if level <= 2 else " style='margin-left:1.5em'"
+        toc.append(f"<li{indent}><a href='#{key}'>{html.escape(heading)}</a></li>")
+        body.append(f"<h{level} id='{key}'>{html.escape(heading)}</h{level}>{content}")
+    return "\n".join(
+        [
+            f"<!doctype html><html><head><meta charset='utf-8'>"
+            f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
+            f"<title>{html.escape(title)}</title><style>{STYLE}</style>{PAGE_SCRIPT}"
+            "</head><body>",
+            f"<h1>{html.escape(title)}</h1>",
+            f"<section class='summary' id='summary'><h2>Summary</h2>{summary_html}</section>",
+            "<nav class='toc'><h2>Contents</h2><ul>" + "".join(toc) + "</ul></nav>",
+            *body,
+            END_SCRIPT + "</body></html>",
+        ]
     )
 
 
 def _index_html(sections, comparison, summary) -> str:
-    parts = [
-        "<!doctype html><html><head><meta charset='utf-8'><title>jointlab report"
-        "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
-        "img{max-width:100%;border:1px solid #ddd;margin:8px 0}"
-        "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
-        "padding:2px 6px}.bad{background:#fdd}.ok{background:#dfd}</style>"
-        # count script errors where the browser test can read them
-        "<script>window.onerror=function(){var d=document.documentElement.dataset;"
-        "d.errors=String(Number(d.errors||0)+1)}</script></head><body>",
-        "<h1>jointlab: the thesis, reproduced</h1>",
-        f"<p>{html.escape(summary)}</p>",
-    ]
+    """The reproduce report: summary, contents, one section per chapter, every number."""
+    blocks: list[tuple[int, str, str]] = []
     for chapter in sorted({s[0].chapter for s in sections}):
-        parts.append(f"<h2>Chapter {chapter}</h2>")
+        blocks.append((2, f"Chapter {chapter}", ""))
         for exp, figures, seconds, tables in sections:
             if exp.chapter != chapter:
                 continue
-            parts.append(
-                f"<h3>{html.escape(exp.title)}</h3><p>feeds "
-                f"{html.escape(', '.join(exp.feeds))}; {seconds:.1f} s</p>"
-            )
-            parts += [_img(p) for p in figures]
+            parts = [
+                f"<p>feeds {html.escape(', '.join(exp.feeds))}; {seconds:.1f} s</p>",
+                *(_img(p) for p in figures),
+            ]
             for name, frame in tables.items():
                 parts.append(f"<p><b>{html.escape(name)}</b> ({html.escape(name)}.csv)</p>")
-                parts.append(frame.to_html(index=False, float_format=lambda v: f"{v:.4g}"))
-    parts.append(
-        "<h2>Every thesis number</h2><table><tr><th>table</th><th>row</th>"
-        "<th>column</th><th>thesis</th><th>jointlab</th><th>ratio</th>"
-        "<th>note</th></tr>"
-    )
+                parts.append(wide(frame.to_html(index=False, float_format=lambda v: f"{v:.4g}")))
+            blocks.append((3, exp.title, "".join(parts)))
+    rows = [
+        "<table><tr><th>table</th><th>row</th><th>column</th><th>thesis</th>"
+        "<th>jointlab</th><th>ratio</th><th>note</th></tr>"
+    ]
     for row in comparison:
         rel = row["relative_difference"]
         cls = "ok" if rel <= 0.05 else "bad"
         ratio = row["jointlab"] / row["thesis"] if row["thesis"] else float("nan")
-        parts.append(
+        rows.append(
             f"<tr class='{cls}'><td>{html.escape(row['table'])}</td>"
             f"<td>{html.escape(row['row'])}</td><td>{html.escape(row['column'])}</td>"
             f"<td>{row['thesis']:.6g}</td><td>{row['jointlab']:.6g}</td>"
             f"<td>{ratio:.4f}</td><td>{html.escape(row['note'])}</td></tr>"
         )
-    parts.append(
-        "</table><script>document.body.dataset.images=String("
-        "Array.from(document.images).filter(i=>i.complete&&i.naturalWidth>0).length)"
-        "</script></body></html>"
-    )
-    return "\n".join(parts)
+    rows.append("</table>")
+    blocks.append((2, "Every thesis number", wide("".join(rows))))
+    return page("jointlab: the thesis, reproduced", f"<p>{html.escape(summary)}</p>", blocks)
