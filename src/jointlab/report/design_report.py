@@ -13,6 +13,7 @@ from __future__ import annotations
 import html
 import json
 import tempfile
+from functools import partial
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -125,13 +126,11 @@ def _figures(result: DesignResult) -> dict[str, tuple[Callable[[], Any], str]]:
     for d in result.designs:
         if d.result is not None:
             figs[f"run_{d.actuator}.png"] = (
-                lambda r=d.result: r.plot(),
+                d.result.plot,
                 f"{NAMES[d.actuator]}: closed loop on the task (as Fig. 5.1, 5.2)",
             )
             figs[f"feasibility_{d.actuator}.png"] = (
-                lambda r=d.result: plotting.plot_feasibility(
-                    r, title=r.case.joints[0].actuator.kind
-                ),
+                partial(plotting.plot_feasibility, d.result, title=NAMES[d.actuator]),
                 f"{NAMES[d.actuator]}: motor torque and speed against their limits (as Fig. 4.2)",
             )
     return figs
