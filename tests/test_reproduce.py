@@ -103,3 +103,83 @@ def test_report_renders_in_headless_chromium(tmp_path):
     assert f'data-images="{figures}"' in dom  # every <img> complete with a width
     assert "data-errors" not in dom
     assert shot.read_bytes()[:4] == b"\x89PNG"
+    assert scroll_width(browser, flags, page) <= 1280  # no sideways scrolling at 1280 px
+    assert dom.index('id="summary"') < dom.index('class="toc"') < dom.index("<h2 id=")
+
+
+def headless(tmp_path):
+    """The chromium binary and its flags, or skip the test."""
+    import shutil
+
+    browser = shutil.which("chromium")
+    if browser is None:
+        pytest.skip("Debian's chromium is not installed (.ci/run installs it)")
+    return browser, [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp_path / 'profile'}",
+    ]
+
+
+def scroll_width(browser, flags, page, width=1280):
+    """document.scrollingElement.scrollWidth of `page` in a `width`-px-wide window [px]."""
+    import subprocess
+
+    dom = subprocess.run(
+        [browser, *flags, f"--window-size={width},1000", "--dump-dom", page],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    ).stdout
+    found = re.search(r'data-scroll-width="(\d+)"', dom)
+    assert found, "the page did not record its width"
+    return int(found.group(1))
+
+
+def test_the_width_check_sees_a_page_too_wide(tmp_path):
+    browser, flags = headless(tmp_path)
+    page = tmp_path / "wide.html"
+    page.write_text(
+        "<html><body><div style='width:2000px'>x</div><script>document.body.dataset."
+        "scrollWidth=String(document.scrollingElement.scrollWidth)</script></body></html>"
+    )
+    assert scroll_width(browser, flags, page.as_uri()) >= 2000
+
+
+@pytest.mark.slow
+def test_design_report_fits_1280_px_in_headless_chromium(tmp_path):
+    """The design report: summary first, contents, every figure loads, no script error,
+    no sideways scrolling in a 1280-px-wide window."""
+    import subprocess
+
+    import numpy as np
+
+    import jointlab as jl
+    from jointlab.design.joint import Candidates, design_joint
+    from jointlab.report.design_report import write_design_report
+
+    browser, flags = headless(tmp_path)
+    t = np.arange(1001) / 1000
+    task = jl.Task(t, jl.thesis.designs.thesis_reference().value(t), source="short.csv")
+    cat = jl.thesis_catalog()
+    parts = jl.Catalog(
+        (cat.motor("M3.1-1"), cat.motor("M4.1-5"), cat.motor("M4.3-1")),
+        (cat.gearhead("G4.1-3"), cat.gearhead("G4.4-1")),
+        (cat.spring("S4.4-11"),),
+    )
+    result = design_joint(task, jl.Arm(), candidates=Candidates.from_catalog(parts, "test"))
+    out = write_design_report(result, tmp_path / "design")
+    page = (out / "index.html").as_uri()
+    dom = subprocess.run(
+        [browser, *flags, "--dump-dom", page], capture_output=True, text=True, timeout=120
+    ).stdout
+    assert f'data-images="{len(list(out.glob("*.png")))}"' in dom
+    assert "data-errors" not in dom
+    assert dom.index('id="summary"') < dom.index('class="toc"') < dom.index("<h2 id=")
+    assert scroll_width(browser, flags, page) <= 1280

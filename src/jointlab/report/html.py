@@ -76,7 +76,10 @@ PAGE_SCRIPT = (
 END_SCRIPT = (
     "<script>document.body.dataset.images=String("
     "Array.from(document.images).filter(i=>i.complete&&i.naturalWidth>0).length);"
-    "document.body.dataset.scrollWidth=String(document.scrollingElement.scrollWidth)"
+    # the page's width as laid out (and again once every image has loaded): the browser
+    # test checks that it fits the window
+    "function w(){document.body.dataset.scrollWidth="
+    "String(document.scrollingElement.scrollWidth)}w();window.addEventListener('load',w)"
     "</script>"
 )
 
