@@ -75,6 +75,7 @@ def test_cutoff_grid_spans_the_task_and_stays_below_the_sea_bandwidth():
         cutoff_grid(0.0, 10.0)
 
 
+@pytest.mark.slow
 def test_design_follows_each_stated_rule(small):
     sweep = small.sweeps["position_alpha"]
     # position α: the smallest of the sweep with phase lag <= 20 ms at the task's bandwidth
@@ -108,6 +109,7 @@ def test_design_follows_each_stated_rule(small):
     assert red.controller.split.cutoff_hz == pytest.approx(best["cutoff_Hz"])
 
 
+@pytest.mark.slow
 def test_recommendation_is_the_feasible_design_with_the_least_loss(small):
     data = small.to_dict()
     feasible = {
@@ -128,6 +130,7 @@ def test_recommendation_is_the_feasible_design_with_the_least_loss(small):
     json.dumps(data, allow_nan=False)  # no NaN anywhere
 
 
+@pytest.mark.slow
 def test_a_mass_limit_rules_out_the_heavy_designs():
     task, arm = short_task(1.0), jl.Arm()
     result = design_joint(task, arm, candidates=small_candidates(), mass_limit=0.6)
@@ -160,6 +163,7 @@ def test_thesis_task_and_arm_as_files_choose_the_thesis_qdd_pair():
     assert result.design("qdd").feasible
 
 
+@pytest.mark.slow
 def test_cli_writes_the_report(tmp_path, capsys):
     task = tmp_path / "task.csv"
     t = np.arange(1501) / 1000
