@@ -52,6 +52,7 @@ class StateName(StrEnum):
     HEAT = "heat"  # ∫(τ_m/K_t)² R dt per motor [J]
     FRICTION = "friction"  # ∫(B_m + B_g) ω_m² dt per motor [J]
     WORK = "work"  # ∫τ_m ω_m dt per motor [J]
+    SUPPLY_NO_REGEN = "supply_no_regen"  # ∫max(I²R + τ_m ω_m, 0) dt per motor [J]
     COULOMB = "coulomb"  # ∫τ_c ω_m tanh(ω_m/ω_s) dt per motor (Physics.coulomb) [J]
     LOAD_WORK = "load_work"  # ∫τ_load q̇ dt per joint (Disturbances.load) [J]
 
@@ -336,6 +337,7 @@ class ClosedLoop:
             StateName.HEAT: n_motors,
             StateName.FRICTION: n_motors,
             StateName.WORK: n_motors,
+            StateName.SUPPLY_NO_REGEN: n_motors,
             # extensions (jointlab.Physics, Disturbances): empty when off
             StateName.COULOMB: n_motors if params.physics.coulomb else 0,
             StateName.LOAD_WORK: nj if params.load is not None else 0,
@@ -527,6 +529,7 @@ class ClosedLoop:
             current**2 * self._resistance,
             self._damping * w_m**2,
             tau_m * w_m,
+            np.maximum(current**2 * self._resistance + tau_m * w_m, 0.0),  # V·I, no regen
         ]
         if p.physics.coulomb:
             frictions = []
