@@ -47,12 +47,18 @@ def test_a_feasible_design_reports_every_check(dd):
     names = [(c.name, c.subject) for c in report.checks]
     assert names == [
         ("torque", "dd"),
+        ("continuous_torque", "dd"),
+        ("gearbox_continuous_torque", "dd"),
+        ("gearbox_peak_torque", "dd"),
         ("speed", "dd"),
+        ("intermittent_speed", "dd"),
+        ("continuous_speed", "dd"),
         ("envelope", "dd"),
         ("thermal", "dd"),
+        ("winding", "dd"),
         ("mass", "actuator"),
     ]
-    assert len(CHECKS) == 5
+    assert len(CHECKS) == 11
     torque = report.check("torque", "dd")
     assert torque.ran and torque.passed and torque.unit == "N·m"
     stall = case.joints[0].actuator.motor.stall_torque
@@ -68,8 +74,14 @@ def test_skipped_checks_say_why(dd):
     report = batch[0].feasibility()
     skipped = {c.name: c.skipped_reason for c in report.skipped}
     assert skipped == {
+        "continuous_torque": "not given: motor has no nominal_current in the catalogue",
+        "gearbox_continuous_torque": "no gearbox",
+        "gearbox_peak_torque": "no gearbox",
+        "intermittent_speed": "not given: motor has no max_intermittent_speed in the catalogue",
+        "continuous_speed": "not given: motor has no max_continuous_speed in the catalogue",
         "envelope": "Physics.voltage_envelope is off",
         "thermal": "Physics.thermal is off",
+        "winding": "Physics.thermal is off",
         "mass": "no mass budget given",
     }
     assert all(c.passed and c.margin is None for c in report.skipped)
@@ -199,8 +211,14 @@ def test_every_reader_agrees_with_the_report(catalog):
     d = batch.feasibility(0).to_dict()
     assert d["feasible"] is True and {c["name"] for c in d["checks"]} == {
         "torque",
+        "continuous_torque",
+        "gearbox_continuous_torque",
+        "gearbox_peak_torque",
         "speed",
+        "intermittent_speed",
+        "continuous_speed",
         "envelope",
         "thermal",
+        "winding",
         "mass",
     }

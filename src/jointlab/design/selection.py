@@ -24,6 +24,7 @@ from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
 from jointlab.models.references import Sinusoid
 from jointlab.sim.feasibility import within
+from jointlab.sim.results import ranking_columns
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
 from jointlab.tables import json_ready, nullable
 from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
@@ -273,6 +274,7 @@ def select_qdd(
                 "stall_torque_Nm": m.stall_torque,
                 "peak_speed_rad_s": batch.peak_speed[i, 0],
                 "no_load_speed_rad_s": m.no_load_speed,
+                **ranking_columns(batch, i, window),
                 "violated": violated,
             }
         )
@@ -384,6 +386,7 @@ def select_sea(
                 "stall_torque_Nm": sea.motor.stall_torque,
                 "peak_speed_rad_s": motion.peak_speed[i, 0],
                 "no_load_speed_rad_s": sea.motor.no_load_speed,
+                **ranking_columns(motion, i, window),
                 "violated": violated,
             }
         )

@@ -176,6 +176,9 @@ def compare_arm(
             "heat_J": e["heat_J"],
             "friction_J": e["friction_J"],
             "total_J": e["total_J"],
+            "supply_J": e["supply_J"],
+            "supply_no_regen_J": e["supply_no_regen_J"],
+            "supply_per_cycle_J": _or_nan(res.per_cycle()["supply_per_cycle_J"]),
             "reduction_vs_dd": 1.0 - e["total_J"] / base,
             "rms_error_rad": res.rms_error("full"),
             "phase_lag_ms": 1e3 * res.phase_lag,
@@ -190,6 +193,10 @@ def compare_arm(
                 row[f"ratio_{key[:-2]}"] = e[key] / thesis
         rows.append(row)
     return ArmComparison(nullable(pd.DataFrame(rows)), results, thesis_setting)
+
+
+def _or_nan(value: float | None) -> float:
+    return math.nan if value is None else value
 
 
 def _physics_columns(res: SimulationResult) -> dict[str, Any]:

@@ -13,7 +13,10 @@ unmodelled factors.  :class:`Physics` switches on, one at a time or together:
   stall/no-load box: at nominal voltage V, the terminal voltage R τ/Kt + Kt ω cannot
   exceed V.  The thesis-style ("symmetric") reading is |ω| ≤ (V − R|τ|/Kt)/Kt, which with
   jointlab's Kt = V/ω_nl, R = Kt V/τ_stall (SPEC-NOTES) is ω_nl (1 − |τ|/τ_stall).
-* **A first-order winding thermal model**, T' = (R_th P_heat − (T − T_amb))/τ_th.
+* **A first-order winding thermal model**, T' = (R_th P_heat − (T − T_amb))/τ_th, and,
+  for catalogues that give R_th1 and R_th2 but no time constant (MGDB), the two-node
+  model's steady state with copper resistance rising with temperature
+  (:func:`steady_winding_temperature`, limit from I_nom: :func:`rated_winding_temperature`).
 
 Every default is off, so every thesis number stays as it is.  All three need catalogue
 columns the thesis does not give (``coulomb_friction_Nm``, ``thermal_resistance_K_W``,
@@ -112,6 +115,91 @@ def thermal_step(rise, power, next_power, dt, thermal_resistance, time_constant)
     return a * rise + thermal_resistance * ((1.0 - a) * power + ramp * (next_power - power))
 
 
+COPPER_ALPHA = 0.0039
+"""Temperature coefficient of copper's resistance, α_Cu: R(T) = R_ref (1 + α (T − T_ref)).
+[1/K]"""
+
+REFERENCE_TEMPERATURE = 25.0
+"""Temperature of a datasheet's terminal resistance, and the ambient of its nominal
+(continuous) current, T_ref (maxon: 25 °C). [°C]"""
+
+
+def copper_resistance(resistance, temperature, alpha=COPPER_ALPHA):
+    """Winding resistance at `temperature`, R(T) = R_ref (1 + α (T − T_ref)). [Ω]
+
+    Parameters
+    ----------
+    resistance : float or ndarray
+        Resistance at :data:`REFERENCE_TEMPERATURE`, R_ref. [Ω]
+    temperature : float or ndarray
+        Winding temperature T. [°C]
+    alpha : float
+        Temperature coefficient α. [1/K]
+    """
+    return resistance * (1.0 + alpha * (np.asarray(temperature) - REFERENCE_TEMPERATURE))
+
+
+def steady_winding_temperature(
+    heat_power, thermal_resistance, ambient=REFERENCE_TEMPERATURE, alpha=COPPER_ALPHA
+):
+    """Steady winding temperature of the two-node model with R rising with temperature.
+
+    In steady state the housing node carries the whole heat, so T_w − T_amb =
+    (R_th1 + R_th2) P(T_w), and the Joule power at the winding's temperature is
+    P(T_w) = P_ref (1 + α (T_w − T_ref)), P_ref being the power at R_ref (the
+    simulation's heat, whose R is the catalogue's).  Linear in T_w:
+
+        T_w = T_amb + R_th P_ref (1 + α (T_amb − T_ref)) / (1 − α R_th P_ref),
+
+    ``inf`` (thermal runaway: no steady state) where α R_th P_ref ≥ 1. [°C]
+
+    Parameters
+    ----------
+    heat_power : float or ndarray
+        Mean Joule power at the reference resistance, P_ref = ⟨I²⟩ R_ref. [W]
+    thermal_resistance : float or ndarray
+        Winding to ambient, R_th1 + R_th2. [K/W]
+    ambient : float
+        T_amb. [°C]
+    alpha : float
+        α of :func:`copper_resistance`. [1/K]
+    """
+    rise = np.asarray(thermal_resistance, dtype=float) * np.asarray(heat_power, dtype=float)
+    base = 1.0 + alpha * (ambient - REFERENCE_TEMPERATURE)
+    denominator = 1.0 - alpha * rise
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(denominator > 0, ambient + rise * base / denominator, np.inf)
+    return np.where(np.isnan(rise), np.nan, out)
+
+
+def rated_winding_temperature(nominal_current, resistance, thermal_resistance, alpha=COPPER_ALPHA):
+    """Winding limit that makes I_nom exactly the continuous rating. [°C]
+
+    MGDB gives no winding limit.  The datasheet's nominal current is the largest
+    continuous current at :data:`REFERENCE_TEMPERATURE` ambient, so the limit is the
+    steady winding temperature it reaches there (:func:`steady_winding_temperature` with
+    P_ref = I_nom² R_ref and T_amb = T_ref), the root of
+    T_max = T_ref + (R_th1 + R_th2) I_nom² R(T_max):
+
+        T_max = T_ref + R_th I_nom² R_ref / (1 − α R_th I_nom² R_ref).
+
+    A current of RMS I_nom at 25 °C ambient then sits exactly at T_max (margin 0).
+
+    Parameters
+    ----------
+    nominal_current : float or ndarray
+        I_nom. [A]
+    resistance : float or ndarray
+        R_ref at 25 °C. [Ω]
+    thermal_resistance : float or ndarray
+        R_th1 + R_th2. [K/W]
+    alpha : float
+        α of :func:`copper_resistance`. [1/K]
+    """
+    power = np.asarray(nominal_current, dtype=float) ** 2 * np.asarray(resistance, dtype=float)
+    return steady_winding_temperature(power, thermal_resistance, REFERENCE_TEMPERATURE, alpha)
+
+
 @dataclass(frozen=True)
 class Physics:
     """Which extensions of the thesis's motor model a case uses (all off by default).
@@ -134,7 +222,9 @@ class Physics:
         Reading of the voltage limit (see :data:`EnvelopeQuadrants`).
     thermal : bool
         First-order winding temperature; the peak over the run must stay below the
-        catalogue's maximum winding temperature.
+        catalogue's maximum winding temperature.  For motors with R_th1, R_th2 and I_nom
+        (MGDB) also the two-node steady winding temperature from the steady window's
+        mean heat power, against the limit derived from I_nom (check "winding").
     ambient_temperature : float
         T_amb, also the winding's temperature at t = 0. [°C]
     missing : {"skip", "fail"}

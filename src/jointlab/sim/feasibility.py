@@ -24,11 +24,18 @@ Adding a check is one function ``(batch, limits) -> CheckArrays`` appended to
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from jointlab.models.physics import (
+    REFERENCE_TEMPERATURE,
+    rated_winding_temperature,
+    steady_winding_temperature,
+)
 
 if TYPE_CHECKING:
     from jointlab.sim.results import BatchResult
@@ -168,6 +175,7 @@ class CheckArrays:
     passed: np.ndarray
     reason: np.ndarray
     violation: Formatter
+    labels: np.ndarray | None = None
 
     def record(self, index: int, column: int) -> Check:
         """The :class:`Check` of case `index`, subject `column`."""
@@ -178,7 +186,11 @@ class CheckArrays:
         if not ran:
             message = str(self.reason[index, column])
         elif not passed:
-            message = self.violation(subject, value or 0.0, limit or 0.0, margin or 0.0)
+            raw = (float(a[index, column]) for a in (self.value, self.limit, self.margin))
+            value_f, limit_f, margin_f = (0.0 if np.isnan(x) else x for x in raw)
+            message = self.violation(subject, value_f, limit_f, margin_f)
+            if self.labels is not None:
+                message = message.replace("{limit}", str(self.labels[index, column]))
         else:
             message = f"{subject} {self.name}: {value:.6g} within {limit:.6g} {self.unit}"
         return Check(self.name, subject, ran, passed, margin, self.unit, value, limit, message)
@@ -203,6 +215,7 @@ def _arrays(
     skip_passes=True,
     reason="",
     violation: Formatter,
+    labels=None,
 ) -> CheckArrays:
     """Assemble a check: `passes` (default :func:`within` of value and limit) counts
     where `ran`; a diverged case runs nothing and passes nothing."""
@@ -230,19 +243,23 @@ def _arrays(
         passed=np.asarray(passed, dtype=bool),
         reason=reasons,
         violation=violation,
+        labels=None if labels is None else np.broadcast_to(np.asarray(labels, object), shape),
     )
 
 
 def torque_check(batch: BatchResult, limits: Limits) -> CheckArrays:
-    """Peak motor torque over the steady window within the stall torque. [N·m]"""
+    """Peak motor torque over the steady window within the intermittent torque where
+    the catalogue gives one (finite), else within the stall torque. [N·m]"""
+    given = np.isfinite(batch.drives.intermittent_torque)
     return _arrays(
         batch,
         "torque",
         "N·m",
         batch.motor_names,
         batch.peak_torque,
-        batch.stall_torque,
+        np.where(given, batch.drives.intermittent_torque, batch.stall_torque),
         violation=_torque_violation,
+        labels=np.where(given, "intermittent", "stall"),
     )
 
 
@@ -260,6 +277,200 @@ def speed_check(batch: BatchResult, limits: Limits) -> CheckArrays:
         ran=not replaced,
         reason="replaced by the voltage envelope (Physics.voltage_envelope)" if replaced else "",
         violation=_speed_violation,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class DriveTable:
+    """The motor and gearbox data every check reads, shape (batch, n_motors) each.
+
+    Limits follow MGDB's convention: NaN = not given (None in the catalogue), ``inf`` =
+    no limit.  ``has_gearbox`` is False for a direct drive, whose gearbox fields are NaN.
+
+    Attributes
+    ----------
+    kt, resistance, damping, ratio : ndarray
+        k_t [N·m/A], R [Ω], B_m + B_g [N·m·s/rad], n [-].
+    nominal_current : ndarray
+        I_nom. [A]
+    intermittent_torque, intermittent_speed, continuous_speed : ndarray
+        Motor limits. [N·m], [rad/s], [rad/s]
+    gear_continuous_torque, gear_intermittent_torque : ndarray
+        Gearbox output torque limits. [N·m]
+    rth1, rth2 : ndarray
+        Winding–housing and housing–ambient thermal resistances. [K/W]
+    has_gearbox : ndarray of bool
+    """
+
+    kt: np.ndarray
+    resistance: np.ndarray
+    damping: np.ndarray
+    ratio: np.ndarray
+    nominal_current: np.ndarray
+    intermittent_torque: np.ndarray
+    intermittent_speed: np.ndarray
+    continuous_speed: np.ndarray
+    gear_continuous_torque: np.ndarray
+    gear_intermittent_torque: np.ndarray
+    rth1: np.ndarray
+    rth2: np.ndarray
+    has_gearbox: np.ndarray
+
+    @classmethod
+    def of(cls, cases: Sequence[Any]) -> DriveTable:
+        """The table of `cases` (their ``motors``, in motor order)."""
+
+        def num(v: float | None) -> float:
+            return math.nan if v is None else float(v)
+
+        rows = []
+        for case in cases:
+            row = []
+            for _, d in case.motors:
+                m, g = d.motor, d.gearhead
+                row.append(
+                    (
+                        m.torque_constant,
+                        m.winding_resistance,
+                        d.damping,
+                        d.ratio,
+                        num(m.nominal_current),
+                        num(m.max_intermittent_torque),
+                        num(m.max_intermittent_speed),
+                        num(m.max_continuous_speed),
+                        math.nan if g is None else num(g.max_continuous_torque),
+                        math.nan if g is None else num(g.max_intermittent_torque),
+                        num(m.thermal_resistance_winding_housing),
+                        num(m.thermal_resistance_housing_ambient),
+                        float(g is not None),
+                    )
+                )
+            rows.append(row)
+        table = np.array(rows, dtype=float)
+        names = [f.name for f in fields(cls)]
+        columns = {n: table[:, :, k] for k, n in enumerate(names)}
+        columns["has_gearbox"] = columns["has_gearbox"] > 0.5
+        return cls(**columns)
+
+    @property
+    def continuous_torque(self) -> np.ndarray:
+        """k_t I_nom; NaN where I_nom is not given, inf where it has no limit. [N·m]"""
+        return self.kt * self.nominal_current
+
+    @property
+    def thermal_resistance(self) -> np.ndarray:
+        """Winding to ambient R_th1 + R_th2 (R_th1 alone where R_th2 is not given:
+        MGDB's lumped value). [K/W]"""
+        return self.rth1 + np.where(np.isnan(self.rth2), 0.0, self.rth2)
+
+
+def _missing(limit: np.ndarray, field: str, part: str = "motor") -> tuple[np.ndarray, np.ndarray]:
+    """Where a limit counts (finite), and why it does not elsewhere: "not given"
+    (NaN) or "no limit" (inf), the two readings MGDB keeps apart."""
+    known = np.isfinite(limit)
+    reason = np.where(
+        np.isnan(limit),
+        f"not given: {part} has no {field} in the catalogue",
+        np.where(known, "", f"no limit: {part} {field} is Inf in the catalogue"),
+    )
+    return known, reason
+
+
+def continuous_torque_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """RMS motor torque over the steady window within the continuous rating k_t I_nom
+    (SPEC-NOTES). [N·m]"""
+    limit = batch.drives.continuous_torque
+    known, reason = _missing(limit, "nominal_current")
+    return _arrays(
+        batch,
+        "continuous_torque",
+        "N·m",
+        batch.motor_names,
+        batch.rms_torque("steady"),
+        limit,
+        ran=known,
+        reason=reason,
+        violation=_continuous_violation,
+    )
+
+
+def gearbox_continuous_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """RMS of the torque the motor puts through the gearbox, n |τ_m|, within its
+    max_continuous_torque (n τ_m: before rotor inertia and friction, so an upper bound
+    on the output torque of a driving gearbox). [N·m]"""
+    t = batch.drives
+    known, reason = _missing(t.gear_continuous_torque, "max_continuous_torque", "gearbox")
+    reason = np.where(t.has_gearbox, reason, "no gearbox")
+    return _arrays(
+        batch,
+        "gearbox_continuous_torque",
+        "N·m",
+        batch.motor_names,
+        t.ratio * batch.rms_torque("steady"),
+        t.gear_continuous_torque,
+        ran=known & t.has_gearbox,
+        reason=reason,
+        violation=_gear_rms_violation,
+    )
+
+
+def gearbox_peak_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Peak n |τ_m| over the steady window within the gearbox's max_intermittent_torque.
+    [N·m]"""
+    t = batch.drives
+    known, reason = _missing(t.gear_intermittent_torque, "max_intermittent_torque", "gearbox")
+    reason = np.where(t.has_gearbox, reason, "no gearbox")
+    return _arrays(
+        batch,
+        "gearbox_peak_torque",
+        "N·m",
+        batch.motor_names,
+        t.ratio * batch.peak_torque,
+        t.gear_intermittent_torque,
+        ran=known & t.has_gearbox,
+        reason=reason,
+        violation=_gear_peak_violation,
+    )
+
+
+def intermittent_speed_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Peak |ω_m| over the steady window within the motor's max_intermittent_speed
+    (a mechanical limit: it runs under the voltage envelope too). [rad/s]"""
+    limit = batch.drives.intermittent_speed
+    known, reason = _missing(limit, "max_intermittent_speed")
+    return _arrays(
+        batch,
+        "intermittent_speed",
+        "rad/s",
+        batch.motor_names,
+        batch.peak_speed,
+        limit,
+        ran=known,
+        reason=reason,
+        violation=_int_speed_violation,
+    )
+
+
+def continuous_speed_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """RMS ω_m over the steady window (:meth:`BatchResult.rms_speed`) within the
+    motor's max_continuous_speed. [rad/s]"""
+    limit = batch.drives.continuous_speed
+    known, reason = _missing(limit, "max_continuous_speed")
+    rms = batch.rms_speed("steady")
+    measurable = ~np.isnan(rms) | ~batch.ok[:, None]
+    reason = np.where(
+        known & ~measurable, "not measured: zero viscous friction, so no RMS speed", reason
+    )
+    return _arrays(
+        batch,
+        "continuous_speed",
+        "rad/s",
+        batch.motor_names,
+        rms,
+        limit,
+        ran=known & measurable,
+        reason=reason,
+        violation=_cont_speed_violation,
     )
 
 
@@ -337,6 +548,61 @@ def thermal_check(batch: BatchResult, limits: Limits) -> CheckArrays:
     )
 
 
+def winding_check(batch: BatchResult, limits: Limits) -> CheckArrays:
+    """Two-node steady winding temperature within the limit derived from I_nom
+    (``Physics(thermal=True)``; motors with R_th1, R_th2 and I_nom). [°C]
+
+    MGDB has no thermal time constants and no winding limit, so the check is the steady
+    state of the mean heat power over the steady window, with R rising with temperature
+    (:func:`~jointlab.models.physics.steady_winding_temperature`), against
+    :func:`~jointlab.models.physics.rated_winding_temperature`: at 25 °C ambient it
+    passes exactly when the RMS current is within I_nom.
+    """
+    names = batch.motor_names
+    ph = batch.physics
+    t = batch.drives
+    nan = np.full((len(batch), len(names)), np.nan)
+    if not ph.thermal:
+        return _arrays(
+            batch,
+            "winding",
+            "°C",
+            names,
+            nan,
+            nan,
+            ran=False,
+            reason="Physics.thermal is off",
+            violation=_no_violation,
+        )
+    rth = t.thermal_resistance
+    i_nom = t.nominal_current
+    known = np.isfinite(rth) & np.isfinite(i_nom)
+    reason = np.where(
+        np.isnan(rth),
+        "not given: motor has no thermal_resistance_winding_housing (Rth1) in the catalogue",
+        np.where(
+            np.isnan(i_nom),
+            "not given: motor has no nominal_current in the catalogue",
+            np.where(known, "", "no limit: motor nominal_current is Inf in the catalogue"),
+        ),
+    )
+    top = np.where(known, rated_winding_temperature(i_nom, t.resistance, rth), np.nan)
+    power = batch.heat("steady") / batch._duration("steady")
+    value = np.where(known, steady_winding_temperature(power, rth, ph.ambient_temperature), np.nan)
+    return _arrays(
+        batch,
+        "winding",
+        "°C",
+        names,
+        value,
+        top,
+        passes=within(value, top, top - REFERENCE_TEMPERATURE),
+        ran=known,
+        reason=reason,
+        violation=_winding_violation,
+    )
+
+
 def mass_check(batch: BatchResult, limits: Limits) -> CheckArrays:
     """Each joint's actuator mass within ``limits.mass_budget``, where given. [kg]"""
     nj = len(batch.cases[0].joints)
@@ -358,7 +624,39 @@ def mass_check(batch: BatchResult, limits: Limits) -> CheckArrays:
 
 # violation messages (module functions, so that check arrays pickle)
 def _torque_violation(subject: str, value: float, limit: float, margin: float) -> str:
-    return f"{subject} torque: peak {value:.3f} N·m > stall {limit:.3f} N·m"
+    return f"{subject} torque: peak {value:.3f} N·m > {{limit}} {limit:.3f} N·m"
+
+
+def _continuous_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject} continuous torque: RMS {value:.3f} N·m > k_t I_nom {limit:.3f} N·m"
+
+
+def _gear_rms_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return (
+        f"{subject} gearbox continuous torque: RMS n τ_m {value:.3f} N·m > "
+        f"max_cont_torque {limit:.3f} N·m"
+    )
+
+
+def _gear_peak_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return (
+        f"{subject} gearbox peak torque: peak n τ_m {value:.3f} N·m > "
+        f"max_int_torque {limit:.3f} N·m"
+    )
+
+
+def _int_speed_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject} intermittent speed: peak {value:.1f} rad/s > limit {limit:.1f} rad/s"
+
+
+def _cont_speed_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    return f"{subject} continuous speed: RMS {value:.1f} rad/s > limit {limit:.1f} rad/s"
+
+
+def _winding_violation(subject: str, value: float, limit: float, margin: float) -> str:
+    if not np.isfinite(value):
+        return f"{subject} winding: thermal runaway (α_Cu R_th P ≥ 1), limit {limit:.1f} °C"
+    return f"{subject} winding: steady {value:.1f} °C > limit from I_nom {limit:.1f} °C"
 
 
 def _speed_violation(subject: str, value: float, limit: float, margin: float) -> str:
@@ -384,9 +682,15 @@ def _no_violation(subject: str, value: float, limit: float, margin: float) -> st
 
 CHECKS: tuple[Callable[[BatchResult, Limits], CheckArrays], ...] = (
     torque_check,
+    continuous_torque_check,
+    gearbox_continuous_check,
+    gearbox_peak_check,
     speed_check,
+    intermittent_speed_check,
+    continuous_speed_check,
     envelope_check,
     thermal_check,
+    winding_check,
     mass_check,
 )
 """Every check, in report order.  A new check is a function ``(batch, limits) ->

@@ -14,6 +14,7 @@ from jointlab.constants import WINDOWS, Window
 from jointlab.models.physics import Physics, physics_notes
 from jointlab.sim.feasibility import (
     CheckArrays,
+    DriveTable,
     FeasibilityReport,
     Limits,
     batch_checks,
@@ -228,6 +229,49 @@ class BatchResult:
             raise ValueError("this batch has no Coulomb friction: use Physics(coulomb=True)")
         return self.integral(StateName.COULOMB, window)
 
+    def work(self, window: Window = "steady") -> np.ndarray:
+        """Electromagnetic work ∫τ_m ω_m dt per motor. [J], shape (batch, n_motors)"""
+        return self.integral(StateName.WORK, window)
+
+    def supply(self, window: Window = "steady") -> np.ndarray:
+        """Electrical energy from the supply with regeneration, ∫V·I dt per motor. [J]
+
+        With the thesis's motor (current I = τ_m/K_t, inductance neglected, V = R I +
+        K_t ω_m) the power is V·I = I²R + τ_m ω_m, so the integral is exactly heat plus
+        work (SPEC-NOTES); negative power counts as returned to the supply.
+        """
+        return self.heat(window) + self.work(window)
+
+    def supply_no_regen(self, window: Window = "steady") -> np.ndarray:
+        """Electrical energy from the supply without regeneration, ∫max(V·I, 0) dt per
+        motor: power flowing back is lost. [J], ≥ :meth:`supply`"""
+        return self.integral(StateName.SUPPLY_NO_REGEN, window)
+
+    @cached_property
+    def drives(self) -> DriveTable:
+        """Motor and gearbox data of every case, per motor (:class:`DriveTable`)."""
+        return DriveTable.of(self.cases)
+
+    def rms_torque(self, window: Window = "steady") -> np.ndarray:
+        """RMS motor torque per motor, from the heat: ∫τ_m² dt = heat K_t²/R (exact: R is
+        constant in the dynamics). [N·m], shape (batch, n_motors)"""
+        d = self.drives
+        return np.sqrt(self.heat(window) * d.kt**2 / d.resistance / self._duration(window))
+
+    def rms_speed(self, window: Window = "steady") -> np.ndarray:
+        """RMS motor speed per motor, from the viscous friction: ∫ω_m² dt = friction/B
+        (B = B_m + B_g); NaN where B = 0. [rad/s], shape (batch, n_motors)"""
+        b = self.drives.damping
+        with np.errstate(divide="ignore", invalid="ignore"):
+            square = np.where(b > 0, self.friction(window) / b, np.nan)
+        return np.sqrt(square / self._duration(window))
+
+    @property
+    def continuous_torque(self) -> np.ndarray:
+        """Continuous torque rating k_t I_nom per motor; NaN where I_nom is not given,
+        inf where the catalogue says no limit. [N·m]"""
+        return self.drives.continuous_torque
+
     def total_loss(self, window: Window = "steady") -> np.ndarray:
         """Heat plus friction (viscous, and Coulomb if modelled) over all motors. [J]"""
         total = self.heat(window) + self.friction(window)
@@ -354,6 +398,27 @@ def _num(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
+def ranking_columns(batch: BatchResult, index: int, window: Window = "steady") -> dict[str, Any]:
+    """The real-limit and supply-energy columns of a ranking row (the first motor's
+    limits; supply energies over all motors).
+
+    ``rms_torque_Nm`` over the steady window (the checks' window) and
+    ``continuous_torque_Nm`` = k_t I_nom, NaN (JSON null) where the catalogue gives no
+    I_nom or says no limit (the report's ``continuous_torque`` check says which);
+    ``supply_J`` and ``supply_no_regen_J`` over `window`; ``supply_per_cycle_J`` (steady
+    window) where the reference has a period, else NaN. [N·m], [J]
+    """
+    per_cycle = batch[index].per_cycle()["supply_per_cycle_J"]
+    rated = float(batch.continuous_torque[index, 0])
+    return {
+        "rms_torque_Nm": float(batch.rms_torque("steady")[index, 0]),
+        "continuous_torque_Nm": rated if math.isfinite(rated) else math.nan,
+        "supply_J": float(batch.supply(window)[index].sum()),
+        "supply_no_regen_J": float(batch.supply_no_regen(window)[index].sum()),
+        "supply_per_cycle_J": math.nan if per_cycle is None else per_cycle,
+    }
+
+
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
     """One case of a batch: metrics, time series and plots."""
@@ -402,17 +467,53 @@ class SimulationResult:
         )
 
     def energy(self, window: Window = "steady") -> dict[str, float]:
-        """Heat, friction and total loss over all motors. [J]"""
-        heat = float(self.batch.heat(window)[self.index].sum())
-        friction = float(self.batch.friction(window)[self.index].sum())
-        if StateName.COULOMB not in self.batch.integrals_full:
-            return {"heat_J": heat, "friction_J": friction, "total_J": heat + friction}
-        coulomb = float(self.batch.coulomb(window)[self.index].sum())
+        """Heat, friction and total loss, and the supply energy with and without
+        regeneration, over all motors. [J]"""
+        b, i = self.batch, self.index
+        heat = float(b.heat(window)[i].sum())
+        friction = float(b.friction(window)[i].sum())
+        supply = {
+            "supply_J": float(b.supply(window)[i].sum()),
+            "supply_no_regen_J": float(b.supply_no_regen(window)[i].sum()),
+        }
+        if StateName.COULOMB not in b.integrals_full:
+            return {"heat_J": heat, "friction_J": friction, "total_J": heat + friction, **supply}
+        coulomb = float(b.coulomb(window)[i].sum())
         return {
             "heat_J": heat,
             "friction_J": friction,
             "coulomb_J": coulomb,
             "total_J": heat + friction + coulomb,
+            **supply,
+        }
+
+    @property
+    def period(self) -> float | None:
+        """Period of the reference where one is known: 1/f of a sinusoid, the length of
+        a periodic task; None otherwise. [s]"""
+        from jointlab.models.references import Sinusoid
+        from jointlab.models.task import Task
+
+        ref = self.case.reference
+        if isinstance(ref, Sinusoid) and ref.frequency_hz > 0:
+            return 1.0 / ref.frequency_hz
+        if isinstance(ref, Task) and ref.periodic:
+            return float(ref.duration)
+        return None
+
+    def per_cycle(self) -> dict[str, float | None]:
+        """Supply energy per cycle of a periodic reference: the steady window's energy
+        times period / window length (the mean over its cycles); None without a period.
+        [J]"""
+        period = self.period
+        e = self.energy("steady")
+        cycles = None if period is None else self.batch._duration("steady") / period
+        return {
+            "period_s": period,
+            "supply_per_cycle_J": None if cycles is None else _num(e["supply_J"] / cycles),
+            "supply_no_regen_per_cycle_J": None
+            if cycles is None
+            else _num(e["supply_no_regen_J"] / cycles),
         }
 
     @property
@@ -448,6 +549,13 @@ class SimulationResult:
                     "friction_J": _num(b.friction("steady")[i, m]),
                     "heat_full_J": _num(b.heat("full")[i, m]),
                     "friction_full_J": _num(b.friction("full")[i, m]),
+                    "supply_J": _num(b.supply("steady")[i, m]),
+                    "supply_no_regen_J": _num(b.supply_no_regen("steady")[i, m]),
+                    "supply_full_J": _num(b.supply("full")[i, m]),
+                    "supply_no_regen_full_J": _num(b.supply_no_regen("full")[i, m]),
+                    "rms_torque_Nm": _num(b.rms_torque("steady")[i, m]),
+                    "continuous_torque_Nm": _num(b.continuous_torque[i, m]),
+                    "rms_speed_rad_s": _num(b.rms_speed("steady")[i, m]),
                     "peak_torque_Nm": _num(b.peak_torque[i, m]),
                     "stall_torque_Nm": float(b.stall_torque[i, m]),
                     "peak_speed_rad_s": _num(b.peak_speed[i, m]),
@@ -486,6 +594,7 @@ class SimulationResult:
                 "full": energies("full"),
                 "steady": energies("steady"),
                 "steady_window_s": [o.steady_index * o.output_step, o.duration],
+                **self.per_cycle(),
             },
             "motors": self.motors(),
             "feasible": self.feasible,
@@ -526,8 +635,11 @@ class SimulationResult:
             "peak_winding_temperature_C",
             "sustained_winding_temperature_C",
         )
+        row["supply_per_cycle_J"] = self.per_cycle()["supply_per_cycle_J"]
+        base = ("heat_J", "friction_J", "supply_J", "supply_no_regen_J", "rms_torque_Nm")
+        base += ("continuous_torque_Nm", "peak_torque_Nm", "peak_speed_rad_s")
         for m in self.motors():
-            for key in ("heat_J", "friction_J", "peak_torque_Nm", "peak_speed_rad_s", *extra):
+            for key in (*base, *extra):
                 if key in m:
                     row[f"{m['name']}_{key}"] = m[key]
             row[f"{m['name']}_feasible"] = m["feasible"]
