@@ -222,7 +222,8 @@ def _arrays(
     shape = (len(batch), len(subjects))
     value = np.broadcast_to(np.asarray(value, dtype=float), shape)
     limit = np.broadcast_to(np.asarray(limit, dtype=float), shape)
-    margin = limit - value if margin is None else np.broadcast_to(margin, shape)
+    with np.errstate(invalid="ignore"):  # inf − inf (a runaway against no limit): NaN
+        margin = limit - value if margin is None else np.broadcast_to(margin, shape)
     inside = within(value, limit) if passes is None else np.broadcast_to(passes, shape)
     ok = batch.ok[:, None]
     ran_arr = np.broadcast_to(np.asarray(ran, dtype=bool), shape) & ok

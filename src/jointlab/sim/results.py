@@ -636,8 +636,16 @@ class SimulationResult:
             "sustained_winding_temperature_C",
         )
         row["supply_per_cycle_J"] = self.per_cycle()["supply_per_cycle_J"]
-        base = ("heat_J", "friction_J", "supply_J", "supply_no_regen_J", "rms_torque_Nm")
-        base += ("continuous_torque_Nm", "peak_torque_Nm", "peak_speed_rad_s")
+        base = (
+            "heat_J",
+            "friction_J",
+            "supply_J",
+            "supply_no_regen_J",
+            "rms_torque_Nm",
+            "continuous_torque_Nm",
+            "peak_torque_Nm",
+            "peak_speed_rad_s",
+        )
         for m in self.motors():
             for key in (*base, *extra):
                 if key in m:
