@@ -19,7 +19,13 @@ def test_simulate_arm_json_schema(capsys, kind):
     data = json.loads(out)
     assert isinstance(data["rms_error_rad"], float)
     for window in ("full", "steady"):
-        assert set(data["energy"][window]) == {"heat_J", "friction_J", "total_J"}
+        assert set(data["energy"][window]) == {
+            "heat_J",
+            "friction_J",
+            "total_J",
+            "supply_J",
+            "supply_no_regen_J",
+        }
     names = [m["name"] for m in data["motors"]]
     assert names == (["dd"] if kind == "dd" else ["qdd", "sea"])
     for m in data["motors"]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
@@ -233,6 +233,17 @@ class BatchResult:
         """Electromagnetic work ∫τ_m ω_m dt per motor. [J], shape (batch, n_motors)"""
         return self.integral(StateName.WORK, window)
 
+    @cached_property
+    def _memo(self) -> dict[tuple[str, str], np.ndarray]:
+        """Derived per-motor arrays, computed once per batch (rows read them per case)."""
+        return {}
+
+    def _derived(self, name: str, window: str, compute: Callable[[], np.ndarray]) -> np.ndarray:
+        key = (name, _window(window))
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
+
     def supply(self, window: Window = "steady") -> np.ndarray:
         """Electrical energy from the supply with regeneration, ∫V·I dt per motor. [J]
 
@@ -240,7 +251,7 @@ class BatchResult:
         K_t ω_m) the power is V·I = I²R + τ_m ω_m, so the integral is exactly heat plus
         work (SPEC-NOTES); negative power counts as returned to the supply.
         """
-        return self.heat(window) + self.work(window)
+        return self._derived("supply", window, lambda: self.heat(window) + self.work(window))
 
     def supply_no_regen(self, window: Window = "steady") -> np.ndarray:
         """Electrical energy from the supply without regeneration, ∫max(V·I, 0) dt per
@@ -256,15 +267,23 @@ class BatchResult:
         """RMS motor torque per motor, from the heat: ∫τ_m² dt = heat K_t²/R (exact: R is
         constant in the dynamics). [N·m], shape (batch, n_motors)"""
         d = self.drives
-        return np.sqrt(self.heat(window) * d.kt**2 / d.resistance / self._duration(window))
+
+        def compute() -> np.ndarray:
+            return np.sqrt(self.heat(window) * d.kt**2 / d.resistance / self._duration(window))
+
+        return self._derived("rms_torque", window, compute)
 
     def rms_speed(self, window: Window = "steady") -> np.ndarray:
         """RMS motor speed per motor, from the viscous friction: ∫ω_m² dt = friction/B
         (B = B_m + B_g); NaN where B = 0. [rad/s], shape (batch, n_motors)"""
         b = self.drives.damping
-        with np.errstate(divide="ignore", invalid="ignore"):
-            square = np.where(b > 0, self.friction(window) / b, np.nan)
-        return np.sqrt(square / self._duration(window))
+
+        def compute() -> np.ndarray:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                square = np.where(b > 0, self.friction(window) / b, np.nan)
+            return np.sqrt(square / self._duration(window))
+
+        return self._derived("rms_speed", window, compute)
 
     @property
     def continuous_torque(self) -> np.ndarray:
