@@ -304,6 +304,7 @@ def test_supply_per_cycle_and_the_keys_of_every_result(thesis_runs):
     row = res.summary_row()
     assert row["sea_supply_J"] == motor["supply_J"]
     assert row["supply_per_cycle_J"] == d["energy"]["supply_per_cycle_J"]
+    assert row["sea_rms_torque_Nm"] == motor["rms_torque_Nm"]
     json.dumps(d, allow_nan=False)
 
 

@@ -654,14 +654,15 @@ class SimulationResult:
             "peak_winding_temperature_C",
             "sustained_winding_temperature_C",
         )
-        row["supply_per_cycle_J"] = self.per_cycle()["supply_per_cycle_J"]
+        per_cycle = self.per_cycle()["supply_per_cycle_J"]
+        if per_cycle is not None:  # a metric, not a blank: only where a period is known
+            row["supply_per_cycle_J"] = per_cycle
         base = (
             "heat_J",
             "friction_J",
             "supply_J",
             "supply_no_regen_J",
             "rms_torque_Nm",
-            "continuous_torque_Nm",
             "peak_torque_Nm",
             "peak_speed_rad_s",
         )
