@@ -3,11 +3,29 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
-from jointlab.cli.options import add_arm_options, arm_setup, path, physics
+import pandas as pd
+
+from jointlab.cli.options import (
+    ACTUATORS,
+    add_arm_options,
+    arm_catalog,
+    arm_robot,
+    check_flag_ids,
+    design_file,
+    design_spec,
+    path,
+    physics,
+    runs,
+    with_illustrative,
+)
 from jointlab.cli.output import emit, records, to_json
 from jointlab.design.studies import compare_arm
+from jointlab.models.design_file import design_joint, design_position
 from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
+
+NUMBERS = ("mass_kg", "heat_J", "friction_J", "total_J", "rms_error_rad", "phase_lag_ms")
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -20,29 +38,86 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     compare.set_defaults(handler=run)
 
 
+def custom_design(args: argparse.Namespace) -> bool:
+    """Whether --design, a part flag or --catalog NAME|DIR replaces a thesis design."""
+    flags = ("design", "motor", "gearhead", "spring", "dd_motor", "qdd_motor")
+    flags += ("qdd_gearhead", "sea_motor", "sea_gearhead", "sea_spring")
+    return any(getattr(args, f, None) is not None for f in flags)
+
+
+def weighted_table(tables: list[pd.DataFrame], weights: list[float]) -> pd.DataFrame:
+    """The duty cycle's table: energies and errors as the weighted sums of the tasks',
+    ``reduction_vs_dd`` from the summed totals, feasible and ok only if on every task."""
+    out = tables[0].copy()
+    for column in NUMBERS[1:]:
+        if column in out:
+            values = [t[column].astype(float) for t in tables]
+            out[column] = sum(w * v for w, v in zip(weights, values, strict=True))
+    dd = out.loc[out["actuator"] == "dd", "total_J"]
+    if len(dd):
+        out["reduction_vs_dd"] = 1.0 - out["total_J"] / float(dd.iloc[0])
+    out["feasible"] = [all(t["feasible"].iloc[i] for t in tables) for i in range(len(out))]
+    out["status"] = [
+        next((t["status"].iloc[i] for t in tables if t["status"].iloc[i] != "ok"), "ok")
+        for i in range(len(out))
+    ]
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     """Compare the four actuators; exit 1 unless every run is ok."""
-    catalog, arm, reference, position, options = arm_setup(args)
-    comparison = compare_arm(
-        arm=arm,
-        reference=reference,
-        cutoff_hz=args.cutoff,
-        saturate=args.saturate,
-        options=options,
-        catalog=catalog,
-        position=position,
-        torque_alpha=args.torque_alpha,
-        derivative=args.torque_derivative,
-        physics=physics(args),
-        reference_energies=THESIS_ENERGY_4_5_S,
-    )
-    table = comparison.table
+    catalog = with_illustrative(args, arm_catalog(args))
+    arm = arm_robot(args)
+    file = design_file(args)
+    if file is None and any(getattr(args, p, None) for p in ("motor", "gearhead", "spring")):
+        raise ValueError(
+            "--motor/--gearhead/--spring on compare arm name the parts of the --design's "
+            "type; give --design FILE, or use --dd-motor, --qdd-motor, ... per actuator"
+        )
+    check_flag_ids(args, catalog)
+    specs = {kind: design_spec(args, kind, file) for kind in ACTUATORS}
+    # the same position gains drive every actuator: pole placement on the DD arm (Sec. 3.1)
+    gains = dataclasses.replace(specs["dd"], gains_motor=file.gains_motor if file else None)
+    position = design_position(gains, dataclasses.replace(arm, load_mass=0.0), catalog)
+    joints = None
+    if custom_design(args) or args.catalog is not None:
+        joints = {
+            kind: design_joint(spec, catalog, position=position, saturate=args.saturate)
+            for kind, spec in specs.items()
+        }
+    control = specs["redundant"]
+    tables, comparison = [], None
+    todo = runs(args, "compare arm", torque=True)
+    for run_ in todo:
+        comparison = compare_arm(
+            arm=arm,
+            reference=run_.reference,
+            cutoff_hz=control.cutoff_hz,
+            saturate=args.saturate,
+            options=run_.options,
+            catalog=catalog,
+            position=position,
+            torque_alpha=control.torque_alpha,
+            derivative=control.torque_derivative,
+            physics=physics(args),
+            reference_energies=THESIS_ENERGY_4_5_S,
+            joints=joints,
+        )
+        tables.append(comparison.table)
+    assert comparison is not None
+    table = tables[0] if len(tables) == 1 else weighted_table(tables, [r.weight for r in todo])
     rows = records(table)
-    window = f"[{args.steady_from:g}, {args.duration:g}] s"
+    t0 = args.steady_from
+    window = ", ".join(f"[{t0:g}, {r.options.duration:g}] s" for r in todo)
+    what = (
+        ""
+        if not args.task
+        else " on " + ", ".join(f"{r.label} (weight {r.weight:.3g})" for r in todo)
+    )
     emit(
         args,
         rows,
-        f"1-DOF arm: DD, QDD, SEA, QDD+SEA; energies over the steady window {window}\n"
+        f"1-DOF arm: DD, QDD, SEA, QDD+SEA{what}; energies over the steady window {window}\n"
         + table.to_string(index=False, float_format=lambda v: f"{v:.4g}"),
         files={
             "arm_comparison.csv": table,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import math
 import multiprocessing
 import sys
@@ -16,22 +17,46 @@ import numpy as np
 from tqdm import tqdm
 
 from jointlab.components.catalog import Catalog, load_catalog, thesis_catalog
+from jointlab.components.mgdb import BUILTIN, is_mgdb, load_mgdb
 from jointlab.constants import (
     ACTUATOR_KINDS,
     ENVELOPE_QUADRANTS,
     MISSING_POLICIES,
     NORMALISATIONS,
     TORQUE_DERIVATIVES,
+    ActuatorKind,
 )
+from jointlab.design.duty import task_options
 from jointlab.errors import BudgetError
 from jointlab.models.arm import Arm
+from jointlab.models.case import Reference
+from jointlab.models.chain import PlanarChain
 from jointlab.models.control import PositionPD
+from jointlab.models.design_file import (
+    DesignSpec,
+    design_position,
+    find_part,
+    load_design,
+    with_parts,
+)
 from jointlab.models.physics import Physics, illustrative_catalog
 from jointlab.models.references import Sinusoid
+from jointlab.models.robot_file import load_robot
+from jointlab.models.task import DutyCycle, Task, load_task
 from jointlab.sim.budget import WORK_BUDGET
 from jointlab.sim.parallel import dask_client
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions
-from jointlab.thesis.designs import CUTOFF_HZ, POSITION_ALPHA, TORQUE_ALPHA, thesis_position_pd
+from jointlab.thesis.designs import (
+    CUTOFF_HZ,
+    DD_MOTOR,
+    POSITION_ALPHA,
+    QDD_GEARHEAD,
+    QDD_MOTOR,
+    SEA_GEARHEAD,
+    SEA_MOTOR,
+    SEA_SPRING,
+    TORQUE_ALPHA,
+)
 
 ACTUATORS = ACTUATOR_KINDS
 SPEEDS = ("all", "low", "medium", "high")
@@ -163,7 +188,11 @@ def add_motion_options(p: argparse.ArgumentParser) -> None:
     """The thesis's motion test: q* = A sin 2πft over [0, duration], steady window."""
     p.add_argument("--freq", type=non_negative, default=2.0, help="reference frequency [Hz]")
     p.add_argument("--amplitude", type=finite, default=math.pi / 2, help="amplitude [rad]")
-    p.add_argument("--duration", type=positive, default=5.0, help="simulated time [s]")
+    p.add_argument(
+        "--duration",
+        type=positive,
+        help="simulated time [s] (default 5, or each --task's own length)",
+    )
     p.add_argument(
         "--steady-from", type=non_negative, default=0.5, help="start of the steady window [s]"
     )
@@ -178,8 +207,14 @@ def check_window(args: argparse.Namespace) -> None:
         )
 
 
+DEFAULT_DURATION = 5.0
+"""Simulated time of the thesis's motion test [s]."""
+
+
 def motion(args: argparse.Namespace) -> tuple[Sinusoid, SimOptions]:
     """The reference and simulation options of the motion options."""
+    if args.duration is None:
+        args.duration = DEFAULT_DURATION
     check_window(args)
     options = SimOptions(duration=args.duration, steady_from=args.steady_from)
     nyquist = 0.5 / options.output_step
@@ -191,15 +226,332 @@ def motion(args: argparse.Namespace) -> tuple[Sinusoid, SimOptions]:
     return Sinusoid(args.amplitude, args.freq), options
 
 
-def add_arm_options(p: argparse.ArgumentParser) -> None:
+# --- tasks from data, robots from files (issue 14) ---
+
+
+def add_task_options(p: argparse.ArgumentParser, robot: str = "arm") -> None:
+    """--task FILE (repeatable), --task-weights W1,W2,... and --robot FILE."""
+    g = p.add_argument_group("your own task and robot (docs/tasks.md)")
+    g.add_argument(
+        "--task",
+        type=path,
+        action="append",
+        metavar="FILE",
+        help="a task CSV (t and q, or q1..qn, or tau) instead of the sinusoid; repeatable: "
+        "a duty cycle, its costs and energies the weighted sum",
+    )
+    g.add_argument(
+        "--task-weights",
+        metavar="W1,W2,...",
+        help="one weight per --task (relative: normalised to sum 1; default equal)",
+    )
+    g.add_argument(
+        "--robot",
+        dest="robot_file",
+        type=path,
+        metavar="FILE",
+        help=f"a robot TOML ({'[arm]' if robot == 'arm' else '[[link]] per link'}) instead of "
+        "the thesis's",
+    )
+
+
+def duty_cycle(args: argparse.Namespace) -> DutyCycle | None:
+    """The tasks of --task with the weights of --task-weights (None without --task)."""
+    files = getattr(args, "task", None) or []
+    text = getattr(args, "task_weights", None)
+    if not files:
+        if text is not None:
+            raise ValueError("--task-weights needs --task files (one weight per --task)")
+        return None
+    tasks = tuple(load_task(f) for f in files)
+    weights = None
+    if text is not None:
+        weights = float_list(text, "--task-weights")
+        if len(weights) != len(tasks):
+            raise ValueError(
+                f"--task-weights has {len(weights)} weight(s) for {len(tasks)} --task file(s) "
+                f"({', '.join(str(f) for f in files)}): give one weight per task"
+            )
+    return DutyCycle(tasks, weights)
+
+
+@dataclasses.dataclass(frozen=True)
+class Run:
+    """One simulated run of a command: a reference, its options and its share."""
+
+    label: str
+    reference: Reference
+    options: SimOptions
+    weight: float = 1.0
+
+
+def check_task(task: Task, joints: int, torque: bool, command: str) -> None:
+    """A task must have the robot's joints, and be an angle task unless `torque`."""
+    if task.n_joints != joints:
+        columns = "q" if joints == 1 else f"q1..q{joints}"
+        raise ValueError(
+            f"--task {task.source}: {task.n_joints} joint column(s) ({', '.join(task.columns)}),"
+            f" but {command} needs {joints} ({columns})"
+        )
+    if task.kind == "torque" and not torque:
+        raise ValueError(
+            f"--task {task.source}: a torque task (tau columns), but {command} tracks joint "
+            "angles; give t and q columns (torque tasks run on simulate arm and compare arm)"
+        )
+
+
+def runs(args: argparse.Namespace, command: str, torque: bool, joints: int = 1) -> list[Run]:
+    """The runs of the motion options or of --task/--task-weights (one per task)."""
+    duty = duty_cycle(args)
+    if duty is None:
+        reference, options = motion(args)
+        return [Run("sinusoid", reference, options)]
+    runs_ = []
+    for task, weight in zip(duty.tasks, duty.weights or (), strict=True):
+        check_task(task, joints, torque, command)
+        try:
+            options = task_options(task, steady_from=args.steady_from, duration=args.duration)
+        except ValueError as error:
+            raise ValueError(f"--steady-from {args.steady_from:g}: {error}") from None
+        runs_.append(Run(task.source, task, options, weight))
+    return runs_
+
+
+def task_settings(args: argparse.Namespace, runs_: list[Run]) -> dict[str, Any]:
+    """The settings keys that say which task(s), weights, robot, design and catalogue."""
+    tasks = getattr(args, "task", None)
+    design = getattr(args, "design", None)
+    catalog = getattr(args, "catalog", None)
+    return {
+        "tasks": [str(t) for t in tasks] if tasks else None,
+        "task_weights": [r.weight for r in runs_] if tasks else None,
+        "task_durations_s": [r.options.duration for r in runs_] if tasks else None,
+        "robot": str(args.robot_file) if getattr(args, "robot_file", None) else None,
+        "design": str(design) if design else None,
+        "catalog": str(catalog) if catalog else None,
+    }
+
+
+def robot_file(args: argparse.Namespace, kind: str) -> Arm | PlanarChain | None:
+    """The robot of --robot (None without it); an arm or a chain as the command needs."""
+    if getattr(args, "robot_file", None) is None:
+        return None
+    robot = load_robot(args.robot_file)
+    if kind == "arm" and not isinstance(robot, Arm):
+        raise ValueError(
+            f"--robot {args.robot_file}: a chain ([[link]] tables); this command needs an [arm]"
+        )
+    if kind == "chain" and not isinstance(robot, PlanarChain):
+        raise ValueError(
+            f"--robot {args.robot_file}: an [arm]; this command needs a chain ([[link]] tables)"
+        )
+    return robot
+
+
+# --- catalogues: built-in, MGDB and user CSV folders (issue 15) ---
+
+CATALOG_HELP = (
+    f"{'|'.join(BUILTIN)} (real MGDB catalogues) or DIR: an MGDB folder (*_motors.csv, "
+    "*_gearboxes.csv, *_compatibility.csv) or a jointlab folder (motors.csv, gearheads.csv, "
+    "springs.csv)"
+)
+
+
+def add_catalog_option(p: argparse.ArgumentParser) -> None:
+    """--catalog NAME|DIR."""
+    p.add_argument("--catalog", type=path, metavar="NAME|DIR", help=CATALOG_HELP)
+
+
+def catalog_format(folder: Path) -> str:
+    """Which reader a --catalog takes: "mgdb" (built-in name or ``*_motors.csv`` in the
+    folder) or "csv" (jointlab's ``motors.csv``/``gearheads.csv``/``springs.csv``)."""
+    if is_mgdb(folder):
+        if folder.is_dir() and any(
+            (folder / f"{p}.csv").exists() for p in ("motors", "gearheads")
+        ):
+            raise ValueError(
+                f"--catalog {folder}: the folder has both MGDB files (*_motors.csv) and "
+                "jointlab files (motors.csv, gearheads.csv); keep one format per folder"
+            )
+        return "mgdb"
+    if not folder.is_dir():
+        raise ValueError(
+            f"--catalog {folder}: not a built-in catalogue ({', '.join(BUILTIN)}) nor a folder"
+        )
+    return "csv"
+
+
+def mgdb_catalog(args: argparse.Namespace) -> Catalog | None:
+    """The MGDB catalogue of --catalog (with --springs), or None if it is no MGDB one."""
+    folder = getattr(args, "catalog", None)
+    if folder is None or catalog_format(folder) != "mgdb":
+        return None
+    for part in ("motors", "gearheads"):
+        if getattr(args, part, None):
+            raise ValueError(
+                f"--{part} with --catalog {folder}: an MGDB catalogue brings its own {part} "
+                "and their compatibility; give one or the other (--springs may be added)"
+            )
+    springs = getattr(args, "springs", None)
+    catalog = load_mgdb(folder, springs=springs).catalog
+    if springs is not None:
+        check_rows(catalog, {"springs": springs})
+    return catalog
+
+
+def arm_catalog(args: argparse.Namespace) -> Catalog:
+    """The catalogue in use: --catalog's, or the built-in one with each part list replaced
+    by the user's file where given; an MGDB catalogue keeps its compatibility."""
+    real = mgdb_catalog(args)
+    if real is not None:
+        return real
+    if getattr(args, "catalog", None) is None and not (
+        args.motors or args.gearheads or args.springs
+    ):
+        return thesis_catalog()
+    base = thesis_catalog()
+    user = user_parts(args)
+    return Catalog(
+        user.motors or base.motors,
+        user.gearheads or base.gearheads,
+        user.springs or base.springs,
+        user.compatible,
+    )
+
+
+def with_illustrative(args: argparse.Namespace, catalog: Catalog) -> Catalog:
+    """The catalogue with --illustrative-physics's values, its compatibility kept."""
+    if not getattr(args, "illustrative_physics", False):
+        return catalog
+    return dataclasses.replace(illustrative_catalog(catalog), compatible=catalog.compatible)
+
+
+# --- designs by name (issue 14, section 3) ---
+
+THESIS_PARTS: dict[str, dict[str, dict[str, str]]] = {
+    "dd": {"dd": {"motor": DD_MOTOR}},
+    "qdd": {"qdd": {"motor": QDD_MOTOR, "gearhead": QDD_GEARHEAD}},
+    "sea": {"sea": {"motor": SEA_MOTOR, "gearhead": SEA_GEARHEAD, "spring": SEA_SPRING}},
+}
+THESIS_PARTS["redundant"] = THESIS_PARTS["qdd"] | THESIS_PARTS["sea"]
+"""The part ids of the thesis's designs (Table 5.1), per drive table."""
+
+_DRIVE_FLAGS = {
+    "dd_motor": ("dd", "motor"),
+    "qdd_motor": ("qdd", "motor"),
+    "qdd_gearhead": ("qdd", "gearhead"),
+    "sea_motor": ("sea", "motor"),
+    "sea_gearhead": ("sea", "gearhead"),
+    "sea_spring": ("sea", "spring"),
+}
+
+
+def add_design_options(p: argparse.ArgumentParser) -> None:
+    """--design FILE and the part flags (--motor, --qdd-motor, ...)."""
+    g = p.add_argument_group("designs by name (ids from the catalogue in use)")
+    g.add_argument(
+        "--design",
+        type=path,
+        metavar="FILE",
+        help="a design TOML: actuator, part ids per drive, α's, cutoff, derivative form",
+    )
+    for part in ("motor", "gearhead", "spring"):
+        g.add_argument(f"--{part}", metavar="ID", help=f"{part} id of the (single) drive")
+    for flag, (table, part) in _DRIVE_FLAGS.items():
+        g.add_argument(
+            "--" + flag.replace("_", "-"), metavar="ID", help=f"{part} id of the {table.upper()}"
+        )
+
+
+def _control(args: argparse.Namespace, base: DesignSpec | None) -> dict[str, Any]:
+    """Loop settings: an explicit flag, else the design file's, else the thesis's."""
+    pairs = (
+        ("position_alpha", "position_alpha", POSITION_ALPHA),
+        ("torque_alpha", "torque_alpha", TORQUE_ALPHA),
+        ("cutoff_hz", "cutoff", CUTOFF_HZ),
+        ("torque_derivative", "torque_derivative", "measured"),
+    )
+    out: dict[str, Any] = {}
+    for field, flag, default in pairs:
+        given = getattr(args, flag, None)
+        out[field] = given if given is not None else (getattr(base, field) if base else default)
+    out["gains_motor"] = base.gains_motor if base else None
+    return out
+
+
+def check_flag_ids(args: argparse.Namespace, catalog: Catalog) -> None:
+    """Every id given by a part flag exists (the error names the flag, closest ids)."""
+    for flag in ("motor", "gearhead", "spring", *_DRIVE_FLAGS):
+        value = getattr(args, flag, None)
+        if value is not None:
+            kind = flag.split("_")[-1]
+            find_part(catalog, kind, value, "--" + flag.replace("_", "-"))
+
+
+def design_file(args: argparse.Namespace) -> DesignSpec | None:
+    """The design of --design (None without it)."""
+    return load_design(args.design) if getattr(args, "design", None) else None
+
+
+def design_spec(
+    args: argparse.Namespace, kind: ActuatorKind | None, file: DesignSpec | None = None
+) -> DesignSpec:
+    """The design of one actuator type: the thesis's parts, then --design's (for its
+    tables), then the part flags; the loop settings by :func:`_control`.
+
+    With `kind` None the design file's type is used (``simulate arm --design``).
+    """
+    if kind is None:
+        if file is None:
+            raise ValueError("give --actuator or --design FILE")
+        kind = file.actuator
+    parts = {t: dict(p) for t, p in THESIS_PARTS[kind].items()}
+    source = f"--actuator {kind} (the thesis's ids)"
+    if file is not None:
+        shared = [t for t in file.parts if t in parts]
+        for table in shared:
+            parts[table] = dict(file.parts[table])
+        if shared:
+            source = str(file.source)
+    spec = DesignSpec(kind, parts, **_control(args, file), source=source)
+    single = {p: getattr(args, p, None) for p in ("motor", "gearhead", "spring")}
+    if any(single.values()) and (file is None or file.actuator == kind):
+        if kind == "redundant":
+            raise ValueError(
+                "--motor/--gearhead/--spring name the parts of a single drive; a redundant "
+                "joint has two: use --qdd-motor, --qdd-gearhead, --sea-motor, --sea-gearhead, "
+                "--sea-spring"
+            )
+        table = next(iter(THESIS_PARTS[kind]))
+        for part, value in single.items():
+            if value is not None and part not in parts[table]:
+                raise ValueError(f"--{part} {value}: a {kind} has no {part}")
+        spec = with_parts(spec, table, **single)
+    for flag, (table, part) in _DRIVE_FLAGS.items():
+        value = getattr(args, flag, None)
+        if value is not None and table in spec.parts:
+            spec = with_parts(spec, table, **{part: value})
+    return spec
+
+
+def check_design_flags(args: argparse.Namespace, kind: ActuatorKind) -> None:
+    """A drive flag must name a drive of the actuator (``simulate arm``)."""
+    for flag, (table, _) in _DRIVE_FLAGS.items():
+        if getattr(args, flag, None) is not None and table not in THESIS_PARTS[kind]:
+            raise ValueError(
+                f"--{flag.replace('_', '-')}: a {kind} joint has no {table.upper()} drive"
+            )
+
+
+def add_arm_options(p: argparse.ArgumentParser, *, design: bool = True) -> None:
     """The arm, its loops, the catalogue files and the physics switches."""
     d = Arm()
     add_motion_options(p)
+    add_task_options(p, "arm")
     p.add_argument(
         "--cutoff",
         type=positive,
-        default=CUTOFF_HZ,
-        help="low-pass cutoff of the redundant joint [Hz]",
+        help=f"low-pass cutoff of the redundant joint [Hz] (default {CUTOFF_HZ:g})",
     )
     p.add_argument("--load", type=non_negative, default=0.0, help="mass at the link tip [kg]")
     p.add_argument(
@@ -219,22 +571,26 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--position-alpha",
         type=positive,
-        default=POSITION_ALPHA,
-        help="α of the position loop (gains by pole placement on the DD arm)",
+        help=f"α of the position loop (gains by pole placement on the DD arm; default "
+        f"{POSITION_ALPHA:g})",
     )
     p.add_argument(
-        "--torque-alpha", type=positive, default=TORQUE_ALPHA, help="α of the SEA torque loop"
+        "--torque-alpha",
+        type=positive,
+        help=f"α of the SEA torque loop (default {TORQUE_ALPHA:g})",
     )
     p.add_argument(
         "--torque-derivative",
         choices=TORQUE_DERIVATIVES,
-        default="measured",
-        help="SEA loop derivative on the measured torque or on the error",
+        help="SEA loop derivative on the measured torque (default) or on the error",
     )
     p.add_argument("--saturate", action="store_true", help="clip motor torques at stall")
+    add_catalog_option(p)
     p.add_argument("--motors", type=path, help="motor catalogue CSV (default: built-in)")
     p.add_argument("--gearheads", type=path, help="gearhead catalogue CSV")
     p.add_argument("--springs", type=path, help="spring catalogue CSV")
+    if design:
+        add_design_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_physics_options(p)
 
@@ -280,37 +636,34 @@ def physics(args: argparse.Namespace) -> Physics:
     )
 
 
-def arm_catalog(args: argparse.Namespace) -> Catalog:
-    """The built-in catalogue, each part list replaced by the user's file where given."""
-    if not (args.motors or args.gearheads or args.springs):
-        return thesis_catalog()
-    base = thesis_catalog()
-    user = load_catalog(args.motors, args.gearheads, args.springs)
-    given = {"motors": args.motors, "gearheads": args.gearheads, "springs": args.springs}
-    check_rows(user, given)
-    return Catalog(
-        user.motors or base.motors, user.gearheads or base.gearheads, user.springs or base.springs
-    )
-
-
-def arm_setup(
-    args: argparse.Namespace,
-) -> tuple[Catalog, Arm, Sinusoid, PositionPD, SimOptions]:
-    """Catalogue, arm, reference, position gains and options from the shared options."""
-    reference, options = motion(args)
-    catalog = arm_catalog(args)
-    if getattr(args, "illustrative_physics", False):
-        catalog = illustrative_catalog(catalog)
+def arm_robot(args: argparse.Namespace) -> Arm:
+    """The arm of --robot, or of the link flags (--link-mass, ..., --load)."""
+    robot = robot_file(args, "arm")
+    d = Arm()
+    flags = {
+        "--link-mass": args.link_mass != d.link_mass,
+        "--link-inertia": args.link_inertia != d.link_inertia,
+        "--com": args.com != d.com_distance,
+        "--length": args.length != d.length,
+        "--load": args.load != 0.0,
+        "--load-model": args.load_model != "gravity",
+    }
+    if robot is not None:
+        given = [flag for flag, changed in flags.items() if changed]
+        if given:
+            raise ValueError(
+                f"--robot {args.robot_file} gives the arm; leave out {', '.join(given)} (or put "
+                "them in the file)"
+            )
+        assert isinstance(robot, Arm)
+        return robot
     link = dict(
         link_mass=args.link_mass,
         link_inertia=args.link_inertia,
         com_distance=args.com,
         length=args.length,
     )
-    arm = Arm(**link, load_mass=args.load, load_model=args.load_model.replace("-", "_"))
-    # position gains: pole placement on the DD arm without the load (Sec. 3.1, Table 5.1)
-    position = thesis_position_pd(Arm(**link), catalog, alpha=args.position_alpha)
-    return catalog, arm, reference, position, options
+    return Arm(**link, load_mass=args.load, load_model=args.load_model.replace("-", "_"))
 
 
 # --- progress, executors and the component selection ---
@@ -339,11 +692,18 @@ def progress(args: argparse.Namespace, label: str) -> Iterator[Callable[[float],
 
 
 def user_parts(args: argparse.Namespace) -> Catalog:
-    """The user's catalogue files (--catalog DIR and/or --motors/--gearheads/--springs)."""
+    """The user's catalogue (--catalog NAME|DIR and/or --motors/--gearheads/--springs).
+
+    A built-in name or a folder with ``*_motors.csv`` is read as MGDB (:func:`load_mgdb`,
+    its compatibility kept); another folder as jointlab's CSV files (``motors.csv``,
+    ``gearheads.csv``, ``springs.csv``; see :func:`catalog_format`).
+    """
+    real = mgdb_catalog(args)
+    if real is not None:
+        return real
     paths = {}
-    if args.catalog:
-        if not args.catalog.is_dir():
-            raise ValueError(f"--catalog {args.catalog}: not a folder")
+    if getattr(args, "catalog", None):
+        catalog_format(args.catalog)
         for part in ("motors", "gearheads", "springs"):
             if (args.catalog / f"{part}.csv").exists():
                 paths[part] = args.catalog / f"{part}.csv"
@@ -430,18 +790,14 @@ def executor(args: argparse.Namespace) -> Iterator[Executor | None]:
 
 
 def add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
-    """Catalogue, weights, motion test, window, normalisation, executor and output."""
-    p.add_argument(
-        "--catalog",
-        type=path,
-        metavar="DIR",
-        help="folder with motors.csv, gearheads.csv, springs.csv",
-    )
+    """Catalogue, weights, motion test or tasks, window, normalisation, executor, output."""
+    add_catalog_option(p)
     p.add_argument("--motors", type=path, help="motor catalogue CSV")
     p.add_argument("--gearheads", type=path, help="gearhead catalogue CSV")
     p.add_argument("--springs", type=path, help="spring catalogue CSV")
     p.add_argument("--weights", default=weights, help=f"cost weights (default {weights})")
     add_motion_options(p)
+    add_task_options(p, "arm")
     p.add_argument(
         "--window",
         choices=("steady", "full"),
@@ -465,13 +821,37 @@ def add_selection_options(p: argparse.ArgumentParser, weights: str) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def selection_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The keyword arguments of select_qdd / select_sea from the selection options."""
-    reference, options = motion(args)
-    return dict(
-        reference=reference,
-        options=options,
-        window=args.window,
-        normalisation=args.normalisation,
-        mass_limit=args.mass_limit,
+def thesis_gains(arm: Arm, alpha: float = POSITION_ALPHA) -> PositionPD:
+    """The thesis's position gains rule on `arm`: pole placement on the DD arm with the
+    thesis's DD motor (Sec. 3.1), the tip load left out (Table 5.1)."""
+    spec = DesignSpec("dd", THESIS_PARTS["dd"], position_alpha=alpha)
+    return design_position(spec, dataclasses.replace(arm, load_mass=0.0), thesis_catalog())
+
+
+def selection_options(
+    args: argparse.Namespace, command: str, duty: bool = True
+) -> tuple[dict[str, Any], list[Run]]:
+    """The keyword arguments of select_qdd / select_sea from the selection options, and
+    the runs (the sinusoid, or one per --task); several tasks only where `duty`."""
+    runs_ = runs(args, command, torque=False)
+    kwargs: dict[str, Any] = dict(
+        window=args.window, normalisation=args.normalisation, mass_limit=args.mass_limit
     )
+    robot = robot_file(args, "arm")
+    if robot is not None:
+        assert isinstance(robot, Arm)
+        kwargs |= {"arm": robot, "position": thesis_gains(robot)}
+    if len(runs_) > 1:
+        if not duty:
+            raise ValueError(
+                f"--task: {command} takes one task ({len(runs_)} given); a duty cycle of "
+                "several runs on select qdd, simulate arm and compare arm"
+            )
+        tasks = tuple(r.reference for r in runs_)
+        kwargs |= {
+            "duty": DutyCycle(tasks, tuple(r.weight for r in runs_)),  # type: ignore[arg-type]
+            "options": runs_[0].options,
+        }
+    else:
+        kwargs |= {"reference": runs_[0].reference, "options": runs_[0].options}
+    return kwargs, runs_

@@ -19,6 +19,7 @@ from jointlab.cli.options import (
     positive,
     progress,
     selection_options,
+    task_settings,
     user_parts,
 )
 from jointlab.cli.output import Figure, emit, records, to_json
@@ -34,6 +35,7 @@ from jointlab.design.selection import (
     select_sea,
     validate_weights,
 )
+from jointlab.models.design_file import find_part
 from jointlab.plotting import (
     plot_cost_maps,
     plot_feasibility,
@@ -144,7 +146,12 @@ def format_selection(result: SelectionResult, extra: dict[str, Any]) -> str:
             f"  passed over rank {row['rank']} ({row['motor_id']} + {row['gearhead_id']}): "
             + "; ".join(row["violated"])
         )
-    lines += [f"{key}: {value}" for key, value in extra.items()]
+    for key, value in extra.items():
+        if key == "settings":
+            value = {k: v for k, v in value.items() if v is not None}
+            if not value:
+                continue
+        lines.append(f"{key}: {value}")
     return "\n".join(lines)
 
 
@@ -155,6 +162,7 @@ def run_qdd(args: argparse.Namespace) -> int:
     motors, gearheads = user.motors or base.motors, user.gearheads or base.gearheads
     weights = parse_weights(args.weights)
     validate_weights(weights, len(QDD_WEIGHTS), "--weights")
+    kwargs, todo = selection_options(args, "select qdd")
     with progress(args, "QDD selection") as update, executor(args) as pool:
         result = select_qdd(
             motors,
@@ -163,7 +171,8 @@ def run_qdd(args: argparse.Namespace) -> int:
             progress=update,
             executor=pool,
             chunk_size=args.chunk_size,
-            **selection_options(args),
+            compatible=user.compatible,
+            **kwargs,
         )
     extra = {}
     if result.chosen is not None:
@@ -179,6 +188,7 @@ def run_qdd(args: argparse.Namespace) -> int:
         figures["feasibility_rank1.png"] = lambda: plot_feasibility(
             result.simulate_candidate(1), title="rank 1"
         )
+    extra["settings"] = task_settings(args, todo)
     emit(
         args,
         result.to_dict() | extra,
@@ -197,7 +207,7 @@ def run_sea(args: argparse.Namespace) -> int:
     pool = user.motors or full.motors
     if args.motor:
         source = Catalog(pool)
-        motors = tuple(source.motor(mid) for mid in args.motor)
+        motors = tuple(find_part(source, "motor", mid, "--motor") for mid in args.motor)
     elif args.all_motors:
         motors = user.motors or full.from_table("4.6").motors
     else:
@@ -205,6 +215,7 @@ def run_sea(args: argparse.Namespace) -> int:
     gearheads, springs = user.gearheads or t44.gearheads, user.springs or t44.springs
     weights = parse_weights(args.weights)
     validate_weights(weights, len(SEA_WEIGHTS), "--weights")
+    kwargs, todo = selection_options(args, "select sea", duty=False)
     with progress(args, "SEA selection") as update, executor(args) as chunks:
         result = select_sea(
             motors,
@@ -215,7 +226,7 @@ def run_sea(args: argparse.Namespace) -> int:
             progress=update,
             executor=chunks,
             chunk_size=args.chunk_size,
-            **selection_options(args),
+            **kwargs,
         )
     extra: dict[str, object] = {}
     if result.chosen is not None:
@@ -228,6 +239,7 @@ def run_sea(args: argparse.Namespace) -> int:
         extra["mass_budget"] = mass_budget(
             thesis_actuator("qdd"), chosen, thesis_actuator("dd").mass
         )
+    extra["settings"] = task_settings(args, todo)
     per_motor = result.per_motor()
 
     def text() -> str:

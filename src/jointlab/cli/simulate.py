@@ -11,17 +11,31 @@ from jointlab.cli.options import (
     SPEEDS,
     add_arm_options,
     add_budget_option,
-    arm_setup,
+    add_task_options,
+    arm_catalog,
+    arm_robot,
+    check_design_flags,
+    check_flag_ids,
+    check_task,
+    design_file,
+    design_spec,
+    duty_cycle,
     float_list,
     path,
     physics,
+    robot_file,
+    runs,
+    task_settings,
+    with_illustrative,
 )
 from jointlab.cli.output import emit
 from jointlab.constants import ENERGY_MODELS, LEG_KINDS
+from jointlab.design.duty import combine_summaries
 from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg
+from jointlab.models.design_file import DesignSpec, design_case, design_position
+from jointlab.models.task import DutyCycle
 from jointlab.plotting import plot_leg
 from jointlab.sim.simulate import simulate
-from jointlab.thesis.designs import thesis_case
 from jointlab.thesis.leg import leg_case, squat_profile
 from jointlab.thesis.numbers import THESIS_TABLE_6_2
 
@@ -31,7 +45,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     sim = commands.add_parser("simulate", help="simulate a robot with one actuator design")
     robots = sim.add_subparsers(dest="robot", required=True)
     arm = robots.add_parser("arm", help="the 1-DOF arm of thesis Ch. 5")
-    arm.add_argument("--actuator", choices=ACTUATORS, required=True, help="joint actuator")
+    arm.add_argument(
+        "--actuator", choices=ACTUATORS, help="joint actuator (or the type of --design)"
+    )
     add_arm_options(arm)
     arm.add_argument(
         "--save-trajectory", type=path, metavar="FILE", help="write the time series as CSV"
@@ -63,6 +79,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         metavar="FILE",
         help="CSV: t, q1..3, dq1..3, ddq1..3, tau1..3, motor torques and speeds",
     )
+    add_task_options(leg, "chain")
     add_budget_option(leg)
     leg.add_argument("--json", action="store_true")
     sim.set_defaults(handler=run)
@@ -73,46 +90,83 @@ def run(args: argparse.Namespace) -> int:
     return run_arm(args) if args.robot == "arm" else run_leg(args)
 
 
+def arm_design(args: argparse.Namespace, catalog) -> DesignSpec:
+    """The design of ``simulate arm``: --actuator and/or --design, then the part flags."""
+    file = design_file(args)
+    if args.actuator is None and file is None:
+        raise ValueError("simulate arm needs --actuator KIND or --design FILE")
+    if args.actuator is not None and file is not None and file.actuator != args.actuator:
+        raise ValueError(
+            f"--actuator {args.actuator}, but --design {args.design} is a {file.actuator} "
+            "design: leave out --actuator or make them agree"
+        )
+    spec = design_spec(args, args.actuator, file)
+    check_design_flags(args, spec.actuator)
+    check_flag_ids(args, catalog)
+    return spec
+
+
 def run_arm(args: argparse.Namespace) -> int:
     """Simulate the arm with one actuator; exit 1 if the run diverged or is infeasible."""
-    catalog, arm, reference, position, options = arm_setup(args)
-    case = thesis_case(
-        args.actuator,
-        arm=arm,
-        reference=reference,
-        cutoff_hz=args.cutoff,
-        saturate=args.saturate,
-        torque_alpha=args.torque_alpha,
-        derivative=args.torque_derivative,
-        position=position,
-        catalog=catalog,
-    )
-    case = dataclasses.replace(case, physics=physics(args))
-    result = simulate(case, options)[0]
+    catalog = with_illustrative(args, arm_catalog(args))
+    arm = arm_robot(args)
+    spec = arm_design(args, catalog)
+    args.actuator = spec.actuator
+    args.cutoff, args.torque_alpha = spec.cutoff_hz, spec.torque_alpha
+    args.position_alpha, args.torque_derivative = spec.position_alpha, spec.torque_derivative
+    todo = runs(args, "simulate arm", torque=True)
+    position = design_position(spec, dataclasses.replace(arm, load_mass=0.0), catalog)
+    results = []
+    for run_ in todo:
+        case = design_case(
+            spec,
+            catalog,
+            robot=arm,
+            reference=run_.reference,
+            position=position,
+            saturate=args.saturate,
+            physics=physics(args),
+        )
+        results.append(simulate(case, run_.options)[0])
+    parts = [{"mass_kg": case.joints[0].actuator.mass, **r.to_dict()} for r in results]
+    if len(parts) == 1:
+        combined = parts[0]
+    else:
+        duty = DutyCycle(tuple(r.reference for r in todo), tuple(r.weight for r in todo))
+        combined = combine_summaries(duty, parts)
     summary = {
-        "actuator": args.actuator,
+        "actuator": spec.actuator,
         "settings": {
             "freq_Hz": args.freq,
             "amplitude_rad": args.amplitude,
-            "duration_s": args.duration,
+            "duration_s": todo[0].options.duration,
             "steady_from_s": args.steady_from,
-            "cutoff_Hz": args.cutoff,
-            "load_kg": args.load,
-            "load_model": args.load_model,
+            "cutoff_Hz": spec.cutoff_hz,
+            "load_kg": arm.load_mass,
+            "load_model": arm.load_model.replace("_", "-"),
             "saturate": args.saturate,
             "position_kp": position.kp,
             "position_kd": position.kd,
+            **task_settings(args, todo),
+            "parts": {t: dict(p) for t, p in spec.parts.items()},
+            "position_alpha": spec.position_alpha,
+            "torque_alpha": spec.torque_alpha,
+            "torque_derivative": spec.torque_derivative,
         },
-        "mass_kg": case.joints[0].actuator.mass,
-        **result.to_dict(),
+        **combined,
     }
+    if args.task:
+        summary["tasks"] = [
+            {"task": r.label, "weight": r.weight, **p} for r, p in zip(todo, parts, strict=True)
+        ]
+    notes = [n for r in results for n in r.notes]
     emit(
         args,
         summary,
-        lambda: "\n".join([format_arm(summary), *(f"note: {n}" for n in result.notes)]),
-        to_paths={"save_trajectory": result.to_pandas, "plot": result.plot},
+        lambda: "\n".join([format_arm(summary), *(f"note: {n}" for n in dict.fromkeys(notes))]),
+        to_paths={"save_trajectory": results[0].to_pandas, "plot": results[0].plot},
     )
-    return 0 if result.status == "ok" else 1
+    return 0 if summary["status"] == "ok" else 1
 
 
 def _fmt(value: float | None, spec: str = ".4g") -> str:
@@ -122,10 +176,18 @@ def _fmt(value: float | None, spec: str = ".4g") -> str:
 def format_arm(s: dict[str, Any]) -> str:
     """The readable summary of ``simulate arm``."""
     st = s["settings"]
+    motion = (
+        f"{st['freq_Hz']:g} Hz, {st['amplitude_rad']:.4g} rad"
+        if not st.get("tasks")
+        else "task "
+        + ", ".join(f"{t} ({w:.3g})" for t, w in zip(st["tasks"], st["task_weights"], strict=True))
+    )
+    parts = "; ".join(
+        f"{table}: " + " + ".join(ids.values()) for table, ids in st.get("parts", {}).items()
+    )
     lines = [
-        f"1-DOF arm, actuator {s['actuator']} ({s['mass_kg']:.3f} kg): "
-        f"{st['freq_Hz']:g} Hz, {st['amplitude_rad']:.4g} rad, {st['duration_s']:g} s, "
-        f"load {st['load_kg']:g} kg",
+        f"1-DOF arm, actuator {s['actuator']} ({s['mass_kg']:.3f} kg; {parts}): "
+        f"{motion}, {st['duration_s']:g} s, load {st['load_kg']:g} kg",
         f"status: {s['status']}" + (f" ({s['message']})" if s["message"] else ""),
         f"RMS error: {_fmt(s['rms_error_rad'])} rad (steady {_fmt(s['rms_error_steady_rad'])}),"
         f" phase lag {_fmt(None if s['phase_lag_s'] is None else 1e3 * s['phase_lag_s'])} ms",
@@ -154,19 +216,53 @@ def format_arm(s: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def leg_runs(args: argparse.Namespace, command: str) -> list[tuple[str, Any, float]]:
+    """(label, profile, weight) of ``--speed`` or of each --task (columns q1..q3)."""
+    duty = duty_cycle(args)
+    if duty is None:
+        return [(f"squat {args.speed}", squat_profile(args.speed), 1.0)]
+    for task in duty.tasks:
+        check_task(task, 3, False, command)
+    return [(t.source, t, w) for t, w in zip(duty.tasks, duty.weights or (), strict=True)]
+
+
+def leg_robot(args: argparse.Namespace, case: Any) -> Any:
+    """`case` on the chain of --robot (three links; the thesis's gains kept)."""
+    chain = robot_file(args, "chain")
+    if chain is None:
+        return case
+    if chain.n_joints != 3:
+        raise ValueError(
+            f"--robot {args.robot_file}: {chain.n_joints} link(s); the leg needs 3 (ankle, knee, hip)"
+        )
+    return dataclasses.replace(case, robot=chain)
+
+
 def run_leg(args: argparse.Namespace) -> int:
     """Simulate the leg with DD or redundant joints; exit 1 if the run diverged."""
     cutoffs = float_list(args.cutoffs, "--cutoffs")
     if len(cutoffs) != 3:
         raise ValueError(f"--cutoffs takes 3 values (ankle, knee, hip), got {args.cutoffs!r}")
-    case = leg_case(
-        args.actuator,
-        profile=squat_profile(args.speed),
-        cutoffs=cutoffs,
-        saturate=args.saturate,
-        energy_model=args.model,
-    )
-    result = simulate_leg(case)
+    todo = leg_runs(args, "simulate leg")
+    cases, results = [], []
+    for _, profile, _ in todo:
+        case = leg_case(
+            args.actuator,
+            profile=profile,
+            cutoffs=cutoffs,
+            saturate=args.saturate,
+            energy_model=args.model,
+        )
+        case = leg_robot(args, case)
+        cases.append(case)
+        results.append(simulate_leg(case))
+    case, result = cases[0], results[0]
+    parts = [leg_summary(r).to_dict() for r in results]
+    if len(parts) == 1:
+        combined = parts[0]
+    else:
+        duty = DutyCycle(tuple(p for _, p, _ in todo), tuple(w for _, _, w in todo))
+        combined = combine_summaries(duty, parts)
     summary = {
         "actuator": args.actuator,
         "speed": args.speed,
@@ -175,9 +271,18 @@ def run_leg(args: argparse.Namespace) -> int:
         "gains": [
             {"kp": j.controller.position.kp, "kd": j.controller.position.kd} for j in case.joints
         ],
-        **leg_summary(result).to_dict(),
+        **combined,
     }
-    if args.speed == "all":
+    if args.task or args.robot_file:
+        summary["settings"] = task_settings(args, [])
+        if args.task:
+            summary["settings"]["task_weights"] = [w for _, _, w in todo]
+            summary["settings"]["task_durations_s"] = [p.duration for _, p, _ in todo]
+            summary["tasks"] = [
+                {"task": label, "weight": w, **p}
+                for (label, _, w), p in zip(todo, parts, strict=True)
+            ]
+    elif args.speed == "all":
         summary["thesis_total_J"] = THESIS_TABLE_6_2[args.actuator]["total_J"]
     emit(
         args,
@@ -188,7 +293,7 @@ def run_leg(args: argparse.Namespace) -> int:
             "plot": lambda: plot_leg(result[0]),
         },
     )
-    return 0 if result.status[0] == "ok" else 1
+    return 0 if all(r.status[0] == "ok" for r in results) else 1
 
 
 def format_leg(s: dict[str, Any]) -> str:

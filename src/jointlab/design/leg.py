@@ -11,6 +11,7 @@ import numpy as np
 from jointlab.constants import JOINT_NAMES, LegKind
 from jointlab.models.case import Case
 from jointlab.models.squat import SquatProfile
+from jointlab.models.task import Task
 from jointlab.sim.results import BatchResult
 from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.thesis.leg import LEG_ALPHAS, LEG_CUTOFFS, leg_case
@@ -19,13 +20,25 @@ if TYPE_CHECKING:
     import pandas as pd
 
 
-def simulate_leg(case: Case, *, record: bool = True) -> BatchResult:
-    """Simulate a leg case over its whole profile, starting at the profile's posture."""
-    profile = case.reference
+def _profile_duration(profile: SquatProfile | Task, who: str) -> float:
+    """The length of a leg reference: a squat, or an angle task (q1..qn). [s]"""
+    if isinstance(profile, Task):
+        if profile.kind != "angle":
+            raise ValueError(
+                f"{who}: the leg tracks joint angles; {profile.source} is a torque task"
+            )
+        return profile.duration
     if not isinstance(profile, SquatProfile):
-        raise ValueError("simulate_leg needs a case with a SquatProfile reference")
+        raise ValueError(f"{who} needs a case with a SquatProfile or Task reference")
+    return profile.duration
+
+
+def simulate_leg(case: Case, *, record: bool = True, duration: float | None = None) -> BatchResult:
+    """Simulate a leg case over its whole profile (a squat or an angle task q1..qn),
+    starting at the profile's posture; `duration` [s] overrides the profile's length."""
+    length = _profile_duration(case.reference, "simulate_leg")  # type: ignore[arg-type]
     opts = SimOptions(
-        duration=profile.duration, steady_from=0.0, initial_angle="reference", record=record
+        duration=duration or length, steady_from=0.0, initial_angle="reference", record=record
     )
     return simulate(case, opts)
 
@@ -204,7 +217,7 @@ def tune_leg(
     kind: LegKind,
     alphas: Sequence[float] = LEG_TUNING_ALPHAS,
     *,
-    profile: SquatProfile | None = None,
+    profile: SquatProfile | Task | None = None,
     tolerance: float = 0.15,
     cutoffs: Sequence[float] = LEG_CUTOFFS,
     progress=None,
@@ -213,7 +226,8 @@ def tune_leg(
 
     Step 1 sweeps the ankle's α with knee and hip held at their initial angles; step 2
     the knee's with the hip held and the ankle at its chosen α; step 3 the hip's with
-    everything free.  Each step is one batch.  The errors fall monotonically over the
+    everything free.  Each step is one batch.  `profile` is the squat or any angle task
+    with columns q1, q2, q3.  The errors fall monotonically over the
     grid, so the rule is diminishing returns: the smallest α after which the next step
     of the grid improves that joint's RMS error by less than `tolerance` (15 %, a stated
     choice; the thesis chose by eye; :func:`propose_alpha` rule "marginal").
@@ -232,7 +246,10 @@ def tune_leg(
     chosen = list(LEG_ALPHAS[kind])
     locks = ((False, True, True), (False, False, True), (False, False, False))
     opts = SimOptions(
-        duration=profile.duration, steady_from=0.0, initial_angle="reference", record=False
+        duration=_profile_duration(profile, "tune_leg"),
+        steady_from=0.0,
+        initial_angle="reference",
+        record=False,
     )
     sweeps = []
     for step, lock in enumerate(locks):

@@ -17,12 +17,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
+from jointlab.components.catalog import Catalog
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
+from jointlab.design.duty import task_options
 from jointlab.models.arm import Arm
-from jointlab.models.case import Case, Joint
+from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
-from jointlab.models.references import Sinusoid
+from jointlab.models.task import DutyCycle
 from jointlab.sim.feasibility import within
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
 from jointlab.tables import json_ready, nullable
@@ -220,7 +222,7 @@ def select_qdd(
     *,
     weights: Sequence[float] = QDD_WEIGHTS,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     position: PositionPD | None = None,
     options: SimOptions | None = None,
     window: Window = "steady",
@@ -229,8 +231,16 @@ def select_qdd(
     progress: Progress | None = None,
     executor: Executor | None = None,
     chunk_size: int = CHUNK_SIZE,
+    compatible: frozenset[tuple[str, str]] | None = None,
+    duty: DutyCycle | None = None,
 ) -> SelectionResult:
     """Rank every motor × gearhead pair as a QDD on the arm (Sec. 4.1).
+
+    Only the pairs in `compatible` ((motor id, gearhead id), e.g. ``catalog.compatible``
+    of an MGDB catalogue) are candidates when it is given (:meth:`Catalog.pairs`).  A
+    `duty` cycle of tasks replaces `reference`: each task runs over its own length
+    (:func:`jointlab.design.duty.task_options`, the window of `options`), E2 and E3 are
+    the weighted sums over the tasks, and a candidate is feasible on every task.
 
     Costs: E1 reflected inertia n²(J_m + J_g) [kg·m²], E2 friction loss [J], E3 heat
     loss [J], the losses over `window` of the thesis's motion (q* = π/2 sin 4πt, the
@@ -246,20 +256,48 @@ def select_qdd(
     if not motors or not gearheads:
         raise ValueError("select_qdd needs at least one motor and one gearhead")
     arm, reference, position, options = _setup(arm, reference, position, options)
-    pairs = list(itertools.product(motors, gearheads))
+    pairs = list(Catalog(tuple(motors), tuple(gearheads), compatible=compatible).pairs())
+    if not pairs:
+        raise ValueError("select_qdd: no compatible (motor, gearhead) pair among the candidates")
     actuators = [QuasiDirectDrive(m, g) for m, g in pairs]
-    cases = [Case(arm, (Joint(a, JointController(position)),), reference) for a in actuators]
-    batch = simulate(cases, options, progress, chunk_size=chunk_size, executor=executor)
+    if duty is None:
+        runs = [(reference, options, 1.0)]
+    else:
+        weights = duty.weights or ()
+        runs = [
+            (t, task_options(t, steady_from=options.steady_from, base=options), w)
+            for t, w in zip(duty.tasks, weights, strict=True)
+        ]
+    batches, all_cases = [], []
+    for k, (ref, opts, _) in enumerate(runs):
+        cases = [Case(arm, (Joint(a, JointController(position)),), ref) for a in actuators]
+        report = None
+        if progress is not None:
+
+            def report(f, k=k):
+                progress((k + f) / len(runs))
+
+        batches.append(simulate(cases, opts, report, chunk_size=chunk_size, executor=executor))
+        all_cases.append(cases)
+    cases, options = all_cases[0], runs[0][1]
+    shares = [w for _, _, w in runs]
     costs = np.column_stack(
         [
             [a.rigid.reflected_inertia for a in actuators],
-            batch.friction(window).sum(axis=1),
-            batch.heat(window).sum(axis=1),
+            sum(w * b.friction(window).sum(axis=1) for b, w in zip(batches, shares, strict=True)),
+            sum(w * b.heat(window).sum(axis=1) for b, w in zip(batches, shares, strict=True)),
         ]
     )
+    peak_torque = np.max([b.peak_torque[:, 0] for b in batches], axis=0)
+    peak_speed = np.max([b.peak_speed[:, 0] for b in batches], axis=0)
     rows, feasible = [], []
     for i, (a, (m, g)) in enumerate(zip(actuators, pairs, strict=True)):
-        violated = batch.feasibility(i, mass_limit).violations
+        violated = []
+        for b, (ref, _, _) in zip(batches, runs, strict=True):
+            found = b.feasibility(i, mass_limit).violations
+            label = getattr(ref, "source", None) if len(runs) > 1 else None
+            violated += [f"{v} (task {label})" if label else v for v in found]
+        violated = list(dict.fromkeys(violated))
         feasible.append(not violated)
         rows.append(
             {
@@ -269,9 +307,9 @@ def select_qdd(
                 "gearhead_name": g.name,
                 "gear_ratio": g.ratio,
                 "mass_kg": a.mass,
-                "peak_torque_Nm": batch.peak_torque[i, 0],
+                "peak_torque_Nm": peak_torque[i],
                 "stall_torque_Nm": m.stall_torque,
-                "peak_speed_rad_s": batch.peak_speed[i, 0],
+                "peak_speed_rad_s": peak_speed[i],
                 "no_load_speed_rad_s": m.no_load_speed,
                 "violated": violated,
             }
@@ -288,7 +326,7 @@ def sea_cases(
     *,
     alpha: float = SELECTION_TORQUE_ALPHA,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     position: PositionPD | None = None,
 ) -> list[Case]:
     """One motion-scenario case per motor × gearhead × spring, torque loop at α."""
@@ -311,7 +349,7 @@ def select_sea(
     weights: Sequence[float] = SEA_WEIGHTS,
     alpha: float = SELECTION_TORQUE_ALPHA,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     position: PositionPD | None = None,
     options: SimOptions | None = None,
     window: Window = "steady",

@@ -13,10 +13,10 @@ import numpy as np
 from jointlab.components.catalog import Catalog
 from jointlab.constants import ACTUATOR_KINDS, ActuatorKind, TorqueDerivative
 from jointlab.models.arm import Arm
+from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import PositionPD
 from jointlab.models.noise import BandLimitedNoise, Disturbances
 from jointlab.models.physics import Physics, illustrative_catalog
-from jointlab.models.references import Sinusoid
 from jointlab.sim.results import SimulationResult
 from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.tables import json_ready, nullable
@@ -35,7 +35,7 @@ KINDS: tuple[ActuatorKind, ...] = ACTUATOR_KINDS
 
 
 def is_thesis_setting(
-    arm: Arm, reference: Sinusoid, cutoff_hz: float, saturate: bool, options: SimOptions
+    arm: Arm, reference: Reference, cutoff_hz: float, saturate: bool, options: SimOptions
 ) -> bool:
     """True when the arm comparison runs at the settings behind Tables 5.2 and 5.3."""
     return (
@@ -97,7 +97,7 @@ class ArmComparison:
 def compare_arm(
     *,
     arm: Arm | None = None,
-    reference: Sinusoid | None = None,
+    reference: Reference | None = None,
     cutoff_hz: float = CUTOFF_HZ,
     saturate: bool = False,
     options: SimOptions | None = None,
@@ -108,6 +108,7 @@ def compare_arm(
     derivative: TorqueDerivative = "measured",
     physics: Physics | None = None,
     reference_energies: Mapping[str, Mapping[str, float]] | None = None,
+    joints: Mapping[str, Joint] | None = None,
 ) -> ArmComparison:
     """DD, QDD, SEA and QDD+SEA on the same arm and reference (Tables 5.2, 5.3).
 
@@ -125,6 +126,10 @@ def compare_arm(
         ``jointlab.thesis.numbers.THESIS_ENERGY_4_5_S``). [J]  Used only at the
         thesis's settings, with the thesis's controller and no physics extension; the
         table then holds ``thesis_*`` columns and jointlab's ``ratio_*`` to them.
+    joints : mapping of str to Joint, optional
+        Per actuator kind, a joint (actuator and controller) replacing the thesis's
+        design of that kind, e.g. from :func:`jointlab.models.design_file.design_joint`;
+        `saturate` and the loop options then apply only to the kinds not given.
 
     Returns
     -------
@@ -136,11 +141,15 @@ def compare_arm(
     arm = arm or Arm()
     reference = reference or thesis_reference()
     options = options or SimOptions()
-    position = position or thesis_position_pd(catalog=catalog)
+    joints = joints or {}
+    if position is None:
+        position = thesis_position_pd(catalog=catalog)
     physics = physics or Physics()
     results: dict[str, SimulationResult] = {
         kind: simulate(
-            replace(
+            Case(arm, (joints[kind],), reference, physics)
+            if kind in joints
+            else replace(
                 thesis_case(
                     kind,
                     arm=arm,
@@ -158,7 +167,9 @@ def compare_arm(
         )[0]
         for kind in kinds
     }
-    thesis_setting = is_thesis_setting(arm, reference, cutoff_hz, saturate, options) and (
+    thesis_setting = (
+        not joints and is_thesis_setting(arm, reference, cutoff_hz, saturate, options)
+    ) and (
         position == thesis_position_pd(catalog=catalog)
         and torque_alpha == TORQUE_ALPHA
         and derivative == "measured"
