@@ -6,7 +6,7 @@ import argparse
 import re
 from typing import Any
 
-from jointlab.cli.options import arm_catalog, count, float_list, path
+from jointlab.cli.options import add_catalog_option, arm_catalog, count, float_list, path
 from jointlab.cli.output import emit
 from jointlab.components.catalog import Catalog
 from jointlab.components.synthetic import MAX_PARTS, synthetic_catalog, write_catalog
@@ -17,6 +17,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     """Add ``catalog``."""
     cat = commands.add_parser("catalog", help="list a component catalogue")
     cat.add_argument("--table", help="only the components of one thesis table, e.g. 4.1")
+    add_catalog_option(cat)
     cat.add_argument("--motors", type=path)
     cat.add_argument("--gearheads", type=path)
     cat.add_argument("--springs", type=path)
@@ -31,8 +32,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     cat.set_defaults(handler=run)
 
 
-def to_dict(catalog: Catalog) -> dict[str, list[dict[str, Any]]]:
-    """The JSON object of ``jointlab catalog --json``: every part's fields (SI units)."""
+def to_dict(catalog: Catalog) -> dict[str, Any]:
+    """The JSON object of ``jointlab catalog --json``: every part's fields (SI units), and
+    ``counts`` {motors, gearheads, springs, compatible_pairs} (:meth:`Catalog.counts`)."""
     return {
         "motors": [
             vars(m)
@@ -41,6 +43,7 @@ def to_dict(catalog: Catalog) -> dict[str, list[dict[str, Any]]]:
         ],
         "gearheads": [vars(g) for g in catalog.gearheads],
         "springs": [vars(s) for s in catalog.springs],
+        "counts": catalog.counts(),
     }
 
 
@@ -58,12 +61,18 @@ def thesis_tables(catalog: Catalog) -> list[str]:
     return sorted(found, key=lambda t: tuple(int(x) for x in t.split(".")))
 
 
-def format_text(rows: dict[str, list[dict[str, Any]]]) -> str:
-    """One line per part: id, name, source."""
+def format_text(rows: dict[str, Any]) -> str:
+    """One line per part: id, name, source; then the counts."""
     lines = []
-    for part, items in rows.items():
+    for part in ("motors", "gearheads", "springs"):
+        items = rows[part]
         lines.append(f"{part} ({len(items)})")
         lines += [f"  {i['id']:<10} {i['name']:<34} {i['source']}" for i in items]
+    c = rows["counts"]
+    lines.append(
+        f"{c['motors']} motors, {c['gearheads']} gearheads, {c['springs']} springs, "
+        f"{c['compatible_pairs']} compatible (motor, gearhead) pairs"
+    )
     return "\n".join(lines)
 
 

@@ -49,7 +49,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "thesis's actuator of the chosen kind as MJCF: armature n²(J_m+J_g), damping "
         "n²(B_m+B_g), motor gear n, SEA as a rotor hinge and a tendon spring.",
     )
-    mjcf.add_argument("--actuator", choices=ACTUATORS, required=True, help="joint actuator")
+    mjcf.add_argument(
+        "--actuator", choices=ACTUATORS, help="joint actuator (or the type of --design)"
+    )
     mjcf.add_argument(
         "--leg",
         action="store_true",
@@ -64,34 +66,86 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--timestep", type=float, default=1e-3, help="MuJoCo option/timestep (RK4) [s]"
     )
     mjcf.add_argument("--out", type=Path, required=True, metavar="FILE.xml", help="MJCF file")
-    # hook: --robot FILE and --design FILE come with another issue; they replace the thesis
-    # case built in design_case() below, and nothing else here changes.
+    mjcf.add_argument(
+        "--robot",
+        dest="robot_file",
+        type=Path,
+        metavar="FILE",
+        help="a robot TOML: an [arm], or with --leg a chain of three [[link]] tables",
+    )
+    mjcf.add_argument(
+        "--design",
+        type=Path,
+        metavar="FILE",
+        help="a design TOML (actuator, part ids, α's, cutoff) for the arm's joint",
+    )
     mjcf.set_defaults(handler=run)
     return mjcf
 
 
 def design_case(args: argparse.Namespace) -> Case:
-    """The case to export: the thesis's arm or leg with the chosen actuator kind.
+    """The case to export: the arm (or the leg) with the chosen actuator kind, on the
+    robot of --robot and with the design of --design where given.
 
-    This is the one place that turns arguments into a design (the hook for --robot and
-    --design).
+    This is the one place that turns arguments into a design.
     """
+    from dataclasses import replace
+
+    from jointlab.models.robot_file import load_robot
+
+    robot = load_robot(args.robot_file) if getattr(args, "robot_file", None) else None
+    design = getattr(args, "design", None)
     if args.leg:
+        from jointlab.models.chain import PlanarChain
         from jointlab.thesis.leg import leg_case
 
+        if design is not None:
+            raise ExportArgumentError(
+                "--design with --leg: the leg carries the thesis's leg designs; export a "
+                "design file's joint on the arm"
+            )
         if args.actuator not in LEG_ACTUATORS:
             raise ExportArgumentError(
                 f"--actuator {args.actuator} with --leg: the leg takes "
                 f"{' or '.join(LEG_ACTUATORS)}"
             )
-        return leg_case(args.actuator, saturate=args.saturate)
-    from jointlab.thesis.designs import thesis_case
+        case = leg_case(args.actuator, saturate=args.saturate)
+        if robot is None:
+            return case
+        if not isinstance(robot, PlanarChain) or robot.n_joints != 3:
+            raise ExportArgumentError(
+                f"--robot {args.robot_file} with --leg: needs a chain of three [[link]] tables"
+            )
+        return replace(case, robot=robot)
+    from jointlab.models.arm import Arm
 
-    return thesis_case(args.actuator, saturate=args.saturate)
+    if robot is not None and not isinstance(robot, Arm):
+        raise ExportArgumentError(
+            f"--robot {args.robot_file}: a chain; the arm needs an [arm] table (or add --leg)"
+        )
+    if design is None and robot is None:
+        from jointlab.thesis.designs import thesis_case
+
+        return thesis_case(args.actuator, saturate=args.saturate)
+    from jointlab.cli.options import THESIS_PARTS
+    from jointlab.models.design_file import DesignSpec, load_design
+    from jointlab.models.design_file import design_case as compose
+
+    if design is None:  # the thesis's design, its gains placed on the user's arm
+        spec = DesignSpec(args.actuator, THESIS_PARTS[args.actuator], source="--actuator")
+    else:
+        spec = load_design(design)
+    if args.actuator is not None and args.actuator != spec.actuator:
+        raise ExportArgumentError(
+            f"--actuator {args.actuator}, but --design {design} is a {spec.actuator} design"
+        )
+    return compose(spec, robot=robot, saturate=args.saturate)
 
 
 def _check(args: argparse.Namespace) -> Path:
-    if args.actuator not in ACTUATORS:
+    if args.actuator is None and getattr(args, "design", None) is None:
+        raise ExportArgumentError("give --actuator KIND or --design FILE")
+    if args.actuator is not None and args.actuator not in ACTUATORS:
         raise ExportArgumentError(
             f"--actuator must be one of {', '.join(ACTUATORS)}, got {args.actuator!r}"
         )

@@ -229,8 +229,9 @@ def motion(args: argparse.Namespace) -> tuple[Sinusoid, SimOptions]:
 # --- tasks from data, robots from files (issue 14) ---
 
 
-def add_task_options(p: argparse.ArgumentParser, robot: str = "arm") -> None:
-    """--task FILE (repeatable), --task-weights W1,W2,... and --robot FILE."""
+def add_task_options(p: argparse.ArgumentParser, robot: str | None = "arm") -> None:
+    """--task FILE (repeatable), --task-weights W1,W2,... and --robot FILE (an "arm" or a
+    "chain"; none where `robot` is None)."""
     g = p.add_argument_group("your own task and robot (docs/tasks.md)")
     g.add_argument(
         "--task",
@@ -245,6 +246,8 @@ def add_task_options(p: argparse.ArgumentParser, robot: str = "arm") -> None:
         metavar="W1,W2,...",
         help="one weight per --task (relative: normalised to sum 1; default equal)",
     )
+    if robot is None:
+        return
     g.add_argument(
         "--robot",
         dest="robot_file",

@@ -233,7 +233,8 @@ def leg_robot(args: argparse.Namespace, case: Any) -> Any:
         return case
     if chain.n_joints != 3:
         raise ValueError(
-            f"--robot {args.robot_file}: {chain.n_joints} link(s); the leg needs 3 (ankle, knee, hip)"
+            f"--robot {args.robot_file}: {chain.n_joints} link(s); the leg needs 3 "
+            "(ankle, knee, hip)"
         )
     return dataclasses.replace(case, robot=chain)
 

@@ -9,18 +9,27 @@ import pandas as pd
 
 from jointlab.cli.options import (
     SPEEDS,
+    Run,
     add_budget_option,
+    add_catalog_option,
+    add_task_options,
+    check_task,
+    duty_cycle,
     non_negative,
     parse_alphas,
     path,
     positive,
     progress,
+    robot_file,
+    task_settings,
+    thesis_gains,
     user_parts,
 )
 from jointlab.cli.output import emit, records
 from jointlab.components.actuators import SeriesElastic
 from jointlab.components.catalog import Catalog, thesis_catalog
 from jointlab.constants import LEG_KINDS
+from jointlab.design.duty import combine_frames, task_options
 from jointlab.design.leg import LEG_TUNING_ALPHAS, tune_leg
 from jointlab.design.tuning import (
     POSITION_ALPHAS,
@@ -30,6 +39,8 @@ from jointlab.design.tuning import (
     sweep_torque_alpha,
     thesis_tuning_seas,
 )
+from jointlab.models.arm import Arm
+from jointlab.models.task import DutyCycle
 from jointlab.plotting import plot_position_sweep, plot_torque_sweep
 from jointlab.thesis.leg import LEG_ALPHAS, squat_profile
 
@@ -51,6 +62,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         "--tolerance", type=non_negative, default=0.05, help="relative slack over the best error"
     )
     pos.add_argument("--out", type=path, metavar="DIR")
+    add_task_options(pos, "arm")
     add_budget_option(pos)
     pos.add_argument("--json", action="store_true")
     tleg = loops.add_parser("leg", help="three-step per-joint tuning of the leg (Fig. 3.6, 6.1)")
@@ -63,6 +75,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         default=0.15,
         help="stop where the next α improves the error by less than this",
     )
+    add_task_options(tleg, None)
     add_budget_option(tleg)
     tleg.add_argument("--json", action="store_true")
     tq = loops.add_parser("torque", help="SEA torque loop, link locked (Fig. 3.4, 4.7)")
@@ -81,11 +94,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     )
     tq.add_argument("--bound", type=positive, default=0.02, help="relative RMS error bound [-]")
     tq.add_argument("--tolerance", type=non_negative, default=0.05)
-    tq.add_argument("--catalog", type=path, metavar="DIR")
+    add_catalog_option(tq)
     tq.add_argument("--motors", type=path)
     tq.add_argument("--gearheads", type=path)
     tq.add_argument("--springs", type=path)
     tq.add_argument("--out", type=path, metavar="DIR")
+    add_task_options(tq, "arm")
     add_budget_option(tq)
     tq.add_argument("--json", action="store_true")
     tune.set_defaults(handler=run)
@@ -96,11 +110,47 @@ def run(args: argparse.Namespace) -> int:
     return {"position": run_position, "torque": run_torque, "leg": run_leg}[args.loop](args)
 
 
+STEADY_FROM = 0.5
+"""Start of the steady window of a task's sweep [s], as the thesis's motion test."""
+
+
+def tuning_runs(args: argparse.Namespace, command: str, joints: int = 1) -> list[Run] | None:
+    """One run per --task (angle tasks, `joints` columns); None without --task."""
+    duty = duty_cycle(args)
+    if duty is None:
+        return None
+    out = []
+    for task, weight in zip(duty.tasks, duty.weights or (), strict=True):
+        check_task(task, joints, False, command)
+        out.append(Run(task.source, task, task_options(task, steady_from=STEADY_FROM), weight))
+    return out
+
+
+def sweeps(todo: list[Run] | None, columns: tuple[str, ...], sweep_one) -> pd.DataFrame:
+    """The sweep of the thesis's motion (``todo`` None) or of each task, combined as the
+    duty cycle's weighted sums of `columns`."""
+    if todo is None:
+        return sweep_one(None, None)
+    frames = [sweep_one(r.reference, r.options) for r in todo]
+    if len(frames) == 1:
+        return frames[0]
+    duty = DutyCycle(tuple(r.reference for r in todo), tuple(r.weight for r in todo))  # type: ignore[arg-type]
+    return combine_frames(duty, frames, columns)
+
+
 def run_position(args: argparse.Namespace) -> int:
     """Sweep the position loop's α and propose one by --rule."""
     alphas = parse_alphas(args.alphas) if args.alphas is not None else list(POSITION_ALPHAS)
+    todo = tuning_runs(args, "tune position")
+    arm = robot_file(args, "arm")
     with progress(args, "position α sweep") as update:
-        sweep = sweep_position_alpha(alphas, progress=update)
+        sweep = sweeps(
+            todo,
+            ("rms_error_rad", "rms_error_steady_rad", "phase_lag_s"),
+            lambda reference, options: sweep_position_alpha(
+                alphas, arm=arm, reference=reference, options=options, progress=update
+            ),
+        )
     if args.rule == "lag":
         rule = f"smallest α with phase lag <= {args.bound:g} s"
         alpha = propose_alpha(sweep["alpha"], sweep["phase_lag_s"], rule="below", bound=args.bound)
@@ -114,6 +164,7 @@ def run_position(args: argparse.Namespace) -> int:
         "kp": float(row["kp"]),
         "kd": float(row["kd"]),
         "sweep": records(sweep),
+        "settings": task_settings(args, todo or []),
     }
     emit(
         args,
@@ -187,8 +238,25 @@ def run_torque(args: argparse.Namespace) -> int:
     """Sweep the SEA torque loop's α (link locked) and propose one per SEA by --rule."""
     seas = _seas(args)
     alphas = parse_alphas(args.alphas) if args.alphas is not None else list(TORQUE_ALPHAS)
+    todo = tuning_runs(args, "tune torque")
+    arm = robot_file(args, "arm")
+    position = thesis_gains(arm) if isinstance(arm, Arm) else None
+    columns = ("rms_demand_Nm", "rms_torque_error_Nm", "relative_error")
+    columns += ("rms_torque_error_steady_Nm",)
     with progress(args, "torque α sweep") as update:
-        sweep = sweep_torque_alpha(seas, alphas, progress=update)
+        sweep = sweeps(
+            todo,
+            columns,
+            lambda reference, options: sweep_torque_alpha(
+                seas,
+                alphas,
+                arm=arm,
+                reference=reference,
+                position=position,
+                options=options,
+                progress=update,
+            ),
+        )
     rule, proposals = torque_proposals(args, sweep)
     lines = [f"proposed α ({rule}):"]
     for p in proposals:
@@ -199,7 +267,12 @@ def run_torque(args: argparse.Namespace) -> int:
     chosen = proposals[0]["alpha"] if len(proposals) == 1 else None
     emit(
         args,
-        {"rule": rule, "proposed": proposals, "sweep": records(sweep)},
+        {
+            "rule": rule,
+            "proposed": proposals,
+            "sweep": records(sweep),
+            "settings": task_settings(args, todo or []),
+        },
         "\n".join(lines),
         files={"torque_alpha_sweep.csv": sweep},
         figures={"torque_alpha_sweep.png": lambda: plot_torque_sweep(sweep, chosen)},
@@ -210,11 +283,18 @@ def run_torque(args: argparse.Namespace) -> int:
 def run_leg(args: argparse.Namespace) -> int:
     """Tune the leg joint by joint (ankle, then knee, then hip)."""
     alphas = parse_alphas(args.alphas) if args.alphas is not None else list(LEG_TUNING_ALPHAS)
+    todo = tuning_runs(args, "tune leg", joints=3)
+    if todo is not None and len(todo) > 1:
+        raise ValueError(
+            f"--task: tune leg takes one task ({len(todo)} given): its three-step tuning "
+            "chooses each joint's α on one motion"
+        )
+    profile = todo[0].reference if todo else squat_profile(args.speed)
     with progress(args, "leg α sweeps") as update:
         out = tune_leg(
             args.actuator,
             alphas,
-            profile=squat_profile(args.speed),
+            profile=profile,  # type: ignore[arg-type]
             tolerance=args.tolerance,
             progress=update,
         )
@@ -227,6 +307,7 @@ def run_leg(args: argparse.Namespace) -> int:
         "thesis_alphas": list(LEG_ALPHAS[args.actuator]),
         "gains": tuning["gains"],
         "sweeps": tuning["sweeps"],
+        "settings": task_settings(args, todo or []),
     }
     lines = []
     for name, sweep in zip(

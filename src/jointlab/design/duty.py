@@ -113,3 +113,23 @@ def _combine(values: list[Any], weights: Sequence[float], key: str) -> Any:
     if any(part in key for part in _SAME) or key.endswith("_s") and "lag" not in key:
         return numbers[0]
     return math.fsum(w * x for w, x in zip(weights, numbers, strict=True))
+
+
+def combine_frames(duty: DutyCycle, frames: Sequence[Any], columns: Sequence[str]) -> Any:
+    """The duty cycle's sweep table: `columns` as the weighted sums Σ wᵢ xᵢ of the tasks'
+    tables (same rows, e.g. one per α), ``status`` the first that is not "ok"; other
+    columns from the first table."""
+    if len(frames) != len(duty.tasks):
+        raise ValueError(f"combine_frames needs {len(duty.tasks)} tables, got {len(frames)}")
+    weights = duty.weights or ()
+    out = frames[0].copy()
+    for column in columns:
+        out[column] = sum(
+            w * f[column].astype(float) for w, f in zip(weights, frames, strict=True)
+        )
+    if "status" in out:
+        out["status"] = [
+            next((f["status"].iloc[i] for f in frames if f["status"].iloc[i] != "ok"), "ok")
+            for i in range(len(out))
+        ]
+    return out
