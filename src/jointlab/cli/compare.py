@@ -22,6 +22,7 @@ from jointlab.cli.options import (
 )
 from jointlab.cli.output import emit, records, to_json
 from jointlab.design.studies import compare_arm
+from jointlab.models.case import Joint
 from jointlab.models.design_file import design_joint, design_position
 from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
 
@@ -40,8 +41,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def custom_design(args: argparse.Namespace) -> bool:
     """Whether --design, a part flag or --catalog NAME|DIR replaces a thesis design."""
-    flags = ("design", "motor", "gearhead", "spring", "dd_motor", "qdd_motor")
-    flags += ("qdd_gearhead", "sea_motor", "sea_gearhead", "sea_spring")
+    flags: tuple[str, ...] = ("design", "motor", "gearhead", "spring", "dd_motor")
+    flags += ("qdd_motor", "qdd_gearhead", "sea_motor", "sea_gearhead", "sea_spring")
     return any(getattr(args, f, None) is not None for f in flags)
 
 
@@ -79,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     # the same position gains drive every actuator: pole placement on the DD arm (Sec. 3.1)
     gains = dataclasses.replace(specs["dd"], gains_motor=file.gains_motor if file else None)
     position = design_position(gains, dataclasses.replace(arm, load_mass=0.0), catalog)
-    joints = None
+    joints: dict[str, Joint] | None = None
     if custom_design(args) or args.catalog is not None:
         joints = {
             kind: design_joint(spec, catalog, position=position, saturate=args.saturate)

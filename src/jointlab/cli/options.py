@@ -267,9 +267,9 @@ def duty_cycle(args: argparse.Namespace) -> DutyCycle | None:
             raise ValueError("--task-weights needs --task files (one weight per --task)")
         return None
     tasks = tuple(load_task(f) for f in files)
-    weights = None
+    weights: tuple[float, ...] | None = None
     if text is not None:
-        weights = float_list(text, "--task-weights")
+        weights = tuple(float_list(text, "--task-weights"))
         if len(weights) != len(tasks):
             raise ValueError(
                 f"--task-weights has {len(weights)} weight(s) for {len(tasks)} --task file(s) "

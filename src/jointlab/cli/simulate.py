@@ -33,7 +33,6 @@ from jointlab.constants import ENERGY_MODELS, LEG_KINDS
 from jointlab.design.duty import combine_summaries
 from jointlab.design.leg import leg_summary, leg_trajectory, simulate_leg
 from jointlab.models.design_file import DesignSpec, design_case, design_position
-from jointlab.models.task import DutyCycle
 from jointlab.plotting import plot_leg
 from jointlab.sim.simulate import simulate
 from jointlab.thesis.leg import leg_case, squat_profile
@@ -132,8 +131,7 @@ def run_arm(args: argparse.Namespace) -> int:
     if len(parts) == 1:
         combined = parts[0]
     else:
-        duty = DutyCycle(tuple(r.reference for r in todo), tuple(r.weight for r in todo))
-        combined = combine_summaries(duty, parts)
+        combined = combine_summaries([r.weight for r in todo], parts)
     summary = {
         "actuator": spec.actuator,
         "settings": {
@@ -262,8 +260,7 @@ def run_leg(args: argparse.Namespace) -> int:
     if len(parts) == 1:
         combined = parts[0]
     else:
-        duty = DutyCycle(tuple(p for _, p, _ in todo), tuple(w for _, _, w in todo))
-        combined = combine_summaries(duty, parts)
+        combined = combine_summaries([w for _, _, w in todo], parts)
     summary = {
         "actuator": args.actuator,
         "speed": args.speed,

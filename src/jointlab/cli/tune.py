@@ -40,7 +40,6 @@ from jointlab.design.tuning import (
     thesis_tuning_seas,
 )
 from jointlab.models.arm import Arm
-from jointlab.models.task import DutyCycle
 from jointlab.plotting import plot_position_sweep, plot_torque_sweep
 from jointlab.thesis.leg import LEG_ALPHAS, squat_profile
 
@@ -126,6 +125,12 @@ def tuning_runs(args: argparse.Namespace, command: str, joints: int = 1) -> list
     return out
 
 
+def arm_file(args: argparse.Namespace) -> Arm | None:
+    """The arm of --robot (None without it)."""
+    robot = robot_file(args, "arm")
+    return robot if isinstance(robot, Arm) else None
+
+
 def sweeps(todo: list[Run] | None, columns: tuple[str, ...], sweep_one) -> pd.DataFrame:
     """The sweep of the thesis's motion (``todo`` None) or of each task, combined as the
     duty cycle's weighted sums of `columns`."""
@@ -134,15 +139,14 @@ def sweeps(todo: list[Run] | None, columns: tuple[str, ...], sweep_one) -> pd.Da
     frames = [sweep_one(r.reference, r.options) for r in todo]
     if len(frames) == 1:
         return frames[0]
-    duty = DutyCycle(tuple(r.reference for r in todo), tuple(r.weight for r in todo))  # type: ignore[arg-type]
-    return combine_frames(duty, frames, columns)
+    return combine_frames([r.weight for r in todo], frames, columns)
 
 
 def run_position(args: argparse.Namespace) -> int:
     """Sweep the position loop's α and propose one by --rule."""
     alphas = parse_alphas(args.alphas) if args.alphas is not None else list(POSITION_ALPHAS)
     todo = tuning_runs(args, "tune position")
-    arm = robot_file(args, "arm")
+    arm = arm_file(args)
     with progress(args, "position α sweep") as update:
         sweep = sweeps(
             todo,
@@ -239,10 +243,14 @@ def run_torque(args: argparse.Namespace) -> int:
     seas = _seas(args)
     alphas = parse_alphas(args.alphas) if args.alphas is not None else list(TORQUE_ALPHAS)
     todo = tuning_runs(args, "tune torque")
-    arm = robot_file(args, "arm")
-    position = thesis_gains(arm) if isinstance(arm, Arm) else None
-    columns = ("rms_demand_Nm", "rms_torque_error_Nm", "relative_error")
-    columns += ("rms_torque_error_steady_Nm",)
+    arm = arm_file(args)
+    position = thesis_gains(arm) if arm is not None else None
+    columns = (
+        "rms_demand_Nm",
+        "rms_torque_error_Nm",
+        "relative_error",
+        "rms_torque_error_steady_Nm",
+    )
     with progress(args, "torque α sweep") as update:
         sweep = sweeps(
             todo,

@@ -68,8 +68,27 @@ def task_options(
     return replace(base, **fields)
 
 
-def combine_summaries(duty: DutyCycle, summaries: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+def _weights(duty: DutyCycle | Sequence[float], n: int) -> tuple[float, ...]:
+    """The normalised weights of a duty cycle, or of weights given as numbers."""
+    if isinstance(duty, DutyCycle):
+        weights = tuple(duty.weights or ())
+    else:
+        weights = tuple(float(w) for w in duty)
+        if not all(0 < w < math.inf for w in weights):
+            raise ValueError(f"weights must be positive and finite, got {weights}")
+        total = math.fsum(weights)
+        weights = tuple(w / total for w in weights)
+    if len(weights) != n:
+        raise ValueError(f"{n} results need {n} weights, got {len(weights)}")
+    return weights
+
+
+def combine_summaries(
+    duty: DutyCycle | Sequence[float], summaries: Sequence[Mapping[str, Any]]
+) -> dict[str, Any]:
     """The duty cycle's summary: the tasks' summaries (same keys) combined key by key.
+
+    `duty` is the :class:`DutyCycle` the summaries ran, or its weights (normalised here).
 
     Numbers combine as the weighted sum Σ wᵢ xᵢ (energies, costs, errors: the expectation
     per task run), except peaks (keys starting ``peak``), which take the largest, and
@@ -77,10 +96,7 @@ def combine_summaries(duty: DutyCycle, summaries: Sequence[Mapping[str, Any]]) -
     are all-true; ``status`` is the first one that is not "ok"; other texts are kept
     when equal, else joined with "; ".  A None among numbers gives None.
     """
-    if len(summaries) != len(duty.tasks):
-        raise ValueError(f"combine_summaries needs {len(duty.tasks)} summaries")
-    weights = duty.weights or ()
-    return _combine(list(summaries), weights, "")
+    return _combine(list(summaries), _weights(duty, len(summaries)), "")
 
 
 _SAME = ("stall", "no_load", "mass", "limit", "continuous", "kp", "kd", "alpha", "ratio")
@@ -115,13 +131,13 @@ def _combine(values: list[Any], weights: Sequence[float], key: str) -> Any:
     return math.fsum(w * x for w, x in zip(weights, numbers, strict=True))
 
 
-def combine_frames(duty: DutyCycle, frames: Sequence[Any], columns: Sequence[str]) -> Any:
+def combine_frames(
+    duty: DutyCycle | Sequence[float], frames: Sequence[Any], columns: Sequence[str]
+) -> Any:
     """The duty cycle's sweep table: `columns` as the weighted sums Σ wᵢ xᵢ of the tasks'
     tables (same rows, e.g. one per α), ``status`` the first that is not "ok"; other
     columns from the first table."""
-    if len(frames) != len(duty.tasks):
-        raise ValueError(f"combine_frames needs {len(duty.tasks)} tables, got {len(frames)}")
-    weights = duty.weights or ()
+    weights = _weights(duty, len(frames))
     out = frames[0].copy()
     for column in columns:
         out[column] = sum(

@@ -249,13 +249,9 @@ def load_design(path: Path | str) -> DesignSpec:
             raise ConfigError(
                 name, f"control.{key}", f"must be a number, got {type(value).__name__} {value!r}"
             )
-    return DesignSpec(
-        actuator=actuator,
-        parts=parts,
-        **{k: float(v) for k, v in numbers.items()},
-        **{k: control[k] for k in ("torque_derivative", "gains_motor") if k in control},
-        source=name,
-    )
+    options: dict[str, Any] = {k: float(v) for k, v in numbers.items()}
+    options |= {k: control[k] for k in ("torque_derivative", "gains_motor") if k in control}
+    return DesignSpec(actuator=actuator, parts=parts, source=name, **options)
 
 
 def with_parts(spec: DesignSpec, table: str, **ids: str | None) -> DesignSpec:
@@ -280,9 +276,11 @@ def find_part(catalog: Catalog, kind: str, part_id: str, where: str) -> Any:
     UnknownComponentError
         ``"<where>: no motor 'M4.1-9' in the catalogue; closest: M4.1-5, M4.1-4, …"``.
     """
-    items = {"motor": catalog.motors, "gearhead": catalog.gearheads, "spring": catalog.springs}[
-        kind
-    ]
+    items: tuple[Any, ...] = {
+        "motor": catalog.motors,
+        "gearhead": catalog.gearheads,
+        "spring": catalog.springs,
+    }[kind]
     for item in items:
         if item.id == part_id:
             return item
