@@ -263,10 +263,9 @@ def select_qdd(
     if duty is None:
         runs = [(reference, options, 1.0)]
     else:
-        weights = duty.weights or ()
         runs = [
             (t, task_options(t, steady_from=options.steady_from, base=options), w)
-            for t, w in zip(duty.tasks, weights, strict=True)
+            for t, w in zip(duty.tasks, duty.weights or (), strict=True)
         ]
     batches, all_cases = [], []
     for k, (ref, opts, _) in enumerate(runs):

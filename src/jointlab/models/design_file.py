@@ -85,6 +85,8 @@ TABLES: dict[str, tuple[str, ...]] = {
 _CONTROL = ("position_alpha", "torque_alpha", "cutoff_hz", "torque_derivative", "gains_motor")
 CLOSEST = 5
 """How many close ids an unknown-id message suggests."""
+ALL_IDS = 12
+"""Up to this many ids, an unknown-id message lists them all."""
 
 
 @dataclass(frozen=True)
@@ -288,13 +290,16 @@ def find_part(catalog: Catalog, kind: str, part_id: str, where: str) -> Any:
 
 
 def unknown_id(kind: str, part_id: str, valid: Iterable[str]) -> str:
-    """The message of an unknown id, with the closest valid ids (difflib)."""
+    """The message of an unknown id: every valid id when there are at most
+    :data:`ALL_IDS`, else the :data:`CLOSEST` closest ones (``difflib``)."""
     ids = list(valid)
     if not ids:
         return f"no {kind} with id {part_id!r}: the catalogue has no {kind}s"
+    if len(ids) <= ALL_IDS:
+        return f"no {kind} with id {part_id!r}; valid ids: {', '.join(ids)}"
     close = difflib.get_close_matches(part_id, ids, n=CLOSEST, cutoff=0.0)
     return (
-        f"no {kind} with id {part_id!r} in the catalogue ({len(ids)} {kind}s); "
+        f"no {kind} with id {part_id!r} ({len(ids)} {kind}s in the catalogue); "
         f"closest valid ids: {', '.join(close)}"
     )
 
