@@ -105,25 +105,29 @@ def test_full_design_file_round_trip(tmp_path):
     assert spec.to_dict()["parts"]["sea"]["spring"] == "S4.4-10"
 
 
-@pytest.mark.parametrize(
-    ("text", "key", "problem"),
-    [
-        ('actuator = "qdd"\ncolour = 1\n[qdd]\nmotor="M4.1-5"\ngearhead="G4.1-3"\n', "colour", "unknown key"),
-        ('[qdd]\nmotor="M4.1-5"\ngearhead="G4.1-3"\n', "actuator", "required key is missing"),
-        ('actuator = "hydraulic"\n', "actuator", "must be one of dd, qdd, sea, redundant"),
-        ('actuator = "qdd"\n', "qdd", "needs a [qdd] table"),
-        ('actuator = "qdd"\n[qdd]\nmotor="M4.1-5"\n', "qdd.gearhead", "required key is missing"),
-        ('actuator = "qdd"\n[qdd]\nmotor="M4.1-5"\ngearhead="G4.1-3"\nspring="S4.4-1"\n', "qdd.spring", "unknown key"),
-        ('actuator = "qdd"\n[qdd]\nmotor=5\ngearhead="G4.1-3"\n', "qdd.motor", "must be an id"),
-        ('actuator = "dd"\n[dd]\nmotor="M3.1-1"\n[sea]\nmotor="x"\n', "sea", "has no [sea] drive"),
-        ('actuator = "dd"\n[dd]\nmotor="M3.1-1"\n[control]\nposition_alpha = "fast"\n', "control.position_alpha", "must be a number"),
-        ('actuator = "dd"\n[dd]\nmotor="M3.1-1"\n[control]\ntorque_alpha = 0.5\n', "control.torque_alpha", "must be a number > 1"),
-        ('actuator = "dd"\n[dd]\nmotor="M3.1-1"\n[control]\ncutoff_hz = -1\n', "control.cutoff_hz", "> 0"),
-        ('actuator = "dd"\n[dd]\nmotor="M3.1-1"\n[control]\ntorque_derivative = "both"\n', "control.torque_derivative", "measured, error"),
-        ('actuator = "dd"\n[dd]\nmotor="M3.1-1"\n[control]\ngain = 1\n', "control.gain", "unknown key"),
-        ('actuator = "dd"\ndd = 3\n', "dd", "must be a table"),
-    ],
-)  # fmt: skip
+DD = 'actuator = "dd"\n[dd]\nmotor = "M3.1-1"\n'
+QDD = 'actuator = "qdd"\n[qdd]\nmotor = "M4.1-5"\n'
+BAD_DESIGNS = [
+    (QDD + 'gearhead = "G4.1-3"\ncolour = 1\n', "qdd.colour", "unknown key"),
+    (DD + "colour = 1\n", "dd.colour", "unknown key"),
+    ('colour = 1\nactuator = "dd"\n', "colour", "unknown key"),
+    ('[qdd]\nmotor = "M4.1-5"\n', "actuator", "required key is missing"),
+    ('actuator = "hydraulic"\n', "actuator", "must be one of dd, qdd, sea, redundant"),
+    ('actuator = "qdd"\n', "qdd", "needs a [qdd] table"),
+    (QDD, "qdd.gearhead", "required key is missing"),
+    (QDD + 'gearhead = "G4.1-3"\nspring = "S4.4-1"\n', "qdd.spring", "unknown key"),
+    ('actuator = "qdd"\n[qdd]\nmotor = 5\ngearhead = "G"\n', "qdd.motor", "must be an id"),
+    (DD + '[sea]\nmotor = "x"\n', "sea", "has no [sea] drive"),
+    (DD + '[control]\nposition_alpha = "fast"\n', "control.position_alpha", "must be a number"),
+    (DD + "[control]\ntorque_alpha = 0.5\n", "control.torque_alpha", "must be a number > 1"),
+    (DD + "[control]\ncutoff_hz = -1\n", "control.cutoff_hz", "> 0"),
+    (DD + '[control]\ntorque_derivative = "x"\n', "control.torque_derivative", "measured, error"),
+    (DD + "[control]\ngain = 1\n", "control.gain", "unknown key"),
+    ('actuator = "dd"\ndd = 3\n', "dd", "must be a table"),
+]
+
+
+@pytest.mark.parametrize(("text", "key", "problem"), BAD_DESIGNS)
 def test_bad_design_names_file_and_key(tmp_path, text, key, problem):
     path = write(tmp_path, text)
     with pytest.raises(ConfigError) as error:
