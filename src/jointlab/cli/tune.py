@@ -53,8 +53,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     pos.add_argument(
         "--rule",
         choices=("lag", "within"),
-        default="lag",
-        help="propose by phase lag below --bound, or error within --tolerance",
+        help="propose by phase lag below --bound (default), or error within --tolerance "
+        "(default with --task: a task's phase lag is not defined)",
     )
     pos.add_argument("--bound", type=positive, default=0.020, help="phase-lag bound [s]")
     pos.add_argument(
@@ -110,7 +110,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 STEADY_FROM = 0.5
-"""Start of the steady window of a task's sweep [s], as the thesis's motion test."""
+"""Start of the steady window of a task's sweep [s], as the thesis's motion test (0.5 s
+of 5 s); a task shorter than 5 s starts it at a tenth of its length."""
 
 
 def tuning_runs(args: argparse.Namespace, command: str, joints: int = 1) -> list[Run] | None:
@@ -121,7 +122,8 @@ def tuning_runs(args: argparse.Namespace, command: str, joints: int = 1) -> list
     out = []
     for task, weight in zip(duty.tasks, duty.weights or (), strict=True):
         check_task(task, joints, False, command)
-        out.append(Run(task.source, task, task_options(task, steady_from=STEADY_FROM), weight))
+        steady = min(STEADY_FROM, task.duration / 10)
+        out.append(Run(task.source, task, task_options(task, steady_from=steady), weight))
     return out
 
 
@@ -146,6 +148,13 @@ def run_position(args: argparse.Namespace) -> int:
     """Sweep the position loop's α and propose one by --rule."""
     alphas = parse_alphas(args.alphas) if args.alphas is not None else list(POSITION_ALPHAS)
     todo = tuning_runs(args, "tune position")
+    if args.rule is None:
+        args.rule = "lag" if todo is None else "within"
+    elif args.rule == "lag" and todo is not None:
+        raise ValueError(
+            "--rule lag with --task: the phase lag is measured against a sinusoid only; "
+            "use --rule within"
+        )
     arm = arm_file(args)
     with progress(args, "position α sweep") as update:
         sweep = sweeps(
