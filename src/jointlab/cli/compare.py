@@ -7,14 +7,12 @@ import dataclasses
 
 import pandas as pd
 
+from jointlab.cli.design_options import check_flag_ids, design_file, design_spec
 from jointlab.cli.options import (
     ACTUATORS,
     add_arm_options,
     arm_catalog,
     arm_robot,
-    check_flag_ids,
-    design_file,
-    design_spec,
     path,
     physics,
     runs,

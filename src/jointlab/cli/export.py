@@ -127,7 +127,7 @@ def design_case(args: argparse.Namespace) -> Case:
         from jointlab.thesis.designs import thesis_case
 
         return thesis_case(args.actuator, saturate=args.saturate)
-    from jointlab.cli.options import THESIS_PARTS
+    from jointlab.cli.design_options import THESIS_PARTS
     from jointlab.models.design_file import DesignSpec, load_design
     from jointlab.models.design_file import design_case as compose
 

@@ -6,6 +6,12 @@ import argparse
 import dataclasses
 from typing import Any
 
+from jointlab.cli.design_options import (
+    check_design_flags,
+    check_flag_ids,
+    design_file,
+    design_spec,
+)
 from jointlab.cli.options import (
     ACTUATORS,
     SPEEDS,
@@ -14,11 +20,7 @@ from jointlab.cli.options import (
     add_task_options,
     arm_catalog,
     arm_robot,
-    check_design_flags,
-    check_flag_ids,
     check_task,
-    design_file,
-    design_spec,
     duty_cycle,
     float_list,
     path,
