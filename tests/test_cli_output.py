@@ -79,6 +79,26 @@ def test_ctrl_c_prints_one_line_and_exits_130(monkeypatch, capsys):
     assert out.out == "" and out.err == "jointlab: interrupted\n"
 
 
+def test_a_closed_pipe_exits_141_without_a_traceback():
+    import subprocess
+    import sys
+
+    child = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import jointlab.cli as c; raise SystemExit(c.main(['catalog', '--json']))",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    child.stdout.close()  # the reader is gone before the child writes
+    with child.stderr:
+        err = child.stderr.read().decode()
+    assert child.wait(timeout=120) == 141
+    assert "Traceback" not in err and "BrokenPipe" not in err
+
+
 def test_an_out_folder_under_a_file_exits_2_naming_the_option(tmp_path, capsys):
     blocker = tmp_path / "file.txt"
     blocker.write_text("keep me")

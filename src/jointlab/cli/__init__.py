@@ -99,6 +99,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if os.environ.get("JOINTLAB_DEBUG"):
             raise
         return _fail(error)
+    except BrokenPipeError:
+        # the reader went away (`jointlab ... | head`): stop quietly, as a Unix tool does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # no second error when Python flushes stdout
+        return 128 + signal.SIGPIPE
     except OSError as error:
         # a path the user gave (permission denied, a folder where a file is expected, ...)
         message = path_error(args, error)
