@@ -1,28 +1,33 @@
 """``jointlab design``: the thesis's whole method on the user's joint (task, arm, parts).
 
 Thin: it reads the files, calls :func:`jointlab.design.joint.design_joint`, prints the
-outcome and writes the report (:mod:`jointlab.report.design_report`).  The --task,
---robot and --catalog parsing here is private and minimal; the shared helpers of
-:mod:`jointlab.cli.options` replace it once they exist.
+outcome and writes the report (:mod:`jointlab.report.design_report`).  --task,
+--robot and --catalog are the shared options of :mod:`jointlab.cli.options` (``thesis``
+or no --catalog: the thesis's candidate tables).
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from jointlab.cli.options import path, positive, progress
+from jointlab.cli.options import (
+    add_catalog_option,
+    add_task_options,
+    arm_catalog,
+    check_task,
+    duty_cycle,
+    path,
+    positive,
+    progress,
+    robot_file,
+)
 from jointlab.cli.output import emit
-from jointlab.components.catalog import Catalog, load_catalog, thesis_catalog
-from jointlab.components.mgdb import is_mgdb, load_mgdb
+from jointlab.components.catalog import Catalog, thesis_catalog
 from jointlab.design.joint import DesignResult, design_joint
 from jointlab.errors import UnknownComponentError
 from jointlab.files import check_report_folder
 from jointlab.models.arm import Arm
-from jointlab.models.robot_file import load_robot
-from jointlab.models.task import Task, load_task
-
-BUILT_IN = ("thesis", "maxon", "faulhaber", "tmotor")
+from jointlab.models.task import Task
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -33,29 +38,9 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         description="Run the thesis's method (gains, DD baseline, QDD E1-E3, SEA Fig. 4.4 "
         "and α re-tune, redundant cutoff, closed-loop runs) on a task and an arm.",
     )
-    p.add_argument(
-        "--task",
-        type=path,
-        action="append",
-        required=True,
-        metavar="FILE",
-        help="joint-angle task CSV (t, q); one task",
-    )
-    p.add_argument(
-        "--task-weights",
-        metavar="W1,W2",
-        help="weights of several --task (a duty cycle; not supported by design yet)",
-    )
-    p.add_argument(
-        "--robot", type=path, metavar="FILE", help="arm TOML ([arm]); default the thesis's arm"
-    )
-    p.add_argument(
-        "--catalog",
-        default="thesis",
-        metavar="NAME|DIR",
-        help="thesis (default: its candidate tables), maxon, faulhaber, tmotor, an MGDB "
-        "folder, or a folder with motors.csv, gearheads.csv, springs.csv",
-    )
+    add_task_options(p, robot="arm")
+    add_catalog_option(p)
+    p.set_defaults(motors=None, gearheads=None, springs=None)
     p.add_argument(
         "--mass-limit", type=positive, metavar="KG", help="mass budget of each actuator [kg]"
     )
@@ -66,47 +51,23 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 
 def _task(args: argparse.Namespace) -> Task:
-    if len(args.task) > 1 or args.task_weights is not None:
+    duty = duty_cycle(args)
+    if duty is None:
+        raise ValueError("--task: design needs a task file (t, q columns; docs/tasks.md)")
+    if len(duty.tasks) > 1:
         raise ValueError(
             "--task: design takes one task; several tasks with --task-weights (a duty "
-            "cycle) are not supported by design yet"
+            "cycle) run on simulate, compare, select and tune, not on design yet"
         )
-    file = args.task[0]
-    try:
-        return load_task(file)
-    except OSError as error:
-        raise ValueError(f"--task {file}: {error.strerror or error}") from error
+    check_task(duty.tasks[0], 1, torque=False, command="design")
+    return duty.tasks[0]
 
 
-def _robot(args: argparse.Namespace) -> Arm:
-    if args.robot is None:
-        return Arm()
-    try:
-        robot = load_robot(args.robot)
-    except OSError as error:
-        raise ValueError(f"--robot {args.robot}: {error.strerror or error}") from error
-    if not isinstance(robot, Arm):
-        raise ValueError(
-            f"--robot {args.robot}: design needs a 1-DOF arm (an [arm] table), got a chain"
-        )
-    return robot
-
-
-def _catalog(text: str) -> Catalog:
-    if text == "thesis":
+def _catalog(args: argparse.Namespace) -> Catalog:
+    """--catalog: "thesis" or none is the thesis's candidate tables; else as every command."""
+    if args.catalog is None or str(args.catalog) == "thesis":
         return thesis_catalog()
-    if text in BUILT_IN or is_mgdb(text):
-        return load_mgdb(text).catalog
-    folder = Path(text)
-    if not folder.is_dir():
-        raise ValueError(
-            f"--catalog {text}: neither a built-in catalogue ({', '.join(BUILT_IN)}) nor a folder"
-        )
-    files = {p: folder / f"{p}.csv" for p in ("motors", "gearheads", "springs")}
-    missing = [f.name for f in files.values() if not f.is_file()]
-    if missing:
-        raise ValueError(f"--catalog {text}: the folder lacks {', '.join(missing)}")
-    return load_catalog(files["motors"], files["gearheads"], files["springs"])
+    return arm_catalog(args)
 
 
 def format_design(result: DesignResult) -> str:
@@ -136,8 +97,8 @@ def format_design(result: DesignResult) -> str:
 def run(args: argparse.Namespace) -> int:
     """Design the joint; exit 1 if no design is feasible."""
     task = _task(args)
-    robot = _robot(args)
-    catalog = _catalog(args.catalog)
+    robot = robot_file(args, "arm") or Arm()
+    catalog = _catalog(args)
     if args.dd_motor is not None:
         try:
             catalog.motor(args.dd_motor)
