@@ -20,7 +20,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
-from typing import Literal, TypeVar
+from typing import Any, Literal, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -277,10 +277,234 @@ def _present(value: _T | None) -> _T:
     return value
 
 
+def _or_zero(value: np.ndarray | None) -> np.ndarray | float:
+    return 0.0 if value is None else value
+
+
+def _drive_terms(drive: _DriveArrays | None) -> DriveTerms | None:
+    if drive is None:
+        return None
+    coulomb = 0.0 if drive.coulomb is None else drive.coulomb
+    return DriveTerms(drive.ratio, drive.inertia, drive.damping, drive.limit, coulomb)
+
+
 def _solve(mass: np.ndarray, force: np.ndarray) -> np.ndarray:
     if mass.shape[-1] == 1:
         return force / mass[:, :, 0]
     return np.linalg.solve(mass, force[:, :, None])[:, :, 0]
+
+
+DEMAND_CODES: dict[str, int] = {"position": 0, "torque": 1, "zero": 2}
+"""The demand source as the integer the model's pure functions branch on."""
+
+
+class Structure(NamedTuple):
+    """What a batch's closed loop contains: plain ints, bools and floats, so that the
+    model's pure functions branch on them under numpy and under a compiler alike."""
+
+    demand: int  # DEMAND_CODES
+    rigid: bool
+    elastic: bool
+    split: bool
+    coulomb: bool
+    coulomb_speed: float  # ω_s [rad/s]
+    error_form: bool  # the SEA loop's derivative acts on the error, not the measurement
+
+
+class DriveTerms(NamedTuple):
+    """One drive's parameters at the motor shaft: arrays (batch, n_joints) or scalars."""
+
+    ratio: Any  # n
+    inertia: Any  # J [kg·m²]
+    damping: Any  # B [N·m·s/rad]
+    limit: Any  # clip bound of the motor torque, inf when not saturating [N·m]
+    coulomb: Any  # τ_c [N·m]; 0 where Physics.coulomb is off
+
+
+class LoopTerms(NamedTuple):
+    """The controller's and the joint's parameters: arrays (batch, n_joints) or scalars
+    (0 where the structure has no such part)."""
+
+    kp: Any  # [N·m/rad]
+    kd: Any  # [N·m·s/rad]
+    joint_friction: Any  # B_j [N·m·s/rad]
+    stiffness: Any  # k [N·m/rad]
+    torque_kp: Any  # [1/rad] at the motor (SEA torque loop)
+    torque_kd: Any
+    cutoff: Any  # ω_c [rad/s]
+
+
+class Forces(NamedTuple):
+    """The loop's torques before the link acceleration is known (:func:`loop_forces`)."""
+
+    demand: Any  # τ* [N·m]
+    sea_demand: Any  # τ*_s [N·m]
+    split_rate: Any  # d(low)/dt of the split filter [N·m/s]
+    rigid_torque: Any  # τ_m of the rigid drive [N·m]
+    rigid_speed: Any  # ω_m = n q̇ [rad/s]
+    rigid_coulomb: Any  # [N·m]
+    spring_torque: Any  # τ_e [N·m]
+    measured: Any  # τ_e as the sensor reads it [N·m]
+    measured_rate: Any  # dτ_e/dt as read [N·m/s]
+    force: Any  # generalised force on the link, without M and the bias [N·m]
+
+
+class Rates(NamedTuple):
+    """The loop's remaining terms once the link acceleration is known (:func:`loop_rates`)."""
+
+    sea_torque: Any  # τ_m of the elastic drive [N·m]
+    sea_accel: Any  # θ̈ [rad/s²]
+    sea_coulomb: Any  # [N·m]
+    sea_error: Any  # τ*_s − τ_e [N·m]
+    joint_torque: Any  # torque the actuator delivers to the link [N·m]
+
+
+def _clip(value, limit):
+    """value clipped to ±limit (limit = inf: unchanged, bit for bit)."""
+    return np.minimum(np.maximum(value, -limit), limit)
+
+
+def loop_forces(
+    st: Structure, q, v, theta, omega, low, ref, zero, noise, noise_rate, load, gains, rigid, elastic
+) -> Forces:
+    """Demand, drive torques and the force on the link (Eq. 2.3–2.8, Fig. 5.3).
+
+    A pure function of plain values: every argument is an array of shape
+    (batch, n_joints) or a scalar, every operation elementwise, so the same code runs
+    under numpy on a batch and compiled (:mod:`jointlab.sim.kernel`) on one candidate.
+    ``zero`` is 0 of the arguments' shape; ``noise``, ``noise_rate`` (on the SEA's
+    torque sensor) and ``load`` (on the link) are 0 where absent.  ``rigid``, ``elastic``
+    are :class:`DriveTerms` (any value where ``st`` has no such drive).
+    """
+    if st.demand == 0:  # position loop
+        demand = gains.kp * (ref - q) - gains.kd * v
+    elif st.demand == 1:
+        demand = ref + zero
+    else:
+        demand = zero
+    if st.split:  # redundant: the SEA gets the low-pass part (Fig. 5.3)
+        split_rate = gains.cutoff * (demand - low)
+        sea_demand, rigid_demand = low, demand - low
+    else:
+        split_rate = zero
+        sea_demand = rigid_demand = demand
+    force = -gains.joint_friction * v
+    rigid_torque = rigid_speed = rigid_coulomb = zero
+    if st.rigid:
+        n = rigid.ratio
+        rigid_torque = _clip(rigid_demand / n, rigid.limit)
+        rigid_speed = n * v
+        force = force + n * rigid_torque - n**2 * rigid.damping * v
+        if st.coulomb:  # reflected through n to the link
+            rigid_coulomb = coulomb_friction_torque(rigid.coulomb, rigid_speed, st.coulomb_speed)
+            force = force - n * rigid_coulomb
+    spring_torque = measured = measured_rate = zero
+    if st.elastic:
+        n, k = elastic.ratio, gains.stiffness
+        spring_torque = k * (theta / n - q)
+        spring_rate = k * (omega / n - v)
+        force = force + spring_torque
+        measured = spring_torque + noise  # the torque sensor's reading, not the truth
+        measured_rate = spring_rate + noise_rate
+    force = force + load
+    return Forces(
+        demand,
+        sea_demand,
+        split_rate,
+        rigid_torque,
+        rigid_speed,
+        rigid_coulomb,
+        spring_torque,
+        measured,
+        measured_rate,
+        force,
+    )
+
+
+def loop_rates(st: Structure, f: Forces, accel, v, omega, ref_rate, zero, gains, rigid, elastic):
+    """The SEA's torque loop and motor, and the joint torque, given the link
+    acceleration (Eq. 2.6–2.8, 4.x): a pure elementwise function like :func:`loop_forces`.
+
+    ``ref_rate`` is dr/dt, used by the error-derivative form only.  Returns :class:`Rates`.
+    """
+    sea_torque = sea_accel = sea_coulomb = sea_error = zero
+    if st.elastic:
+        n = elastic.ratio
+        sea_error = f.sea_demand - f.spring_torque
+        command = f.sea_demand / n + gains.torque_kp * (f.sea_demand - f.measured)
+        if not st.error_form:
+            command = command - gains.torque_kd * f.measured_rate
+        else:  # dτ*_s/dt
+            if st.split:
+                demand_rate = f.split_rate
+            elif st.demand == 0:
+                demand_rate = gains.kp * (ref_rate - v) - gains.kd * accel
+            elif st.demand == 1:
+                demand_rate = ref_rate + zero
+            else:
+                demand_rate = zero
+            command = command + gains.torque_kd * (demand_rate - f.measured_rate)
+        sea_torque = _clip(command, elastic.limit)
+        sea_net = sea_torque - elastic.damping * omega - f.spring_torque / n
+        if st.coulomb:  # on the motor coordinate θ
+            sea_coulomb = coulomb_friction_torque(elastic.coulomb, omega, st.coulomb_speed)
+            sea_net = sea_net - sea_coulomb
+        sea_accel = sea_net / elastic.inertia
+    joint_torque = zero
+    if st.rigid:
+        # torque the rigid drive delivers to the link, net of its own rotor and friction
+        n = rigid.ratio
+        joint_torque = joint_torque + n * f.rigid_torque - n**2 * (rigid.inertia * accel + rigid.damping * v)
+        if st.coulomb:
+            joint_torque = joint_torque - n * f.rigid_coulomb
+    if st.elastic:
+        joint_torque = joint_torque + f.spring_torque
+    return Rates(sea_torque, sea_accel, sea_coulomb, sea_error, joint_torque)
+
+
+JOINT_ACCUMULATORS = (
+    StateName.POS_ERR2,
+    StateName.TORQUE_ERR2,
+    StateName.SEA_ERR2,
+    StateName.JOINT_FRICTION,
+    StateName.LOAD_WORK,
+)
+"""The per-joint accumulators, in the order :func:`joint_rates` returns their rates."""
+
+
+def joint_rates(pos_err, torque_err, sea_err, v, joint_friction, load):
+    """Rates of the per-joint accumulators (:data:`JOINT_ACCUMULATORS`), elementwise.
+
+    An accumulator whose slice is empty (no SEA, no load) is computed and dropped.
+    """
+    return (
+        pos_err**2,  # [rad²]
+        torque_err**2,  # [N²·m²]
+        sea_err**2,  # [N²·m²]
+        joint_friction * v**2,  # [W]
+        load * v,  # [W]
+    )
+
+
+MOTOR_ACCUMULATORS = (StateName.HEAT, StateName.FRICTION, StateName.WORK, StateName.COULOMB)
+"""The per-motor accumulators, in the order :func:`motor_rates` returns their rates.  To
+add one: a :class:`StateName`, its size in :class:`ClosedLoop`, a name here and one rate
+line in :func:`motor_rates`; the numpy and the compiled path both pick it up."""
+
+
+def motor_rates(torque, speed, kt, resistance, damping, coulomb):
+    """Rates of the per-motor accumulators (:data:`MOTOR_ACCUMULATORS`), elementwise. [W]
+
+    torque τ_m [N·m], speed ω_m [rad/s], kt [N·m/A], resistance R [Ω], damping B
+    [N·m·s/rad], coulomb the Coulomb torque [N·m] (0 where off).
+    """
+    current = torque / kt
+    return (
+        current**2 * resistance,  # copper loss (τ_m/K_t)² R
+        damping * speed**2,  # viscous friction
+        torque * speed,  # motor work
+        coulomb * speed,  # Coulomb friction
+    )
 
 
 class ClosedLoop:
@@ -358,14 +582,31 @@ class ClosedLoop:
         self._kt = np.concatenate([m.kt for m in motors], axis=1)
         self._resistance = np.concatenate([m.resistance for m in motors], axis=1)
         self._damping = np.concatenate([m.damping for m in motors], axis=1)
-        self._coulomb_speed = params.physics.coulomb_speed
-        self._saturating = any(
-            np.isfinite(m.limit).any() for m in (params.rigid, params.elastic) if m is not None
-        )
         self._reflected = None
         if params.rigid is not None:
             r = params.rigid
             self._reflected = (r.ratio**2 * r.inertia)[:, :, None] * np.eye(nj)
+        # the model's parameters as the pure functions (loop_forces, loop_rates) take them
+        self.structure = Structure(
+            demand=DEMAND_CODES[demand],
+            rigid=params.rigid is not None,
+            elastic=params.elastic is not None,
+            split=params.cutoff is not None,
+            coulomb=params.physics.coulomb,
+            coulomb_speed=float(params.physics.coulomb_speed),
+            error_form=params.torque_derivative != "measured",
+        )
+        self.gains = LoopTerms(
+            kp=params.kp,
+            kd=params.kd,
+            joint_friction=params.robot.joint_friction,
+            stiffness=_or_zero(params.stiffness),
+            torque_kp=_or_zero(params.torque_kp),
+            torque_kd=_or_zero(params.torque_kd),
+            cutoff=_or_zero(params.cutoff),
+        )
+        self.rigid = _drive_terms(params.rigid)
+        self.elastic = _drive_terms(params.elastic)
 
     @property
     def accumulators(self) -> dict[StateName, slice]:
@@ -400,56 +641,31 @@ class ClosedLoop:
         """Time derivative of the state; with ``signals`` also a dict of named signals.
 
         ``dynamics_only`` returns just the first ``n_dynamic`` columns (no accumulators).
+        The physics is in the pure functions :func:`loop_forces`, :func:`loop_rates`,
+        :func:`joint_rates` and :func:`motor_rates`; this method reads the state, adds the
+        robot's mass matrix and bias, and lays the rates out in state order.
         """
         p = self.params
         s = self.slices
+        st = self.structure
         q, v = x[:, s[StateName.Q]], x[:, s[StateName.V]]
         zeros = np.zeros_like(q)
-
         generator = x[:, s[StateName.GENERATOR]]
         ref = p.reference.signal(t, generator)
-        if self.demand == "position":
-            demand = p.kp * (ref - q) - p.kd * v
-        elif self.demand == "torque":
-            demand = ref + zeros
-        else:
-            demand = zeros
-
-        rigid, elastic = p.rigid, p.elastic
-        d_low = None
-        if p.cutoff is not None:  # redundant: SEA gets the low-pass part (Fig. 5.3)
-            low = x[:, s[StateName.SPLIT]]
-            d_low = p.cutoff * (demand - low)
-            sea_demand, rigid_demand = low, demand - low
-        else:
-            sea_demand = rigid_demand = demand
-
-        force = -p.robot.joint_friction * v
-        joint_torque = zeros
-        if rigid is not None:
-            rigid_torque = rigid_demand / rigid.ratio
-            if self._saturating:
-                rigid_torque = np.clip(rigid_torque, -rigid.limit, rigid.limit)
-            rigid_speed = rigid.ratio * v
-            force = force + rigid.ratio * rigid_torque - rigid.ratio**2 * rigid.damping * v
-            if rigid.coulomb is not None:  # reflected through n to the link
-                rigid_coulomb = coulomb_friction_torque(
-                    rigid.coulomb, rigid_speed, self._coulomb_speed
-                )
-                force = force - rigid.ratio * rigid_coulomb
-        if elastic is not None:
+        theta = omega = low = zeros
+        if st.elastic:
             theta, omega = x[:, s[StateName.THETA]], x[:, s[StateName.OMEGA]]
-            n, k = elastic.ratio, p.stiffness
-            spring_torque = k * (theta / n - q)
-            spring_rate = k * (omega / n - v)
-            force = force + spring_torque
-            measured, measured_rate = spring_torque, spring_rate
-            if p.torque_noise is not None:  # the torque sensor's reading, not the truth
-                measured = spring_torque + p.torque_noise.value(t)
-                measured_rate = spring_rate + p.torque_noise.rate(t)
+        if st.split:
+            low = x[:, s[StateName.SPLIT]]
+        noise = noise_rate = load = 0.0
+        if p.torque_noise is not None:
+            noise, noise_rate = p.torque_noise.value(t), p.torque_noise.rate(t)
         if p.load is not None:
-            load_torque = p.load.value(t)
-            force = force + load_torque
+            load = p.load.value(t)
+        f = loop_forces(
+            st, q, v, theta, omega, low, ref, zeros, noise, noise_rate, load,
+            self.gains, self.rigid, self.elastic,
+        )  # fmt: skip
 
         if self.locked_link:
             accel = zeros
@@ -457,7 +673,7 @@ class ClosedLoop:
             mass = p.robot.mass_matrix(q)
             if self._reflected is not None:
                 mass = mass + self._reflected
-            net = force - p.robot.bias(q, v)
+            net = f.force - p.robot.bias(q, v)
             if self._locked is not None:
                 held = self._locked
                 mass = mass.copy()
@@ -466,78 +682,45 @@ class ClosedLoop:
                 mass[:, held, held] = 1.0
                 net = np.where(held, 0.0, net)
             accel = _solve(mass, net)
-
-        if elastic is not None:
-            error = sea_demand - spring_torque
-            command = sea_demand / n + p.torque_kp * (sea_demand - measured)
-            if p.torque_derivative == "measured":
-                command = command - p.torque_kd * measured_rate
-            else:
-                command = command + p.torque_kd * (
-                    self._demand_rate(t, generator, v, accel, d_low) - measured_rate
-                )
-            sea_torque = command
-            if self._saturating:
-                sea_torque = np.clip(command, -elastic.limit, elastic.limit)
-            sea_net = sea_torque - elastic.damping * omega - spring_torque / n
-            if elastic.coulomb is not None:  # on the motor coordinate θ
-                sea_coulomb = coulomb_friction_torque(elastic.coulomb, omega, self._coulomb_speed)
-                sea_net = sea_net - sea_coulomb
-            sea_accel = sea_net / elastic.inertia
+        ref_rate = zeros
+        if st.elastic and st.error_form and not st.split and st.demand != 2:
+            ref_rate = p.reference.rate(t, generator)
+        r = loop_rates(st, f, accel, v, omega, ref_rate, zeros, self.gains, self.rigid, self.elastic)
 
         dyn = [v, accel]
-        if elastic is not None:
-            dyn += [omega, sea_accel]
-        if d_low is not None:
-            dyn.append(d_low)
+        if st.elastic:
+            dyn += [omega, r.sea_accel]
+        if st.split:
+            dyn.append(f.split_rate)
         dyn.append(p.reference.state_derivative(generator))
         if dynamics_only:
             return np.concatenate(dyn, axis=1)
 
-        if rigid is not None:
-            # torque the rigid drive delivers to the link, net of its own rotor and friction
-            joint_torque = (
-                joint_torque
-                + rigid.ratio * rigid_torque
-                - rigid.ratio**2 * (rigid.inertia * accel + rigid.damping * v)
-            )
-            if rigid.coulomb is not None:
-                joint_torque = joint_torque - rigid.ratio * rigid_coulomb
-        if elastic is not None:
-            joint_torque = joint_torque + spring_torque
+        def motors(rigid_value, elastic_value):
+            parts = ([rigid_value] if st.rigid else []) + ([elastic_value] if st.elastic else [])
+            return parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
 
-        torques, speeds = [], []
-        if rigid is not None:
-            torques.append(rigid_torque)
-            speeds.append(rigid_speed)
-        if elastic is not None:
-            torques.append(sea_torque)
-            speeds.append(omega)
-        tau_m = torques[0] if len(torques) == 1 else np.concatenate(torques, axis=1)
-        w_m = speeds[0] if len(speeds) == 1 else np.concatenate(speeds, axis=1)
-        current = tau_m / self._kt
-
-        pos_err = ref - q
-        torque_err = demand - joint_torque
-        parts = [*dyn, pos_err**2, torque_err**2]
-        if elastic is not None:
-            parts.append(error**2)
-        parts += [
-            p.robot.joint_friction * v**2,
-            current**2 * self._resistance,
-            self._damping * w_m**2,
-            tau_m * w_m,
-        ]
-        if p.physics.coulomb:
-            frictions = []
-            if rigid is not None:
-                frictions.append(rigid_coulomb)
-            if elastic is not None:
-                frictions.append(sea_coulomb)
-            parts.append(np.concatenate(frictions, axis=1) * w_m)
-        if p.load is not None:
-            parts.append(load_torque * v)
-        dx = np.concatenate(parts, axis=1)
+        tau_m = motors(f.rigid_torque, r.sea_torque)
+        w_m = motors(f.rigid_speed, omega)
+        dx = np.empty((x.shape[0], self.n_state))
+        dx[:, : self.n_dynamic] = np.concatenate(dyn, axis=1)
+        rates = zip(
+            JOINT_ACCUMULATORS,
+            joint_rates(
+                ref - q, f.demand - r.joint_torque, r.sea_error, v, self.gains.joint_friction, load
+            ),
+        )
+        for name, rate in rates:
+            if s[name].stop > s[name].start:
+                dx[:, s[name]] = rate
+        coulomb = motors(f.rigid_coulomb, r.sea_coulomb)
+        rates = zip(
+            MOTOR_ACCUMULATORS,
+            motor_rates(tau_m, w_m, self._kt, self._resistance, self._damping, coulomb),
+        )
+        for name, rate in rates:
+            if s[name].stop > s[name].start:
+                dx[:, s[name]] = rate
         if not signals:
             return dx
         out = {
@@ -545,31 +728,19 @@ class ClosedLoop:
             "dq": v,
             "ddq": accel,
             "reference": ref,
-            "demand": demand,
-            "joint_torque": joint_torque,
+            "demand": f.demand,
+            "joint_torque": r.joint_torque,
             "motor_torque": tau_m,
             "motor_speed": w_m,
         }
-        if elastic is not None:
-            out["sea_demand"] = sea_demand
-            out["spring_torque"] = spring_torque
+        if st.elastic:
+            out["sea_demand"] = f.sea_demand
+            out["spring_torque"] = f.spring_torque
             if p.torque_noise is not None:
-                out["measured_spring_torque"] = measured
+                out["measured_spring_torque"] = f.measured
         if p.load is not None:
-            out["load_torque"] = load_torque
+            out["load_torque"] = load
         return dx, out
-
-    def _demand_rate(self, t, generator, v, accel, d_low):
-        """dτ*_s/dt for the error-derivative form of the SEA loop."""
-        p = self.params
-        if d_low is not None:
-            return d_low
-        rate = p.reference.rate(t, generator)
-        if self.demand == "position":
-            return p.kp * (rate - v) - p.kd * accel
-        if self.demand == "torque":
-            return rate + np.zeros_like(v)
-        return np.zeros_like(v)
 
     def stored_energy(self, x: np.ndarray) -> np.ndarray:
         """Kinetic plus potential (gravity and spring) energy of each candidate. [J]"""
