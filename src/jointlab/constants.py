@@ -75,6 +75,11 @@ Method = Literal["auto", "rk4", "etdrk4", "etdab4"]
 """The integrator: chosen per batch, classic RK4, or exponential time differencing."""
 METHODS: tuple[Method, ...] = get_args(Method)
 
+Backend = Literal["auto", "numpy", "numba"]
+"""Where the closed loop runs: numpy, the compiled kernel (numba), or "auto" (compiled
+where installed and covered, :mod:`jointlab.sim.kernel`)."""
+BACKENDS: tuple[Backend, ...] = get_args(Backend)
+
 Window = Literal["full", "steady"]
 """The whole run, or the steady window from ``steady_from`` on."""
 WINDOWS: tuple[Window, ...] = get_args(Window)

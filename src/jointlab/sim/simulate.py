@@ -12,10 +12,11 @@ from typing import Literal, get_args
 import numpy as np
 
 from jointlab import checks
-from jointlab.constants import Demand, Method
+from jointlab.constants import Backend, Demand, Method
 from jointlab.errors import ParameterError
 from jointlab.models.case import Case
 from jointlab.models.physics import envelope_margin, thermal_step
+from jointlab.sim import kernel
 from jointlab.sim.budget import check_memory, check_work, resolve_budget, without_coulomb
 from jointlab.sim.integrate import (
     DIVERGENCE_LIMIT,  # noqa: F401  (re-exported: its home was here)
@@ -73,6 +74,13 @@ class SimOptions:
         Integrator (see :data:`Method`); the exponential ones refuse saturating motors.
     record : bool
         Keep the time series (else only streamed metrics: memory independent of duration).
+    backend : {"auto", "numpy", "numba"}
+        Where the closed loop runs (see :data:`jointlab.constants.Backend`): "numba" is
+        the compiled kernel (:mod:`jointlab.sim.kernel`, ``pip install jointlab[fast]``),
+        "auto" the compiled one where installed.  A group the kernel does not cover
+        (:func:`jointlab.sim.kernel.coverage`: recorded series, the leg, time-based
+        references, disturbances, ETDRK4, …) runs on numpy; both give the same numbers
+        to rounding.
     """
 
     duration: float = 5.0
@@ -87,6 +95,7 @@ class SimOptions:
     max_steps: float | None = None
     record: bool = True
     method: Method = "auto"
+    backend: Backend = "auto"
 
     def __post_init__(self) -> None:
         name = "SimOptions."
@@ -111,6 +120,13 @@ class SimOptions:
         checks.optional(checks.positive, name + "max_step", self.max_step)
         checks.choice(name + "demand", self.demand, get_args(Demand))
         checks.choice(name + "method", self.method, get_args(Method))
+        checks.choice(name + "backend", self.backend, get_args(Backend))
+        if self.backend == kernel.COMPILED and not kernel.available():
+            raise ParameterError(
+                name + "backend",
+                self.backend,
+                "needs numba: pip install 'jointlab[fast]', or use 'auto' or 'numpy'",
+            )
         checks.flag(name + "locked_link", self.locked_link)
         checks.flag(name + "record", self.record)
         if self.locked_joints is not None:
@@ -340,6 +356,20 @@ def _run(system, x, linear, nsub, method, options, collector, index, report=None
         stepper = ExponentialAdams(system, x, h, linear)
     else:
         stepper = ClassicalRK4(system, h)
+    compiled = kernel.resolve(options.backend) == kernel.COMPILED
+    if compiled and kernel.coverage(system, method, options.record) is None:
+        out = kernel.run_group(system, x, nsub, stepper, options)
+        collector.steady[index] = out["steady"]
+        collector.final[index] = out["final"]
+        collector.final_state[index] = out["final_state"]
+        collector.peak_torque[index] = out["peak_torque"]
+        collector.peak_speed[index] = out["peak_speed"]
+        died = out["died"]
+        for t in np.unique(died[died >= 0]):
+            collector.diverged(index[died == t], float(t))
+        if report is not None:
+            report(1.0)
+        return
     with np.errstate(all="ignore"):
         f, sig = system.evaluate(0.0, x, signals=True)
         for i in range(options.n_samples):

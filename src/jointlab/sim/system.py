@@ -365,7 +365,20 @@ def _clip(value, limit):
 
 
 def loop_forces(
-    st: Structure, q, v, theta, omega, low, ref, zero, noise, noise_rate, load, gains, rigid, elastic
+    st: Structure,
+    q,
+    v,
+    theta,
+    omega,
+    low,
+    ref,
+    zero,
+    noise,
+    noise_rate,
+    load,
+    gains,
+    rigid,
+    elastic,
 ) -> Forces:
     """Demand, drive torques and the force on the link (Eq. 2.3–2.8, Fig. 5.3).
 
@@ -454,7 +467,9 @@ def loop_rates(st: Structure, f: Forces, accel, v, omega, ref_rate, zero, gains,
     if st.rigid:
         # torque the rigid drive delivers to the link, net of its own rotor and friction
         n = rigid.ratio
-        joint_torque = joint_torque + n * f.rigid_torque - n**2 * (rigid.inertia * accel + rigid.damping * v)
+        joint_torque = (
+            joint_torque + n * f.rigid_torque - n**2 * (rigid.inertia * accel + rigid.damping * v)
+        )
         if st.coulomb:
             joint_torque = joint_torque - n * f.rigid_coulomb
     if st.elastic:
@@ -657,7 +672,9 @@ class ClosedLoop:
             theta, omega = x[:, s[StateName.THETA]], x[:, s[StateName.OMEGA]]
         if st.split:
             low = x[:, s[StateName.SPLIT]]
-        noise = noise_rate = load = 0.0
+        noise: np.ndarray | float = 0.0
+        noise_rate: np.ndarray | float = 0.0
+        load: np.ndarray | float = 0.0
         if p.torque_noise is not None:
             noise, noise_rate = p.torque_noise.value(t), p.torque_noise.rate(t)
         if p.load is not None:
@@ -685,7 +702,9 @@ class ClosedLoop:
         ref_rate = zeros
         if st.elastic and st.error_form and not st.split and st.demand != 2:
             ref_rate = p.reference.rate(t, generator)
-        r = loop_rates(st, f, accel, v, omega, ref_rate, zeros, self.gains, self.rigid, self.elastic)
+        r = loop_rates(
+            st, f, accel, v, omega, ref_rate, zeros, self.gains, self.rigid, self.elastic
+        )
 
         dyn = [v, accel]
         if st.elastic:
@@ -709,6 +728,7 @@ class ClosedLoop:
             joint_rates(
                 ref - q, f.demand - r.joint_torque, r.sea_error, v, self.gains.joint_friction, load
             ),
+            strict=True,
         )
         for name, rate in rates:
             if s[name].stop > s[name].start:
@@ -717,6 +737,7 @@ class ClosedLoop:
         rates = zip(
             MOTOR_ACCUMULATORS,
             motor_rates(tau_m, w_m, self._kt, self._resistance, self._damping, coulomb),
+            strict=True,
         )
         for name, rate in rates:
             if s[name].stop > s[name].start:

@@ -1,0 +1,287 @@
+"""The compiled backend: the closed loop's pure functions under numba, one fused loop.
+
+The model is written once, in :mod:`jointlab.sim.system`: :func:`~jointlab.sim.system.
+loop_forces`, :func:`~jointlab.sim.system.loop_rates`, :func:`~jointlab.sim.system.
+joint_rates` and :func:`~jointlab.sim.system.motor_rates` are elementwise functions of
+plain values.  :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.evaluate>` calls
+them on numpy arrays of a whole batch; here numba compiles the very same functions
+(``register_jitable``) and calls them on one candidate's scalars, inside a loop over the
+candidates and over time.  The whole run of a candidate stays in
+registers: no numpy dispatch per step, which costs about ten times the arithmetic of the
+small arrays a step works on.  The kernels release the GIL; a group is split over one
+thread per core (:func:`threads`).  numba caches them on disk, keyed by a hash of the
+sources they compile (:func:`_cache_dir`): the first run on a machine compiles for about
+half a minute, later processes load them in well under a second.
+
+What the compiled path covers (:func:`coverage` says why a group is not covered, and
+:func:`jointlab.sim.simulate.simulate` then runs that group on numpy, with the same
+results to rounding):
+
+* the 1-DOF arm (:class:`jointlab.Arm`) with a :class:`jointlab.Sinusoid` reference;
+* every actuator structure (DD, QDD, SEA, QDD+SEA), every demand, the locked link, both
+  SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
+* the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
+  :class:`jointlab.sim.integrate.ExponentialAdams` itself);
+* streamed metrics only (``SimOptions(record=False)``).
+
+Not covered, so run on numpy: recorded time series, the leg and other robots, time-based
+references (tasks, chirps), torque-sensor noise and load disturbances, locked joints, the
+voltage-envelope and thermal checks (they read every sample's signals), and ETDRK4.
+
+numba is optional (``pip install jointlab[fast]``); without it everything runs on numpy.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+import importlib.util
+import os
+import sys
+import warnings
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from jointlab.models import physics as _physics
+from jointlab.models.arm import Arm
+from jointlab.models.references import Sinusoid
+from jointlab.sim import system as _model
+from jointlab.sim.system import (
+    JOINT_ACCUMULATORS,
+    MOTOR_ACCUMULATORS,
+    ClosedLoop,
+    StateName,
+)
+
+COMPILED = "numba"
+"""The compiled backend's name in :attr:`jointlab.SimOptions.backend`."""
+
+# columns of the packed parameter table, one row per candidate
+(KP, KD, BJ, K, TKP, TKD, CUT, INERTIA, GRAVITY, OFFSET, OMEGA) = range(11)
+RIGID, ELASTIC = 11, 18  # then ratio, inertia, damping, limit, coulomb, kt, resistance
+N_PARAMS = 25
+
+
+_ARM_ARRAYS = type(Arm.pack([Arm()]))
+_SINUSOID_ARRAYS = type(Sinusoid.pack([Sinusoid()], 1))
+
+
+def available() -> bool:
+    """Whether the compiled backend can run here (numba is installed; not imported)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def coverage(system: ClosedLoop, method: str, record: bool) -> str | None:
+    """Why the compiled path does not cover a group, or None where it does.
+
+    Parameters
+    ----------
+    system : ClosedLoop
+        The group's closed loop.
+    method : str
+        The group's integrator ("rk4", "etdrk4", "etdab4").
+    record : bool
+        Whether time series are recorded.
+    """
+    p = system.params
+    if not available():
+        return "numba is not installed (pip install jointlab[fast])"
+    if record:
+        return "recorded time series (record=True) are kept on numpy"
+    if method not in ("rk4", "etdab4"):
+        return f"the {method} integrator is numpy only"
+    if type(p.robot) is not _ARM_ARRAYS or p.n_joints != 1:
+        return "only the 1-DOF arm is compiled"
+    if type(p.reference) is not _SINUSOID_ARRAYS:
+        return "only a Sinusoid reference (generator states) is compiled"
+    if p.torque_noise is not None or p.load is not None:
+        return "torque-sensor noise and load disturbances are numpy only"
+    if system._locked is not None:
+        return "locked joints are numpy only"
+    if p.physics.voltage_envelope or p.physics.thermal:
+        return "the voltage-envelope and thermal checks read every sample: numpy only"
+    return None
+
+
+def _pack(system: ClosedLoop) -> np.ndarray:
+    """The parameter table of a covered group, shape (batch, N_PARAMS)."""
+    p = system.params
+    g = system.gains
+    robot: Any = p.robot  # an arm and a Sinusoid (coverage() checked)
+    reference: Any = p.reference
+    table = np.zeros((p.batch, N_PARAMS))
+
+    def put(col, value):
+        table[:, col] = np.broadcast_to(np.asarray(value, dtype=float), (p.batch, 1))[:, 0]
+
+    for col, value in zip((KP, KD, BJ, K, TKP, TKD, CUT), g, strict=True):
+        put(col, value)
+    put(INERTIA, robot.inertia)
+    put(GRAVITY, robot.gravity_stiffness)
+    put(OFFSET, reference.offset)
+    put(OMEGA, reference.omega)
+    for start, terms, drive in (
+        (RIGID, system.rigid, p.rigid),
+        (ELASTIC, system.elastic, p.elastic),
+    ):
+        if terms is None or drive is None:
+            put(start, 1.0)  # a harmless ratio and inertia for the absent drive
+            put(start + 1, 1.0)
+            put(start + 5, 1.0)
+            continue
+        for k, value in enumerate(terms):
+            put(start + k, value)
+        put(start + 5, drive.kt)
+        put(start + 6, drive.resistance)
+    return table
+
+
+def _layout(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """State indices (q, v, θ, ω, split, generator) and accumulator columns (−1: absent)."""
+    s = system.slices
+    names = (
+        StateName.Q,
+        StateName.V,
+        StateName.THETA,
+        StateName.OMEGA,
+        StateName.SPLIT,
+        StateName.GENERATOR,
+    )
+    lay = np.array([s[n].start if s[n].stop > s[n].start else -1 for n in names], dtype=np.int64)
+
+    def offsets(names):
+        return np.array(
+            [s[n].start if s[n].stop > s[n].start else -1 for n in names], dtype=np.int64
+        )
+
+    return lay, offsets(JOINT_ACCUMULATORS), offsets(MOTOR_ACCUMULATORS)
+
+
+def threads() -> int:
+    """Threads a group runs on: the cores this process may use, or
+    ``JOINTLAB_KERNEL_THREADS`` (e.g. 1 under a process pool of one worker per core)."""
+    if env := os.environ.get("JOINTLAB_KERNEL_THREADS"):
+        return max(1, int(env))
+    return (
+        len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    )
+
+
+def _cache_dir() -> str:
+    """Where numba caches the compiled kernels: a folder named by a hash of the sources
+    they compile (numba itself watches only this file, not the model's functions in
+    jointlab.sim.system), under ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
+    digest = hashlib.sha256()
+    for module in (_model, _physics, sys.modules[__name__]):
+        digest.update(Path(str(module.__file__)).read_bytes())
+    digest.update(importlib.metadata.version("numba").encode())
+    base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")
+    return str(Path(base) / f"jointlab-kernel-{digest.hexdigest()[:16]}")
+
+
+def _build() -> dict[str, Any]:
+    """The compiled loops (:mod:`jointlab.sim.kernel_numba`), imported on first use with
+    numba's disk cache in :func:`_cache_dir`: the first run on a machine compiles them,
+    later processes load them."""
+    if "jointlab.sim.kernel_numba" not in sys.modules:
+        import numba
+
+        config: Any = numba.config
+        with warnings.catch_warnings():  # an unwritable cache only costs compile time
+            warnings.simplefilter("ignore", numba.NumbaWarning)
+            saved = config.CACHE_DIR
+            config.CACHE_DIR = _cache_dir()
+            try:
+                importlib.import_module("jointlab.sim.kernel_numba")
+            finally:
+                config.CACHE_DIR = saved
+    return sys.modules["jointlab.sim.kernel_numba"].KERNELS
+
+
+def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, options: Any) -> dict:
+    """Integrate one covered group (see :func:`coverage`) on the compiled path.
+
+    Parameters
+    ----------
+    system : ClosedLoop
+        The group's closed loop.
+    x0 : ndarray
+        Initial states, shape (batch, n_state).
+    nsub : int
+        Substeps per output sample.
+    stepper : ClassicalRK4 or ExponentialAdams
+        The numpy stepper of the group, already set up: its step h, and for ETDAB4 its
+        matrices, nonlinear rows and order, are what the compiled loop uses.
+    options : SimOptions
+        Timing.
+
+    Returns
+    -------
+    dict
+        ``steady``, ``final`` (accumulators), ``final_state``, ``peak_torque``,
+        ``peak_speed`` as the numpy collector keeps them, and ``died`` (time of divergence
+        [s], −1 where none).
+    """
+    kernels = _build()
+    table = _pack(system)
+    lay, joff, moff = _layout(system)
+    common = (
+        np.ascontiguousarray(x0, dtype=float),
+        table,
+        system.structure,
+        bool(system.locked_link),
+        lay,
+        joff,
+        moff,
+        system.n_dynamic,
+        system.n_motors,
+        float(stepper.h),
+        int(nsub),
+        options.n_samples,
+        options.steady_index,
+        float(options.output_step),
+    )
+    extra: tuple = ()
+    name = "rk4"
+    if hasattr(stepper, "matrices"):  # ExponentialAdams
+        name = "etdab4"
+        width = system.n_dynamic + stepper.order * len(stepper.rows)
+        mats = np.zeros((stepper.order, x0.shape[0], system.n_dynamic, width))
+        for k, m in enumerate(stepper.matrices):
+            mats[k, :, :, : m.shape[2]] = m
+        extra = (
+            mats,
+            np.asarray(stepper.rows, dtype=np.int64),
+            np.ascontiguousarray(stepper.linear_rows),
+            stepper.order,
+        )
+    run = kernels[name]
+    batch = x0.shape[0]
+    parts = np.array_split(np.arange(batch), max(1, min(threads(), batch // 16)))
+
+    def one(part):
+        x, table = common[0][part], common[1][part]
+        more = extra and (extra[0][:, part], extra[1], extra[2][part], extra[3])
+        return run(x, table, *common[2:], *more)
+
+    if len(parts) == 1:
+        out = one(parts[0])
+    else:  # the kernels release the GIL: one thread per core
+        with ThreadPoolExecutor(len(parts)) as pool:
+            pieces = list(pool.map(one, parts))
+        out = tuple(np.concatenate(arrays) for arrays in zip(*pieces, strict=True))
+    names = ("steady", "final", "final_state", "peak_torque", "peak_speed", "died")
+    return dict(zip(names, out, strict=True))
+
+
+def resolve(backend: str) -> str:
+    """The backend a run uses: "auto" is the compiled one where installed, else numpy."""
+    if backend == "auto":
+        return COMPILED if available() else "numpy"
+    return backend
+
+
+__all__ = ["COMPILED", "available", "coverage", "resolve", "run_group"]

@@ -1,0 +1,319 @@
+"""The compiled loops of :mod:`jointlab.sim.kernel` (numba; imported only when it runs).
+
+Module-level, so that numba caches them on disk; :mod:`jointlab.sim.kernel` sets the
+cache folder before importing this module.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba.extending import register_jitable
+
+from jointlab.models.physics import coulomb_friction_torque
+from jointlab.sim import system as _model
+from jointlab.sim.integrate import DIVERGENCE_LIMIT
+from jointlab.sim.kernel import (
+    BJ,
+    CUT,
+    ELASTIC,
+    GRAVITY,
+    INERTIA,
+    KD,
+    KP,
+    OFFSET,
+    OMEGA,
+    RIGID,
+    TKD,
+    TKP,
+    K,
+)
+from jointlab.sim.system import JOINT_ACCUMULATORS, MOTOR_ACCUMULATORS, DriveTerms, LoopTerms
+
+for fn in (
+    _model._clip,
+    _model.loop_forces,
+    _model.loop_rates,
+    _model.joint_rates,
+    _model.motor_rates,
+    coulomb_friction_torque,
+):
+    register_jitable(fn)
+njit = numba.njit
+loop_forces, loop_rates = _model.loop_forces, _model.loop_rates
+joint_rates, motor_rates = _model.joint_rates, _model.motor_rates
+n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
+
+
+@njit(cache=True)
+def drive(row, start):
+    return DriveTerms(row[start], row[start + 1], row[start + 2], row[start + 3], row[start + 4])
+
+
+@njit(cache=True)
+def rate(x, dx, row, st, locked, lay, joff, moff):
+    """The closed loop's field at x for one candidate (parameters `row`), into dx;
+    returns the motor torques and speeds (motor 0, motor 1)."""
+    q, v = x[lay[0]], x[lay[1]]
+    theta = omega = low = 0.0
+    if st.elastic:
+        theta, omega = x[lay[2]], x[lay[3]]
+    if st.split:
+        low = x[lay[4]]
+    gen = lay[5]
+    ref = row[OFFSET] + x[gen]  # Sinusoid generator: r = offset + s
+    gains = LoopTerms(row[KP], row[KD], row[BJ], row[K], row[TKP], row[TKD], row[CUT])
+    rigid, elastic = drive(row, RIGID), drive(row, ELASTIC)
+    f = loop_forces(st, q, v, theta, omega, low, ref, 0.0, 0.0, 0.0, 0.0, gains, rigid, elastic)
+    accel = 0.0
+    if not locked:  # the arm: M = J_l (+ n² J_m), bias = m g l cos q (jointlab.Arm)
+        mass = row[INERTIA]
+        if st.rigid:
+            mass = mass + rigid.ratio**2 * rigid.inertia
+        accel = (f.force - row[GRAVITY] * np.cos(q)) / mass
+    r = loop_rates(st, f, accel, v, omega, x[gen + 1], 0.0, gains, rigid, elastic)
+    dx[lay[0]] = v
+    dx[lay[1]] = accel
+    if st.elastic:
+        dx[lay[2]] = omega
+        dx[lay[3]] = r.sea_accel
+    if st.split:
+        dx[lay[4]] = f.split_rate
+    dx[gen] = x[gen + 1]  # ż = (c, −ω² s)
+    dx[gen + 1] = -(row[OMEGA] ** 2) * x[gen]
+    jr = joint_rates(ref - q, f.demand - r.joint_torque, r.sea_error, v, gains.joint_friction, 0.0)
+    for k in range(n_joint_acc):
+        if joff[k] >= 0:
+            dx[joff[k]] = jr[k]
+    if st.rigid:
+        tau0, w0, c0, kt0, r0, b0 = (
+            f.rigid_torque,
+            f.rigid_speed,
+            f.rigid_coulomb,
+            row[RIGID + 5],
+            row[RIGID + 6],
+            rigid.damping,
+        )
+    else:
+        tau0, w0, c0, kt0, r0, b0 = (
+            r.sea_torque,
+            omega,
+            r.sea_coulomb,
+            row[ELASTIC + 5],
+            row[ELASTIC + 6],
+            elastic.damping,
+        )
+    mr = motor_rates(tau0, w0, kt0, r0, b0, c0)
+    for k in range(n_motor_acc):
+        if moff[k] >= 0:
+            dx[moff[k]] = mr[k]
+    tau1 = w1 = 0.0
+    if st.rigid and st.elastic:  # motor 1: the SEA's
+        tau1, w1 = r.sea_torque, omega
+        mr = motor_rates(
+            tau1, w1, row[ELASTIC + 5], row[ELASTIC + 6], elastic.damping, r.sea_coulomb
+        )
+        for k in range(n_motor_acc):
+            if moff[k] >= 0:
+                dx[moff[k] + 1] = mr[k]
+    return tau0, w0, tau1, w1
+
+
+@njit(cache=True)
+def take(
+    i, k, x, n_dyn, sig, steady_index, last, steady, final, final_state, peak_t, peak_w, n_motors
+):
+    """Sample k of candidate i (what jointlab.sim.simulate's collector keeps)."""
+    if k == steady_index:
+        steady[i, :] = x[n_dyn:]
+    if k == last:
+        final[i, :] = x[n_dyn:]
+        final_state[i, :] = x
+    if k >= steady_index:
+        peak_t[i, 0] = max(peak_t[i, 0], abs(sig[0]))
+        peak_w[i, 0] = max(peak_w[i, 0], abs(sig[1]))
+        if n_motors > 1:
+            peak_t[i, 1] = max(peak_t[i, 1], abs(sig[2]))
+            peak_w[i, 1] = max(peak_w[i, 1], abs(sig[3]))
+
+
+@njit(cache=True)
+def escaped(x, n_dyn):
+    for c in range(n_dyn):
+        if not abs(x[c]) <= DIVERGENCE_LIMIT:
+            return True
+    return False
+
+
+@njit(nogil=True, cache=True)
+def run_rk4(
+    x0, table, st, locked, lay, joff, moff, n_dyn, n_motors, h, nsub, n_samples, steady_index, dt
+):
+    batch, n = x0.shape
+    steady = np.zeros((batch, n - n_dyn))
+    final = np.zeros((batch, n - n_dyn))
+    final_state = np.zeros((batch, n))
+    peak_t = np.zeros((batch, n_motors))
+    peak_w = np.zeros((batch, n_motors))
+    died = np.full(batch, -1.0)
+    for i in range(batch):
+        row = table[i]
+        x = x0[i].copy()
+        f = np.empty(n)
+        k2 = np.empty(n)
+        k3 = np.empty(n)
+        k4 = np.empty(n)
+        y = np.empty(n)
+        sig = rate(x, f, row, st, locked, lay, joff, moff)
+        take(
+            i,
+            0,
+            x,
+            n_dyn,
+            sig,
+            steady_index,
+            n_samples - 1,
+            steady,
+            final,
+            final_state,
+            peak_t,
+            peak_w,
+            n_motors,
+        )
+        for k in range(1, n_samples):
+            for _ in range(nsub):
+                for c in range(n):
+                    y[c] = x[c] + (0.5 * h) * f[c]
+                rate(y, k2, row, st, locked, lay, joff, moff)
+                for c in range(n):
+                    y[c] = x[c] + (0.5 * h) * k2[c]
+                rate(y, k3, row, st, locked, lay, joff, moff)
+                for c in range(n):
+                    y[c] = x[c] + h * k3[c]
+                rate(y, k4, row, st, locked, lay, joff, moff)
+                for c in range(n):
+                    x[c] = x[c] + (h / 6.0) * (f[c] + 2.0 * (k2[c] + k3[c]) + k4[c])
+                sig = rate(x, f, row, st, locked, lay, joff, moff)
+            if escaped(x, n_dyn):
+                died[i] = k * dt
+                break
+            take(
+                i,
+                k,
+                x,
+                n_dyn,
+                sig,
+                steady_index,
+                n_samples - 1,
+                steady,
+                final,
+                final_state,
+                peak_t,
+                peak_w,
+                n_motors,
+            )
+    return steady, final, final_state, peak_t, peak_w, died
+
+
+@njit(nogil=True, cache=True)
+def run_etdab4(
+    x0,
+    table,
+    st,
+    locked,
+    lay,
+    joff,
+    moff,
+    n_dyn,
+    n_motors,
+    h,
+    nsub,
+    n_samples,
+    steady_index,
+    dt,
+    mats,
+    rows,
+    lin_rows,
+    order,
+):
+    batch, n = x0.shape
+    r = rows.shape[0]
+    steady = np.zeros((batch, n - n_dyn))
+    final = np.zeros((batch, n - n_dyn))
+    final_state = np.zeros((batch, n))
+    peak_t = np.zeros((batch, n_motors))
+    peak_w = np.zeros((batch, n_motors))
+    died = np.full(batch, -1.0)
+    for i in range(batch):
+        row = table[i]
+        x = x0[i].copy()
+        f = np.empty(n)
+        y = np.empty(n)
+        g = np.empty(n)
+        hist = np.zeros((order, r))
+        filled = 0
+        sig = rate(x, f, row, st, locked, lay, joff, moff)
+        take(
+            i,
+            0,
+            x,
+            n_dyn,
+            sig,
+            steady_index,
+            n_samples - 1,
+            steady,
+            final,
+            final_state,
+            peak_t,
+            peak_w,
+            n_motors,
+        )
+        for k in range(1, n_samples):
+            for _ in range(nsub):
+                for o in range(order - 1, 0, -1):
+                    hist[o, :] = hist[o - 1, :]
+                for a in range(r):  # N = f − L x on the nonlinear rows
+                    lx = 0.0
+                    for c in range(n_dyn):
+                        lx += lin_rows[i, a, c] * x[c]
+                    hist[0, a] = f[rows[a]] - lx
+                filled = min(filled + 1, order)
+                m = mats[filled - 1, i]
+                for a in range(n_dyn):  # x⁺ = [E hβ0 …][x; N_n; …]
+                    acc = 0.0
+                    for c in range(n_dyn):
+                        acc += m[a, c] * x[c]
+                    for o in range(filled):
+                        for b in range(r):
+                            acc += m[a, n_dyn + o * r + b] * hist[o, b]
+                    y[a] = acc
+                for c in range(n_dyn, n):
+                    y[c] = x[c]
+                sig = rate(y, g, row, st, locked, lay, joff, moff)
+                for c in range(n_dyn, n):  # accumulators: trapezoidal rule
+                    y[c] = x[c] + (0.5 * h) * (f[c] + g[c])
+                for c in range(n):
+                    x[c] = y[c]
+                    f[c] = g[c]
+            if escaped(x, n_dyn):
+                died[i] = k * dt
+                break
+            take(
+                i,
+                k,
+                x,
+                n_dyn,
+                sig,
+                steady_index,
+                n_samples - 1,
+                steady,
+                final,
+                final_state,
+                peak_t,
+                peak_w,
+                n_motors,
+            )
+    return steady, final, final_state, peak_t, peak_w, died
+
+
+KERNELS = {"rk4": run_rk4, "etdab4": run_etdab4}
