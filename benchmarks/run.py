@@ -349,6 +349,88 @@ def run_map(quick: bool) -> dict:
     }
 
 
+MAXON_QDD_NUMPY_SUBSET = 1000
+"""Candidates the jointlab numpy backend is timed on in the maxon-qdd workload."""
+
+
+def maxon_qdd_cases(limit: int | None = None) -> list[jl.Case]:
+    """Every compatible Maxon motor × gearhead pair as a QDD on the thesis arm (Sec. 4.1:
+    the thesis's position gains and motion), or `limit` pairs evenly spaced among them."""
+    from jointlab.components.mgdb import load_mgdb
+    from jointlab.thesis.designs import thesis_position_pd
+
+    pairs = list(load_mgdb("maxon").catalog.pairs())
+    if limit is not None and limit < len(pairs):
+        picks = np.unique(np.linspace(0, len(pairs) - 1, limit).round().astype(int))
+        pairs = [pairs[i] for i in picks]
+    arm, reference, position = jl.Arm(), thesis_reference(), thesis_position_pd()
+    controller = jl.JointController(position)
+    return [
+        jl.Case(arm, (jl.Joint(jl.QuasiDirectDrive(m, g), controller),), reference)
+        for m, g in pairs
+    ]
+
+
+def run_maxon_qdd(subset: int, limit: int | None = None) -> dict:
+    """maxon-qdd: every compatible Maxon pair, 5-s thesis task, full closed loop, on the
+    default backend (the compiled kernel where installed), against the numpy backend and
+    the numpy RK4 on subsets, and solve_ivp on `subset` candidates, all in this run."""
+    from jointlab.sim import kernel
+
+    cases = maxon_qdd_cases(limit)
+    options = jl.SimOptions(record=False)
+    backend = kernel.resolve(options.backend)
+    start = time.perf_counter()
+    jl.simulate(cases[:2], options)  # load (or compile) the compiled kernels
+    load_seconds = time.perf_counter() - start
+    start = time.perf_counter()
+    batch = jl.simulate(cases, options)
+    seconds = time.perf_counter() - start
+    step = max(1, len(cases) // MAXON_QDD_NUMPY_SUBSET)
+    numpy_picks = cases[::step][:MAXON_QDD_NUMPY_SUBSET]
+    start = time.perf_counter()
+    jl.simulate(numpy_picks, replace(options, backend="numpy"))
+    numpy_seconds = (time.perf_counter() - start) * len(cases) / len(numpy_picks)
+    rk4 = numpy_rk4_seconds(cases[::step], options)
+    rk4["extrapolated_seconds"] *= len(cases) / len(cases[::step])
+    ok = np.flatnonzero(batch.status == "ok")
+    picks = ok[np.unique(np.linspace(0, len(ok) - 1, subset).round().astype(int))]
+    start = time.perf_counter()
+    theirs = np.array([solve_ivp_energies(cases[i], options, BASELINE) for i in picks])
+    per_case = (time.perf_counter() - start) / len(picks)
+    ours = np.column_stack([batch.heat().sum(axis=1), batch.friction().sum(axis=1)])[picks]
+    big = np.abs(theirs) > 1e-9
+    rel = np.abs(ours - theirs)[big] / np.abs(theirs)[big]
+    return {
+        "name": "maxon-qdd",
+        "candidates": len(cases),
+        "simulations": len(cases),
+        "seconds": seconds,
+        "candidates_per_second": len(cases) / seconds,
+        "backend": backend,
+        "kernel_load_seconds": load_seconds,
+        "diverged": int((batch.status != "ok").sum()),
+        "integrators": sorted({str(m) for m in batch.method}),
+        "substeps_per_sample": sorted({int(n) for n in batch.substeps}),
+        "numpy_backend": {
+            "timed_candidates": len(numpy_picks),
+            "extrapolated_seconds": numpy_seconds,
+        },
+        "speedup_vs_numpy_backend": numpy_seconds / seconds,
+        "baseline": {
+            "name": "solve_ivp loop (RK45, rtol 1e-08, atol 1e-10)",
+            "timed_candidates": len(picks),
+            "seconds_per_candidate": per_case,
+            "extrapolated_seconds": per_case * len(cases),
+        },
+        "numpy_rk4_baseline": [rk4],
+        "speedup_vs_solve_ivp": per_case * len(cases) / seconds,
+        "speedup_vs_numpy_rk4": rk4["extrapolated_seconds"] / seconds,
+        "max_rel_energy_error": float(rel.max()),
+        "peak_memory_MB": peak_memory_mb(),
+    }
+
+
 def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     """The workloads of a run, as (name, arguments of `run_one`)."""
     n = 100 if quick else 1000
@@ -359,6 +441,7 @@ def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
         ("sea-selection", {"motors": 1 if quick else 8, "subset": max(2, subset // 4)}),
         ("torque-map", {"quick": quick}),
     ]
+    out.append(("maxon-qdd", {"subset": subset, "limit": 2000 if quick else None}))
     out += [("qdd-sweep", {"size": size, "subset": 3}) for size in sizes]
     out.append(("qdd-sweep-dask", {"size": sizes[-1], "subset": 3}))
     return out
@@ -374,6 +457,8 @@ def run_one(name: str, kw: dict) -> dict:
         return run_workload(name, cases, kw["subset"], SEA_SCENARIOS, STIFF_BASELINE)
     if name == "torque-map":
         return run_map(kw["quick"])
+    if name == "maxon-qdd":
+        return run_maxon_qdd(kw["subset"], kw.get("limit"))
     if name == "qdd-sweep":
         return run_sweep(kw["size"], kw["subset"])
     if name == "qdd-sweep-dask":
