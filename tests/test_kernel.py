@@ -14,7 +14,7 @@ from jointlab.sim import kernel
 from jointlab.sim.system import ClosedLoop, StateName, pack
 from jointlab.thesis.leg import leg_case
 
-numba = pytest.importorskip("numba")
+needs_numba = pytest.mark.skipif(not kernel.available(), reason="numba is not installed")
 
 SHORT = dict(duration=1.0, steady_from=0.2, record=False)
 
@@ -37,6 +37,7 @@ def _assert_same(a: jl.BatchResult, b: jl.BatchResult, rtol: float = 1e-10) -> N
     np.testing.assert_array_equal(a.status, b.status)
 
 
+@needs_numba
 @pytest.mark.parametrize("kind", ["dd", "qdd", "sea", "redundant"])
 @pytest.mark.parametrize("method", ["rk4", "etdab4"])
 def test_compiled_energies_equal_numpy_on_the_thesis_arm(kind, method):
@@ -61,6 +62,7 @@ def test_compiled_energies_equal_numpy_on_the_thesis_arm(kind, method):
         dict(demand="torque", locked_link=True),
     ],
 )
+@needs_numba
 def test_compiled_equals_numpy_on_the_sea_scenarios_and_a_batch(options):
     """A batch of mixed stiffness (several substep groups), the SEA tests, saturation."""
     cases = sea_cases(
@@ -74,6 +76,7 @@ def test_compiled_equals_numpy_on_the_sea_scenarios_and_a_batch(options):
     _assert_same(ours, theirs)
 
 
+@needs_numba
 def test_compiled_covers_coulomb_and_the_error_derivative_form():
     case = jl.thesis_case("redundant")
     case = replace(case, physics=jl.Physics(coulomb=True))
@@ -93,6 +96,7 @@ def test_compiled_covers_coulomb_and_the_error_derivative_form():
     )
 
 
+@needs_numba
 def test_uncovered_groups_fall_back_to_numpy_by_the_documented_rule():
     case = jl.thesis_case("qdd")
     system = ClosedLoop(pack([case]))
@@ -107,6 +111,7 @@ def test_uncovered_groups_fall_back_to_numpy_by_the_documented_rule():
     np.testing.assert_array_equal(ours.heat(), theirs.heat())
 
 
+@needs_numba
 def test_compiled_flags_a_diverging_candidate_and_spares_the_others():
     good = jl.thesis_case("qdd")
     joint = good.joints[0]
@@ -121,6 +126,7 @@ def test_compiled_flags_a_diverging_candidate_and_spares_the_others():
     np.testing.assert_allclose(result.heat()[:1], alone.heat(), rtol=1e-10)
 
 
+@needs_numba
 def test_backend_option_is_checked():
     with pytest.raises(ParameterError, match="SimOptions.backend"):
         jl.SimOptions(backend="cuda")  # type: ignore[arg-type]
@@ -137,3 +143,18 @@ def test_accumulator_tables_name_every_accumulator_slice_once():
     assert len(names) == len(JOINT_ACCUMULATORS) + len(MOTOR_ACCUMULATORS)
     accumulators = [n for n in StateName if system.slices[n].start >= system.n_dynamic]
     assert names == set(accumulators)
+
+
+def test_without_numba_auto_runs_numpy_and_numba_is_refused(monkeypatch):
+    """The optional dependency: where it is missing, "auto" is numpy and "numba" an error."""
+    monkeypatch.setattr(kernel, "available", lambda: False)
+    assert kernel.resolve("auto") == "numpy"
+    system = ClosedLoop(pack([jl.thesis_case("qdd")]))
+    assert "not installed" in kernel.coverage(system, "rk4", record=False)
+    with pytest.raises(ParameterError, match="needs numba"):
+        jl.SimOptions(backend="numba")
+    options = jl.SimOptions(**SHORT)
+    ours = jl.simulate([jl.thesis_case("qdd")], options)
+    monkeypatch.undo()
+    theirs = jl.simulate([jl.thesis_case("qdd")], replace(options, backend="numpy"))
+    np.testing.assert_array_equal(ours.heat(), theirs.heat())
