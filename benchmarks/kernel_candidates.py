@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import time
@@ -47,11 +48,20 @@ def steps(options: jl.SimOptions) -> int:
     return options.n_samples - 1
 
 
-def time_backend(cases, backend: str, method: str = "auto") -> tuple[float, np.ndarray]:
+REPEAT = 2
+"""Each measurement is repeated, interleaved with the others, and the fastest is kept:
+the 2-core machine is shared, and its load moves the times by a factor of 2 or more."""
+
+
+def time_backend(cases, backend: str, method: str = "auto") -> tuple[float, float, np.ndarray]:
+    """Wall and CPU seconds of jl.simulate (the fastest of REPEAT runs), and the heat."""
     options = replace(OPTIONS, backend=backend, method=method)
-    start = time.perf_counter()
-    batch = jl.simulate(cases, options)
-    return time.perf_counter() - start, batch.heat().sum(axis=1)
+    best = (math.inf, math.inf)
+    for _ in range(REPEAT):
+        start, cpu = time.perf_counter(), time.process_time()
+        batch = jl.simulate(cases, options)
+        best = min(best, (time.perf_counter() - start, time.process_time() - cpu))
+    return best[0], best[1], batch.heat().sum(axis=1)
 
 
 def jax_kernel(system: ClosedLoop):
@@ -118,7 +128,7 @@ def jax_kernel(system: ClosedLoop):
     return jax.jit(jax.vmap(one))
 
 
-def time_jax(cases) -> tuple[float, float, np.ndarray]:
+def time_jax(cases) -> tuple[float, float, float, np.ndarray]:
     import jax.numpy as jnp
 
     system = ClosedLoop(pack(cases))
@@ -129,11 +139,13 @@ def time_jax(cases) -> tuple[float, float, np.ndarray]:
     run(x0[:2], table[:2]).block_until_ready()  # compile (shapes differ: compiles again)
     run(x0, table).block_until_ready()
     first = time.perf_counter() - start
-    start = time.perf_counter()
-    out = np.asarray(run(x0, table).block_until_ready())
-    seconds = time.perf_counter() - start
+    best = (math.inf, math.inf)
+    for _ in range(REPEAT):
+        start, cpu = time.perf_counter(), time.process_time()
+        out = np.asarray(run(x0, table).block_until_ready())
+        best = min(best, (time.perf_counter() - start, time.process_time() - cpu))
     heat = system.accumulators[StateName.HEAT]
-    return seconds, first - seconds, out[:, heat].sum(axis=1)
+    return best[0], best[1], first - best[0], out[:, heat].sum(axis=1)
 
 
 def main(argv=None) -> int:
@@ -155,31 +167,34 @@ def main(argv=None) -> int:
         per = n * steps(OPTIONS)
         ref = None
         if n <= args.numpy_max:
-            seconds, ref = time_backend(cases, "numpy")
+            seconds, cpu, ref = time_backend(cases, "numpy")
             rows.append(
                 {
                     "candidate": "numpy",
                     "batch": n,
                     "seconds": seconds,
+                    "cpu_seconds": cpu,
                     "us_per_candidate_step": 1e6 * seconds / per,
                 }
             )
         for method in ("etdab4", "rk4"):
-            seconds, heat = time_backend(cases, "numba", method)
+            seconds, cpu, heat = time_backend(cases, "numba", method)
             row = {
                 "candidate": f"numba-{method}",
                 "batch": n,
                 "seconds": seconds,
+                "cpu_seconds": cpu,
                 "us_per_candidate_step": 1e6 * seconds / per,
             }
             if ref is not None:
                 row["max_rel_heat_vs_numpy"] = float(np.max(np.abs(heat - ref) / ref))
             rows.append(row)
-        seconds, compile_s, heat = time_jax(cases)
+        seconds, cpu, compile_s, heat = time_jax(cases)
         row = {
             "candidate": "jax-rk4",
             "batch": n,
             "seconds": seconds,
+            "cpu_seconds": cpu,
             "compile_s": compile_s,
             "us_per_candidate_step": 1e6 * seconds / per,
         }

@@ -18,7 +18,9 @@ compares them, in the same run, with
 Every workload runs in its own process, so that its peak memory (``ru_maxrss``) is its
 own.  The QDD sweep on a synthetic catalogue scales from 10² to 10⁵ candidates (10⁴ with
 --quick), and runs once more on a two-worker Dask LocalCluster, whose ranking must equal
-the local one.
+the local one.  ``maxon-qdd`` runs every compatible Maxon pair (2000 of them with --quick)
+on the default backend (the compiled kernel where numba is installed) and times the numpy
+backend on a subset in the same run.
 """
 
 from __future__ import annotations
