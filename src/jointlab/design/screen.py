@@ -1,0 +1,654 @@
+"""Screen, then verify: rank every candidate cheaply, simulate only the best K.
+
+Brute force simulates every candidate in the full closed loop (Sec. 4.1, 4.2).  Over a
+real catalogue (60,143 compatible Maxon pairs; × 11 springs × 3 tests for the SEA, about
+2 M simulations) that is too slow, so a selection may instead
+
+1. **screen** every candidate in closed form:
+
+   * the closed loop's *periodic steady state* along the task, by harmonic balance: the
+     arm with its PD position loop (and the SEA's torque loop) is linear but for the
+     gravity moment k cos q (Eq. 2.3), so each harmonic h ω₁ of the response is
+     Q_h = a(hω₁) R_h + b(hω₁) G_h, with R the reference's and G the gravity moment's
+     harmonics; G is found by fixed-point iteration on a grid of
+     :data:`SCREEN_SAMPLES` points per period.  Every signal the costs need (motor
+     torque, motor speed, torque error) is another such pair (a, b).  The losses follow
+     as periodic means × the window's length: heat ∫(τ_m / K_t)² R dt, friction
+     ∫(B_m + B_g) ω_m² dt; E1 of the QDD, n²(J_m + J_g), is exact;
+   * **provable infeasibility bounds** (:func:`peak_bound`): in a periodic steady state
+     the fundamental harmonic of any signal y obeys |y₁| ≤ (4/π) max|y|, and the gravity
+     moment's fundamental |G₁| ≤ (4/π) k since |k cos q| ≤ k.  So
+     max|y| ≥ (π/4) max(0, |a_y| A − |b_y| (4/π) k) for a sinusoidal reference of
+     amplitude A, whatever the motion.  A candidate whose bound on the motor torque
+     exceeds its torque limit, or whose bound on the motor speed exceeds its no-load
+     speed, fails the feasibility check of the closed loop; it is never verified;
+
+2. **verify**: simulate the :data:`SCREEN_TOP` best candidates by screened total (those the
+   screen estimates feasible, within :data:`ESTIMATE_SLACK`, first), plus the
+   :data:`NORMALISERS` best by each cost alone (so that each cost's minimum, the
+   normaliser of Sec. 4.1.1, is a closed-loop figure), in the full closed loop.  Every
+   reported number comes from that simulation; the screen only decides which candidates
+   are simulated.
+
+The leg's per-joint selection (:mod:`jointlab.design.leg_selection`) is the same
+mechanism with K = 1 per joint: :func:`rank_screen` ranks its screen table and
+:func:`shortlist` picks what is simulated.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from jointlab.components.actuators import Drive
+from jointlab.components.parts import Gearhead, Motor, Spring
+from jointlab.constants import Normalisation, Window
+from jointlab.errors import ParameterError
+from jointlab.models.arm import Arm
+from jointlab.models.control import PositionPD, torque_gains
+from jointlab.models.references import Sinusoid
+from jointlab.sim.simulate import SimOptions
+
+SCREEN_TOP = 64
+"""Default K: candidates verified in the closed loop by screened total.  On the
+thesis's catalogue and on random Maxon subsets the brute-force winner was within the
+screen's top 64 (docs/screen.md gives the measured recall)."""
+NORMALISERS = 2
+"""Candidates verified per cost for its minimum (the normaliser of Sec. 4.1.1)."""
+SCREEN_SAMPLES = 16
+"""Fewest samples per period of the harmonic balance (8 harmonics): the gravity moment
+k cos(A sin ωt) has harmonics k J_2m(A), below 1e-5 k beyond the 6th for the thesis's
+A = π/2; larger amplitudes get more (:func:`period_samples`)."""
+PEAK_OVERSAMPLING = 4
+"""Peaks are read on a grid this many times finer (the harmonics interpolate exactly)."""
+ESTIMATE_SLACK = 0.05
+"""Relative margin within which a screened peak counts as feasible for the ordering of the
+shortlist (the proof of infeasibility is :func:`peak_bound`, not this estimate)."""
+SCREEN_CHUNK = 4096
+"""Candidates screened at once (memory ∝ chunk × samples)."""
+_ITERATIONS = 60
+_TOLERANCE = 1e-10
+
+
+def window_length(options: SimOptions, window: Window) -> float:
+    """Length of the cost window on the output grid. [s]"""
+    if window == "full":
+        return float(options.duration)
+    start = options.steady_index * options.output_step
+    return float(options.duration - start)
+
+
+def period_samples(amplitude: float) -> int:
+    """Samples per period for a reference of this amplitude [rad]: a power of two
+    ≥ 2(|A| + 6), at least :data:`SCREEN_SAMPLES` (J_n(A) is negligible for n > |A| + 6)."""
+    need = 2 * (abs(amplitude) + 6)
+    return max(SCREEN_SAMPLES, 2 ** math.ceil(math.log2(need)))
+
+
+def _check_reference(reference: Sinusoid) -> None:
+    if not isinstance(reference, Sinusoid) or reference.frequency_hz <= 0:
+        raise ParameterError(
+            "screen_top", reference, "the screen needs a sinusoidal reference of frequency > 0"
+        )
+
+
+# ---------------------------------------------------------------------------------
+# linear responses: a signal is a pair (a, b), Y_h = a R_h + b G_h, arrays (N, H)
+
+
+def _grid(frequency_hz: float, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """Times over one period and the angular frequency of each rfft harmonic."""
+    period = 1.0 / frequency_hz
+    t = np.arange(samples) * (period / samples)
+    omega = 2 * math.pi * frequency_hz * np.arange(samples // 2 + 1)
+    return t, omega
+
+
+@dataclass(frozen=True)
+class Periodic:
+    """Periodic steady state of a batch along one period.
+
+    Attributes
+    ----------
+    signals : dict of str to ndarray
+        Each signal over one period, shape (candidates, samples).
+    converged : ndarray of bool
+        Whether the gravity fixed point converged for each candidate.
+    """
+
+    signals: dict[str, np.ndarray]
+    converged: np.ndarray
+    harmonics: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    def peak(self, name: str) -> np.ndarray:
+        """max|y| over the period, read on a grid :data:`PEAK_OVERSAMPLING` times finer."""
+        x = self.harmonics[name]
+        n = self.signals[name].shape[1]
+        fine = n * PEAK_OVERSAMPLING
+        return np.abs(np.fft.irfft(x * (fine / n), n=fine, axis=1)).max(axis=1)
+
+
+def harmonic_balance(
+    responses: dict[str, tuple[np.ndarray, np.ndarray]],
+    reference_h: np.ndarray,
+    gravity_stiffness: float,
+    samples: int,
+) -> Periodic:
+    """Solve Q = a_q R + b_q G(q), G = harmonics of k cos q, then every response.
+
+    Parameters
+    ----------
+    responses : dict
+        ``"q"`` and every output, as (a, b) arrays (candidates, harmonics).
+    reference_h : ndarray
+        rfft of the reference over one period, shape (harmonics,).
+    gravity_stiffness : float
+        k of the gravity moment k cos q (Eq. 3.1). [N·m/rad]
+    samples : int
+        Samples per period.
+    """
+    aq, bq = responses["q"]
+    forced = aq * reference_h
+    big_q = forced
+    done = np.zeros(len(aq), dtype=bool)
+    for _ in range(_ITERATIONS):
+        q = np.fft.irfft(big_q, n=samples, axis=1)
+        grav = np.fft.rfft(gravity_stiffness * np.cos(q), axis=1)
+        new = forced + bq * grav
+        change = np.abs(new - big_q).max(axis=1)
+        big_q = new
+        done = change <= _TOLERANCE * (1.0 + np.abs(new).max(axis=1))
+        if done.all():
+            break
+    q = np.fft.irfft(big_q, n=samples, axis=1)
+    grav = np.fft.rfft(gravity_stiffness * np.cos(q), axis=1)
+    signals = {"q": q}
+    harmonics = {"q": big_q}
+    for name, (a, b) in responses.items():
+        if name != "q":
+            harmonics[name] = a * reference_h + b * grav
+            signals[name] = np.fft.irfft(harmonics[name], n=samples, axis=1)
+    return Periodic(signals, done, harmonics)
+
+
+def peak_bound(
+    response: tuple[np.ndarray, np.ndarray], amplitude: float, gravity_stiffness: float
+) -> np.ndarray:
+    """Provable lower bound on max|y| of a periodic steady state (module docstring).
+
+    Parameters
+    ----------
+    response : (a, b)
+        The signal's response to the reference and to the gravity moment; column 1 is
+        the fundamental.
+    amplitude : float
+        Amplitude A of the sinusoidal reference. [rad]
+    gravity_stiffness : float
+        k of the gravity moment. [N·m/rad]
+
+    Returns
+    -------
+    ndarray
+        (π/4) max(0, |a₁| A − |b₁| (4/π) k) per candidate, in the signal's unit.
+    """
+    a, b = response
+    fundamental = np.abs(a[:, 1]) * abs(amplitude) - np.abs(b[:, 1]) * (4 / math.pi) * abs(
+        gravity_stiffness
+    )
+    return (math.pi / 4) * np.maximum(fundamental, 0.0)
+
+
+def _lin(a, b):
+    return (a, b)
+
+
+def _add(x, y, cx=1.0, cy=1.0):
+    return (cx * x[0] + cy * y[0], cx * x[1] + cy * y[1])
+
+
+def _scale(x, c):
+    return (c * x[0], c * x[1])
+
+
+def qdd_responses(drive: dict[str, np.ndarray], arm: Arm, position: PositionPD, omega):
+    """(a, b) of q, motor torque and motor speed of a QDD on the arm (Eq. 2.4, Fig. 3.1).
+
+    (I + n²J) q̈ + (f + n²B) q̇ + k cos q = τ*,  τ* = Kp (q* − q) − Kd q̇,  τ_m = τ* / n.
+    """
+    n, inertia, damping = (drive[k][:, None] for k in ("ratio", "inertia", "damping"))
+    jw = 1j * omega[None, :]
+    kp, kd = position.kp, position.kd
+    mass = arm.inertia + n**2 * inertia
+    z = mass * jw**2 + jw * (arm.joint_friction + n**2 * damping + kd) + kp
+    q = _lin(kp / z, -1.0 / z)
+    gain = kp + kd * jw
+    demand = _add(_lin(kp + 0 * z, 0 * z), q, 1.0, -gain)
+    return {
+        "q": q,
+        "motor_torque": _scale(demand, 1.0 / n),
+        "motor_speed": _scale(q, n * jw),
+    }
+
+
+def sea_responses(
+    drive: dict[str, np.ndarray],
+    arm: Arm,
+    position: PositionPD,
+    omega,
+    test: str,
+    outputs: Sequence[str] = ("motor_torque", "motor_speed"),
+):
+    """(a, b) of the SEA's signals in one of the three tests of Fig. 4.4 (Eq. 2.6–2.7, 3.8).
+
+    Motor J θ̈ + B θ̇ + τ_e / n = u, spring τ_e = k (θ / n − q), torque loop
+    u = τ*/n + Kp_t (τ* − τ_e) − Kd_t τ̇_e.  With P = n (J s² + B s) and
+    c = 1/n + Kp_t:  τ_e (P/k + c + Kd_t s) = c τ* − P q.
+
+    ``test``: ``"tracking"`` (link locked at 0, τ* = Kp q*), ``"motion"`` (the link
+    free under its PD, gravity through b) or ``"transparency"`` (τ* = 0 and the link's
+    motion given: its harmonics are the response's "R").  `outputs`: which of
+    ``"motor_torque"``, ``"motor_speed"``, ``"torque_error"`` to form (``"q"`` always).
+    """
+    n, inertia, damping, k, tkp, tkd = (
+        drive[key][:, None] for key in ("ratio", "inertia", "damping", "stiffness", "kp", "kd")
+    )
+    jw = 1j * omega[None, :]
+    p = n * (inertia * jw**2 + damping * jw)
+    c = 1.0 / n + tkp
+    den = p / k + c + tkd * jw
+    one = np.ones_like(den)
+    zero = np.zeros_like(den)
+    if test == "tracking":
+        q = _lin(zero, zero)
+        demand = _lin(position.kp * one, zero)
+    elif test == "transparency":
+        q = _lin(one, zero)
+        demand = _lin(zero, zero)
+    else:
+        gain = position.kp + position.kd * jw
+        link_z = arm.inertia * jw**2 + arm.joint_friction * jw
+        zq = link_z + (c * gain + p) / den
+        q = _lin(c * position.kp / (den * zq), -1.0 / zq)
+        demand = _add(_lin(position.kp * one, zero), q, 1.0, -gain)
+    spring = _scale(_add(_scale(demand, c), _scale(q, p), 1.0, -1.0), 1.0 / den)
+    out = {"q": q}
+    if "motor_torque" in outputs:
+        out["motor_torque"] = _add(_scale(demand, c), _scale(spring, tkp + tkd * jw), 1.0, -1.0)
+    if "motor_speed" in outputs:
+        out["motor_speed"] = _scale(_add(_scale(spring, 1.0 / k), q), n * jw)
+    if "torque_error" in outputs:
+        out["torque_error"] = _add(demand, spring, 1.0, -1.0)
+    return out
+
+
+def mean_square(harmonics: np.ndarray, samples: int) -> np.ndarray:
+    """Mean of x² over a period from its first rfft harmonics (Parseval), per row.
+
+    Harmonics beyond those given are zero; the Nyquist one, if given, counts once.
+    """
+    power = np.abs(harmonics) ** 2
+    weight = np.full(harmonics.shape[1], 2.0)
+    weight[0] = 1.0
+    if harmonics.shape[1] == samples // 2 + 1:
+        weight[-1] = 1.0
+    return power @ weight / samples**2
+
+
+# ---------------------------------------------------------------------------------
+# screens
+
+
+@dataclass(frozen=True)
+class Screen:
+    """Screened costs and bounds of every candidate (no simulation).
+
+    Attributes
+    ----------
+    costs : ndarray
+        (candidates, costs) in the selection's cost order.
+    peak_torque, peak_speed : ndarray
+        Screened peak motor torque [N·m] and speed [rad/s] of the motion test.
+    torque_bound, speed_bound : ndarray
+        Provable lower bounds on those peaks (:func:`peak_bound`). [N·m, rad/s]
+    torque_limit, speed_limit, mass : ndarray
+        What the bounds are held against: the larger of stall and intermittent torque,
+        the no-load speed, and the actuator mass. [N·m, rad/s, kg]
+    proven_infeasible : ndarray of bool
+        A bound exceeds its limit (or the mass exceeds `mass_limit`).
+    estimated_feasible : ndarray of bool
+        The screened peaks are within the limits (with :data:`ESTIMATE_SLACK`).
+    converged : ndarray of bool
+        The harmonic balance converged (else the candidate's estimate is kept, marked).
+    """
+
+    costs: np.ndarray
+    peak_torque: np.ndarray
+    peak_speed: np.ndarray
+    torque_bound: np.ndarray
+    speed_bound: np.ndarray
+    torque_limit: np.ndarray
+    speed_limit: np.ndarray
+    mass: np.ndarray
+    proven_infeasible: np.ndarray
+    estimated_feasible: np.ndarray
+    converged: np.ndarray
+    seconds: float = 0.0
+    extra: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    def __len__(self) -> int:
+        return len(self.costs)
+
+
+def _torque_limit(motor: Motor) -> float:
+    extra = motor.max_intermittent_torque
+    return max(motor.stall_torque, extra if extra is not None else 0.0)
+
+
+def _drive_arrays(drives: Sequence[Drive]) -> dict[str, np.ndarray]:
+    return {
+        "ratio": np.array([d.ratio for d in drives]),
+        "inertia": np.array([d.inertia for d in drives]),
+        "damping": np.array([d.damping for d in drives]),
+        "copper": np.array(
+            [d.motor.winding_resistance / d.motor.torque_constant**2 for d in drives]
+        ),
+        "torque_limit": np.array([_torque_limit(d.motor) for d in drives]),
+        "speed_limit": np.array([d.motor.no_load_speed for d in drives]),
+        "mass": np.array([d.mass for d in drives]),
+    }
+
+
+def _chunks(total: int):
+    for start in range(0, total, SCREEN_CHUNK):
+        yield slice(start, min(start + SCREEN_CHUNK, total))
+
+
+def _losses(periodic: Periodic, arrays, window_s: float):
+    torque = periodic.signals["motor_torque"]
+    speed = periodic.signals["motor_speed"]
+    heat = arrays["copper"] * (torque**2).mean(axis=1) * window_s
+    friction = arrays["damping"] * (speed**2).mean(axis=1) * window_s
+    return heat, friction, periodic.peak("motor_torque"), periodic.peak("motor_speed")
+
+
+def _finish(costs, peaks, bounds, arrays, converged, mass_limit, seconds, extra=None) -> Screen:
+    from jointlab.sim.feasibility import within
+
+    tl, sl, mass = arrays["torque_limit"], arrays["speed_limit"], arrays["mass"]
+    proven = ~within(bounds[0], tl) | ~within(bounds[1], sl)
+    fits = within(peaks[0], tl * (1 + ESTIMATE_SLACK)) & within(peaks[1], sl * (1 + ESTIMATE_SLACK))
+    if mass_limit is not None:
+        heavy = ~within(mass, mass_limit)
+        proven = proven | heavy
+        fits = fits & ~heavy
+    return Screen(
+        costs=costs,
+        peak_torque=peaks[0],
+        peak_speed=peaks[1],
+        torque_bound=bounds[0],
+        speed_bound=bounds[1],
+        torque_limit=tl,
+        speed_limit=sl,
+        mass=mass,
+        proven_infeasible=np.asarray(proven),
+        estimated_feasible=np.asarray(fits) & ~np.asarray(proven),
+        converged=converged,
+        seconds=seconds,
+        extra=extra or {},
+    )
+
+
+def screen_qdd(
+    pairs: Sequence[tuple[Motor, Gearhead]],
+    *,
+    arm: Arm,
+    reference: Sinusoid,
+    position: PositionPD,
+    options: SimOptions,
+    window: Window = "steady",
+    mass_limit: float | None = None,
+) -> Screen:
+    """Screen motor × gearhead pairs as QDDs on the arm: E1..E3 of Sec. 4.1.1.
+
+    E1 n²(J_m + J_g) is exact; E2, E3 and the peaks come from the periodic steady state.
+    """
+    import time
+
+    _check_reference(reference)
+    start = time.perf_counter()
+    drives = [Drive(m, g) for m, g in pairs]
+    arrays = _drive_arrays(drives)
+    samples = period_samples(reference.amplitude)
+    t, omega = _grid(reference.frequency_hz, samples)
+    ref_h = np.fft.rfft(reference.value(t))
+    span = window_length(options, window)
+    k_g = arm.gravity_stiffness
+    count = len(drives)
+    heat, friction, ptq, psp, btq, bsp = (np.empty(count) for _ in range(6))
+    converged = np.empty(count, dtype=bool)
+    for part in _chunks(count):
+        sub = {key: v[part] for key, v in arrays.items()}
+        resp = qdd_responses(sub, arm, position, omega)
+        periodic = harmonic_balance(resp, ref_h, k_g, samples)
+        heat[part], friction[part], ptq[part], psp[part] = _losses(periodic, sub, span)
+        btq[part] = peak_bound(resp["motor_torque"], reference.amplitude, k_g)
+        bsp[part] = peak_bound(resp["motor_speed"], reference.amplitude, k_g)
+        converged[part] = periodic.converged
+    costs = np.column_stack([arrays["ratio"] ** 2 * arrays["inertia"], friction, heat])
+    return _finish(
+        costs,
+        (ptq, psp),
+        (btq, bsp),
+        arrays,
+        converged,
+        mass_limit,
+        time.perf_counter() - start,
+    )
+
+
+def free_link_motion(arm: Arm, initial_angle: float, samples: int) -> tuple[float, np.ndarray]:
+    """Period [s] and one period (samples) of the bare link released at rest (Sec. 4.2.2).
+
+    What the link does in the transparency test if the SEA were perfectly transparent:
+    I q̈ + f q̇ + k cos q = 0 from q(0) = `initial_angle`.  With f = 0 it is periodic;
+    with f > 0 the first swing stands for the rest.
+    """
+    from scipy.integrate import solve_ivp
+
+    k, inertia, f = arm.gravity_stiffness, arm.inertia, arm.joint_friction
+
+    def rhs(_t, x):
+        return [x[1], -(k * math.cos(x[0]) + f * x[1]) / inertia]
+
+    def turn(_t, x):  # the far turning point: half a period
+        return x[1]
+
+    turn.direction = 1.0  # type: ignore[attr-defined]
+    turn.terminal = True  # type: ignore[attr-defined]
+    t_max = 20 * 2 * math.pi * math.sqrt(inertia / k)
+    sol = solve_ivp(
+        rhs, (0, t_max), [initial_angle, 0.0], events=turn, rtol=1e-10, atol=1e-12,
+        dense_output=True,
+    )  # fmt: skip
+    hits = sol.t_events[0]
+    if not len(hits) or hits[0] <= 1e-9:  # starting at the bottom: it does not move
+        return 1.0, np.full(samples, initial_angle)
+    period = 2 * float(hits[0])
+    grid = np.arange(samples) * (period / samples)
+    half = grid <= hits[0]
+    q = np.empty(samples)
+    q[half] = sol.sol(grid[half])[0]
+    q[~half] = sol.sol(period - grid[~half])[0]  # the return swing mirrors the first
+    return period, q
+
+
+def torque_gains_batch(ratio, stiffness, inertia, damping, alpha: float):
+    """:func:`~jointlab.models.control.torque_gains` over arrays (Eq. 3.10), checked once.
+
+    Kp = (α² − 1) / n, Kd = (2 α √(k J) − n B) / k; the scalar function validates the
+    first candidate's arguments and α (tests hold the two equal on every candidate).
+    """
+    torque_gains(float(ratio[0]), float(stiffness[0]), float(inertia[0]), float(damping[0]), alpha)
+    kp = (alpha**2 - 1.0) / ratio
+    kd = (2.0 * alpha * np.sqrt(stiffness * inertia) - ratio * damping) / stiffness
+    return kp, kd
+
+
+def screen_sea(
+    pairs: Sequence[tuple[Motor, Gearhead]],
+    springs: Sequence[Spring],
+    *,
+    alpha: float,
+    arm: Arm,
+    reference: Sinusoid,
+    position: PositionPD,
+    options: SimOptions,
+    window: Window = "steady",
+    mass_limit: float | None = None,
+) -> Screen:
+    """Screen pair × spring as SEAs on the arm: E1..E4 of Sec. 4.2.2 in the order of
+    :func:`jointlab.design.selection.select_sea` (pair-major, spring-minor).
+
+    E1 (tracking, link locked) is linear and exact in the periodic steady state; E2
+    (transparency) filters the bare link's free swing (:func:`free_link_motion`) through
+    the SEA; E3, E4 and the peaks come from the motion test's periodic steady state.
+    """
+    import time
+
+    _check_reference(reference)
+    start = time.perf_counter()
+    drives = [Drive(m, g) for m, g in pairs]
+    base = _drive_arrays(drives)
+    n_springs = len(springs)
+    arrays = {key: np.repeat(v, n_springs) for key, v in base.items()}
+    stiff = np.array([s.stiffness for s in springs])
+    arrays["stiffness"] = np.tile(stiff, len(drives))
+    arrays["mass"] = arrays["mass"] + np.tile([s.mass for s in springs], len(drives))
+    arrays["kp"], arrays["kd"] = torque_gains_batch(
+        arrays["ratio"], arrays["stiffness"], arrays["inertia"], arrays["damping"], alpha
+    )
+    samples = period_samples(reference.amplitude)
+    t, omega = _grid(reference.frequency_hz, samples)
+    ref_h = np.fft.rfft(reference.value(t))
+    q0 = options.initial_angle
+    angle = float(reference.value(0.0)) if isinstance(q0, str) else float(q0)
+    swing_samples = 4 * samples  # the free swing is not a sinusoid: more harmonics
+    period, swing = free_link_motion(arm, angle, swing_samples)
+    _, omega_free = _grid(1.0 / period, swing_samples)
+    free_h = np.fft.rfft(swing)
+    span = window_length(options, window)
+    k_g = arm.gravity_stiffness
+    count = len(arrays["ratio"])
+    out = {name: np.empty(count) for name in ("e1", "e2", "heat", "fric", "pt", "ps", "bt", "bs")}
+    converged = np.empty(count, dtype=bool)
+    for part in _chunks(count):
+        sub = {key: v[part] for key, v in arrays.items()}
+        # tracking: linear, the reference has harmonics 0 and 1 only
+        a, _ = sea_responses(sub, arm, position, omega[:2], "tracking", ("torque_error",))[
+            "torque_error"
+        ]
+        out["e1"][part] = np.sqrt(mean_square(a * ref_h[:2], samples))
+        a, _ = sea_responses(sub, arm, position, omega_free, "transparency", ("torque_error",))[
+            "torque_error"
+        ]
+        out["e2"][part] = np.sqrt(mean_square(a * free_h, swing_samples))
+        motion = sea_responses(sub, arm, position, omega, "motion")
+        periodic = harmonic_balance(motion, ref_h, k_g, samples)
+        losses = _losses(periodic, sub, span)
+        out["heat"][part], out["fric"][part], out["pt"][part], out["ps"][part] = losses
+        out["bt"][part] = peak_bound(motion["motor_torque"], reference.amplitude, k_g)
+        out["bs"][part] = peak_bound(motion["motor_speed"], reference.amplitude, k_g)
+        converged[part] = periodic.converged
+    costs = np.column_stack([out["e1"], out["e2"], out["fric"], out["heat"]])
+    return _finish(
+        costs,
+        (out["pt"], out["ps"]),
+        (out["bt"], out["bs"]),
+        arrays,
+        converged,
+        mass_limit,
+        time.perf_counter() - start,
+    )
+
+
+# ---------------------------------------------------------------------------------
+# the one driver: rank a screen, pick what the closed loop verifies
+
+
+def rank_screen(
+    costs: np.ndarray, weights: Sequence[float], normalisation: Normalisation = "min"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Scaled costs and weighted totals of a screen (Sec. 4.1.1, Eq. 4.1).
+
+    Each cost is normalised over the finite candidates; a candidate with a non-finite
+    cost gets total +inf.
+
+    Returns
+    -------
+    scaled : ndarray
+        (candidates, costs), NaN where not finite.
+    total : ndarray
+        Σ w_i scaled E_i per candidate.
+    """
+    from jointlab.design.selection import normalise, validate_weights
+
+    costs = np.asarray(costs, dtype=float)
+    w = validate_weights(weights, costs.shape[1])
+    finite = np.isfinite(costs).all(axis=1)
+    scaled = np.full_like(costs, np.nan)
+    total = np.full(len(costs), np.inf)
+    if finite.any():
+        scaled[finite] = normalise(costs[finite], normalisation)
+        total[finite] = scaled[finite] @ w
+    return scaled, total
+
+
+def order_by_total(total: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
+    """Candidate indices by total (ties in catalogue order), `first` ones ahead."""
+    keys = [np.arange(len(total)), total]
+    if first is not None:
+        keys.append(~np.asarray(first, dtype=bool))
+    return np.lexsort(tuple(keys))
+
+
+def shortlist(
+    screen: Screen,
+    weights: Sequence[float],
+    top: int,
+    *,
+    normalisation: Normalisation = "min",
+    normalisers: int = NORMALISERS,
+) -> np.ndarray:
+    """Indices (ascending) of the candidates the closed loop verifies.
+
+    The `top` best screened totals among the candidates not proven infeasible (those
+    estimated feasible first), plus the `normalisers` best by each cost alone.
+    """
+    if isinstance(top, bool) or not isinstance(top, int | np.integer) or top < 1:
+        raise ParameterError("screen_top", top, "must be an integer >= 1")
+    _, total = rank_screen(screen.costs, weights, normalisation)
+    allowed = ~screen.proven_infeasible
+    order = order_by_total(np.where(allowed, total, np.inf), screen.estimated_feasible)
+    order = order[allowed[order]]
+    keep = set(order[:top].tolist())
+    for j in range(screen.costs.shape[1]):
+        column = np.where(np.isfinite(screen.costs[:, j]), screen.costs[:, j], np.inf)
+        keep.update(np.argsort(column, kind="stable")[:normalisers].tolist())
+    return np.array(sorted(keep), dtype=int)
+
+
+def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[str, Any]:
+    """What the screen did, for a selection's JSON (counts and time; no screened cost)."""
+    return {
+        "screen_top": int(top),
+        "screened": len(screen),
+        "proven_infeasible": int(screen.proven_infeasible.sum()),
+        "estimated_feasible": int(screen.estimated_feasible.sum()),
+        "verified": len(verified),
+        "not_converged": int((~screen.converged).sum()),
+        "screen_seconds": float(screen.seconds),
+    }
