@@ -55,7 +55,8 @@ from jointlab.design.leg_screen import (
     leg_bandwidths,
     screen_joint,
 )
-from jointlab.design.selection import normalise, validate_weights
+from jointlab.design.screen import best_feasible, order_by_total, rank_screen
+from jointlab.design.selection import validate_weights
 from jointlab.models.case import Case, Joint
 from jointlab.models.chain import leg_position_gains
 from jointlab.models.control import JointController, LowPassSplit, TorqueLoop
@@ -207,14 +208,13 @@ def _rank(screen: pd.DataFrame, weights: np.ndarray, normalisation: Normalisatio
     costs = screen[["reflected_inertia_kgm2", "friction_J", "heat_J", "mass_kg"]].to_numpy(
         dtype=float
     )
-    scaled = normalise(costs, normalisation)
+    scaled, total = rank_screen(costs, weights, normalisation)  # the arm's screen driver
     frame = screen.copy()
     for j, (name, _, _) in enumerate(LEG_SELECTION_COSTS):
         frame[name] = costs[:, j]
         frame[f"W{name[1:]}{name}"] = scaled[:, j] * weights[j]
-    frame["total"] = scaled @ weights
-    order = np.lexsort((np.arange(len(frame)), frame["total"].to_numpy()))
-    frame = frame.iloc[order].reset_index(drop=True)
+    frame["total"] = total
+    frame = frame.iloc[order_by_total(total)].reset_index(drop=True)
     frame.insert(0, "rank", np.arange(1, len(frame) + 1))
     return frame
 
@@ -578,11 +578,11 @@ def select_leg(
         screen = screen_joint(loads, qdds, seas, per_joint[j], mass_limit=mass_limit)
         table = _rank(_label(screen, qdds, seas), w, normalisation)
         rankings[joint] = table
-        ok = table[table["feasible"]]
-        if not len(ok):
+        picked = best_feasible(table["total"].to_numpy(), table["feasible"].to_numpy(), 1)
+        if not len(picked):
             reason = f"no feasible candidate at the {joint} ({_broken(table)})"
             break
-        best = ok.iloc[0]
+        best = table.iloc[int(picked[0])]
         design = JointDesign(
             qdds[int(best["qdd"])], seas[int(best["sea"])], float(best["cutoff_Hz"])
         )

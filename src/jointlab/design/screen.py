@@ -23,8 +23,9 @@ real catalogue (60,143 compatible Maxon pairs; × 11 springs × 3 tests for the 
      exceeds its torque limit, or whose bound on the motor speed exceeds its no-load
      speed, fails the feasibility check of the closed loop; it is never verified;
 
-2. **verify**: simulate the :data:`SCREEN_TOP` best candidates by screened total (those the
-   screen estimates feasible, within :data:`ESTIMATE_SLACK`, first), plus the
+2. **verify**: simulate the :data:`SCREEN_TOP` best candidates by screened total among
+   those the screen estimates feasible, the borderline ones (estimated within
+   :data:`ESTIMATE_SLACK` of a limit) that beat the K-th of them, and the
    :data:`NORMALISERS` best by each cost alone (so that each cost's minimum, the
    normaliser of Sec. 4.1.1, is a closed-loop figure), in the full closed loop.  Every
    reported number comes from that simulation; the screen only decides which candidates
@@ -132,6 +133,13 @@ class Periodic:
         return np.abs(np.fft.irfft(x * (fine / n), n=fine, axis=1)).max(axis=1)
 
 
+def _forced(a: np.ndarray, reference_h: np.ndarray, harmonics: int) -> np.ndarray:
+    """a R over all harmonics, where `a` covers only the first columns (R is 0 beyond)."""
+    out = np.zeros((len(a), harmonics), dtype=complex)
+    out[:, : a.shape[1]] = a * reference_h[: a.shape[1]]
+    return out
+
+
 def harmonic_balance(
     responses: dict[str, tuple[np.ndarray, np.ndarray]],
     reference_h: np.ndarray,
@@ -143,7 +151,8 @@ def harmonic_balance(
     Parameters
     ----------
     responses : dict
-        ``"q"`` and every output, as (a, b) arrays (candidates, harmonics).
+        ``"q"`` and every output, as (a, b): a over the reference's nonzero harmonics
+        (its first columns), b over all, shape (candidates, columns).
     reference_h : ndarray
         rfft of the reference over one period, shape (harmonics,).
     gravity_stiffness : float
@@ -151,8 +160,9 @@ def harmonic_balance(
     samples : int
         Samples per period.
     """
+    h = samples // 2 + 1
     aq, bq = responses["q"]
-    forced = aq * reference_h
+    forced = _forced(aq, reference_h, h)
     big_q = forced
     done = np.zeros(len(aq), dtype=bool)
     for _ in range(_ITERATIONS):
@@ -170,7 +180,7 @@ def harmonic_balance(
     harmonics = {"q": big_q}
     for name, (a, b) in responses.items():
         if name != "q":
-            harmonics[name] = a * reference_h + b * grav
+            harmonics[name] = _forced(a, reference_h, h) + b * grav
             signals[name] = np.fft.irfft(harmonics[name], n=samples, axis=1)
     return Periodic(signals, done, harmonics)
 
@@ -202,35 +212,30 @@ def peak_bound(
     return (math.pi / 4) * np.maximum(fundamental, 0.0)
 
 
-def _lin(a, b):
-    return (a, b)
-
-
-def _add(x, y, cx=1.0, cy=1.0):
-    return (cx * x[0] + cy * y[0], cx * x[1] + cy * y[1])
-
-
-def _scale(x, c):
-    return (c * x[0], c * x[1])
+REFERENCE_HARMONICS = 2
+"""Harmonics a sinusoidal reference has: 0 (its offset) and 1."""
 
 
 def qdd_responses(drive: dict[str, np.ndarray], arm: Arm, position: PositionPD, omega):
     """(a, b) of q, motor torque and motor speed of a QDD on the arm (Eq. 2.4, Fig. 3.1).
 
-    (I + n²J) q̈ + (f + n²B) q̇ + k cos q = τ*,  τ* = Kp (q* − q) − Kd q̇,  τ_m = τ* / n.
+    (I + n²J) q̈ + (f + n²B) q̇ + k cos q = τ*,  τ* = Kp (q* − q) − Kd q̇,  τ_m = τ* / n;
+    per harmonic, with Z = (I + n²J) s² + (f + n²B + Kd) s + Kp at s = j h ω₁:
+    Q = (Kp R − G) / Z.  The a's cover the first :data:`REFERENCE_HARMONICS` columns.
     """
     n, inertia, damping = (drive[k][:, None] for k in ("ratio", "inertia", "damping"))
     jw = 1j * omega[None, :]
     kp, kd = position.kp, position.kd
-    mass = arm.inertia + n**2 * inertia
-    z = mass * jw**2 + jw * (arm.joint_friction + n**2 * damping + kd) + kp
-    q = _lin(kp / z, -1.0 / z)
+    z = (arm.inertia + n**2 * inertia) * jw**2 + jw * (arm.joint_friction + n**2 * damping + kd)
+    z = z + kp
+    m = REFERENCE_HARMONICS
+    qa, qb = kp / z[:, :m], -1.0 / z
     gain = kp + kd * jw
-    demand = _add(_lin(kp + 0 * z, 0 * z), q, 1.0, -gain)
+    da, db = kp - gain[:, :m] * qa, -gain * qb
     return {
-        "q": q,
-        "motor_torque": _scale(demand, 1.0 / n),
-        "motor_speed": _scale(q, n * jw),
+        "q": (qa, qb),
+        "motor_torque": (da / n, db / n),
+        "motor_speed": (n * jw[:, :m] * qa, n * jw * qb),
     }
 
 
@@ -240,18 +245,18 @@ def sea_responses(
     position: PositionPD,
     omega,
     test: str,
-    outputs: Sequence[str] = ("motor_torque", "motor_speed"),
 ):
     """(a, b) of the SEA's signals in one of the three tests of Fig. 4.4 (Eq. 2.6–2.7, 3.8).
 
     Motor J θ̈ + B θ̇ + τ_e / n = u, spring τ_e = k (θ / n − q), torque loop
-    u = τ*/n + Kp_t (τ* − τ_e) − Kd_t τ̇_e.  With P = n (J s² + B s) and
-    c = 1/n + Kp_t:  τ_e (P/k + c + Kd_t s) = c τ* − P q.
+    u = τ*/n + Kp_t (τ* − τ_e) − Kd_t τ̇_e.  With P = n (J s² + B s), c = 1/n + Kp_t and
+    D = P/k + c + Kd_t s:  τ_e D = c τ* − P q.
 
-    ``test``: ``"tracking"`` (link locked at 0, τ* = Kp q*), ``"motion"`` (the link
-    free under its PD, gravity through b) or ``"transparency"`` (τ* = 0 and the link's
-    motion given: its harmonics are the response's "R").  `outputs`: which of
-    ``"motor_torque"``, ``"motor_speed"``, ``"torque_error"`` to form (``"q"`` always).
+    ``"tracking"`` (link locked at 0, τ* = Kp q*): the torque error τ* − τ_e only, its a
+    over all of `omega`.  ``"transparency"`` (τ* = 0, the link's motion given as the
+    "reference"): the torque error −τ_e only, a over all of `omega`.  ``"motion"`` (the
+    link free under its PD; I q̈ + f q̇ + k cos q = τ_e): q, motor torque and speed, the
+    a's over the first :data:`REFERENCE_HARMONICS` columns.
     """
     n, inertia, damping, k, tkp, tkd = (
         drive[key][:, None] for key in ("ratio", "inertia", "damping", "stiffness", "kp", "kd")
@@ -260,29 +265,22 @@ def sea_responses(
     p = n * (inertia * jw**2 + damping * jw)
     c = 1.0 / n + tkp
     den = p / k + c + tkd * jw
-    one = np.ones_like(den)
-    zero = np.zeros_like(den)
     if test == "tracking":
-        q = _lin(zero, zero)
-        demand = _lin(position.kp * one, zero)
-    elif test == "transparency":
-        q = _lin(one, zero)
-        demand = _lin(zero, zero)
-    else:
-        gain = position.kp + position.kd * jw
-        link_z = arm.inertia * jw**2 + arm.joint_friction * jw
-        zq = link_z + (c * gain + p) / den
-        q = _lin(c * position.kp / (den * zq), -1.0 / zq)
-        demand = _add(_lin(position.kp * one, zero), q, 1.0, -gain)
-    spring = _scale(_add(_scale(demand, c), _scale(q, p), 1.0, -1.0), 1.0 / den)
-    out = {"q": q}
-    if "motor_torque" in outputs:
-        out["motor_torque"] = _add(_scale(demand, c), _scale(spring, tkp + tkd * jw), 1.0, -1.0)
-    if "motor_speed" in outputs:
-        out["motor_speed"] = _scale(_add(_scale(spring, 1.0 / k), q), n * jw)
-    if "torque_error" in outputs:
-        out["torque_error"] = _add(demand, spring, 1.0, -1.0)
-    return out
+        return {"torque_error": (position.kp * (1.0 - c / den), None)}
+    if test == "transparency":
+        return {"torque_error": (p / den, None)}
+    m = REFERENCE_HARMONICS
+    gain = position.kp + position.kd * jw
+    link = arm.inertia * jw**2 + arm.joint_friction * jw
+    zq = link + (c * gain + p) / den
+    qa, qb = c[:, :1] * position.kp / (den[:, :m] * zq[:, :m]), -1.0 / zq
+    da, db = position.kp - gain[:, :m] * qa, -gain * qb
+    sa, sb = (c[:, :1] * da - p[:, :m] * qa) / den[:, :m], (c * db - p * qb) / den
+    loop = tkp + tkd * jw
+    ua, ub = c[:, :1] * da - loop[:, :m] * sa, c * db - loop * sb
+    speed = n * jw
+    wa, wb = speed[:, :m] * (sa / k + qa), speed * (sb / k + qb)
+    return {"q": (qa, qb), "motor_torque": (ua, ub), "motor_speed": (wa, wb)}
 
 
 def mean_square(harmonics: np.ndarray, samples: int) -> np.ndarray:
@@ -320,7 +318,10 @@ class Screen:
     proven_infeasible : ndarray of bool
         A bound exceeds its limit (or the mass exceeds `mass_limit`).
     estimated_feasible : ndarray of bool
-        The screened peaks are within the limits (with :data:`ESTIMATE_SLACK`).
+        The screened peaks are within the limits.
+    borderline : ndarray of bool
+        Not estimated feasible, but within :data:`ESTIMATE_SLACK` of the limits (and not
+        proven infeasible).
     converged : ndarray of bool
         The harmonic balance converged (else the candidate's estimate is kept, marked).
     """
@@ -335,6 +336,7 @@ class Screen:
     mass: np.ndarray
     proven_infeasible: np.ndarray
     estimated_feasible: np.ndarray
+    borderline: np.ndarray
     converged: np.ndarray
     seconds: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict, repr=False)
@@ -380,11 +382,11 @@ def _finish(costs, peaks, bounds, arrays, converged, mass_limit, seconds, extra=
 
     tl, sl, mass = arrays["torque_limit"], arrays["speed_limit"], arrays["mass"]
     proven = ~within(bounds[0], tl) | ~within(bounds[1], sl)
-    fits = within(peaks[0], tl * (1 + ESTIMATE_SLACK)) & within(peaks[1], sl * (1 + ESTIMATE_SLACK))
+    fits = within(peaks[0], tl) & within(peaks[1], sl)
+    near = within(peaks[0], tl * (1 + ESTIMATE_SLACK)) & within(peaks[1], sl * (1 + ESTIMATE_SLACK))
     if mass_limit is not None:
         heavy = ~within(mass, mass_limit)
         proven = proven | heavy
-        fits = fits & ~heavy
     return Screen(
         costs=costs,
         peak_torque=peaks[0],
@@ -396,6 +398,7 @@ def _finish(costs, peaks, bounds, arrays, converged, mass_limit, seconds, extra=
         mass=mass,
         proven_infeasible=np.asarray(proven),
         estimated_feasible=np.asarray(fits) & ~np.asarray(proven),
+        borderline=np.asarray(near) & ~np.asarray(fits) & ~np.asarray(proven),
         converged=converged,
         seconds=seconds,
         extra=extra or {},
@@ -548,13 +551,9 @@ def screen_sea(
     for part in _chunks(count):
         sub = {key: v[part] for key, v in arrays.items()}
         # tracking: linear, the reference has harmonics 0 and 1 only
-        a, _ = sea_responses(sub, arm, position, omega[:2], "tracking", ("torque_error",))[
-            "torque_error"
-        ]
+        a, _ = sea_responses(sub, arm, position, omega[:2], "tracking")["torque_error"]
         out["e1"][part] = np.sqrt(mean_square(a * ref_h[:2], samples))
-        a, _ = sea_responses(sub, arm, position, omega_free, "transparency", ("torque_error",))[
-            "torque_error"
-        ]
+        a, _ = sea_responses(sub, arm, position, omega_free, "transparency")["torque_error"]
         out["e2"][part] = np.sqrt(mean_square(a * free_h, swing_samples))
         motion = sea_responses(sub, arm, position, omega, "motion")
         periodic = harmonic_balance(motion, ref_h, k_g, samples)
@@ -599,6 +598,9 @@ def rank_screen(
     costs = np.asarray(costs, dtype=float)
     w = validate_weights(weights, costs.shape[1])
     finite = np.isfinite(costs).all(axis=1)
+    if finite.all():
+        scaled = normalise(costs, normalisation)
+        return scaled, scaled @ w
     scaled = np.full_like(costs, np.nan)
     total = np.full(len(costs), np.inf)
     if finite.any():
@@ -615,6 +617,16 @@ def order_by_total(total: np.ndarray, first: np.ndarray | None = None) -> np.nda
     return np.lexsort(tuple(keys))
 
 
+def best_feasible(total: np.ndarray, feasible: np.ndarray, top: int) -> np.ndarray:
+    """The `top` feasible candidates with the lowest totals, best first (ties in order).
+
+    The pick of both stages: the leg's per-joint choice (top 1 of its screen) and the
+    arm's shortlist (top K of the screen's estimate).
+    """
+    order = order_by_total(np.asarray(total, dtype=float))
+    return order[np.asarray(feasible, dtype=bool)[order]][:top]
+
+
 def shortlist(
     screen: Screen,
     weights: Sequence[float],
@@ -625,16 +637,19 @@ def shortlist(
 ) -> np.ndarray:
     """Indices (ascending) of the candidates the closed loop verifies.
 
-    The `top` best screened totals among the candidates not proven infeasible (those
-    estimated feasible first), plus the `normalisers` best by each cost alone.
+    The `top` best screened totals among the candidates estimated feasible; the
+    borderline ones (at most `top`) whose total is no worse than the last of those; and
+    the `normalisers` best by each cost alone, over every candidate (each cost's
+    minimum is the normaliser of Sec. 4.1.1, and brute force takes it over all).
     """
     if isinstance(top, bool) or not isinstance(top, int | np.integer) or top < 1:
         raise ParameterError("screen_top", top, "must be an integer >= 1")
     _, total = rank_screen(screen.costs, weights, normalisation)
-    allowed = ~screen.proven_infeasible
-    order = order_by_total(np.where(allowed, total, np.inf), screen.estimated_feasible)
-    order = order[allowed[order]]
-    keep = set(order[:top].tolist())
+    order = order_by_total(total)
+    best = best_feasible(total, screen.estimated_feasible, top)
+    limit = total[best[-1]] if len(best) == top else np.inf
+    near = order[screen.borderline[order] & (total[order] <= limit)][:top]
+    keep = set(best.tolist()) | set(near.tolist())
     for j in range(screen.costs.shape[1]):
         column = np.where(np.isfinite(screen.costs[:, j]), screen.costs[:, j], np.inf)
         keep.update(np.argsort(column, kind="stable")[:normalisers].tolist())
@@ -648,6 +663,7 @@ def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[st
         "screened": len(screen),
         "proven_infeasible": int(screen.proven_infeasible.sum()),
         "estimated_feasible": int(screen.estimated_feasible.sum()),
+        "borderline": int(screen.borderline.sum()),
         "verified": len(verified),
         "not_converged": int((~screen.converged).sum()),
         "screen_seconds": float(screen.seconds),

@@ -19,6 +19,7 @@ import numpy as np
 from jointlab.components.actuators import QuasiDirectDrive, SeriesElastic
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
+from jointlab.errors import ParameterError
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
@@ -122,6 +123,9 @@ class SelectionResult:
     reason: str
     cases: tuple = field(repr=False)
     options: SimOptions = field(repr=False)
+    screening: dict | None = field(default=None, repr=False)
+    """With ``screen_top``: what the screen did (:func:`~jointlab.design.screen.screening_summary`);
+    the table then holds the verified candidates only."""
 
     @property
     def passed_over(self) -> list[dict]:
@@ -148,6 +152,7 @@ class SelectionResult:
         """The JSON object of ``jointlab select ... --json``."""
 
         rows = [json_ready(r) for r in self.table.to_dict("records")]
+        extra = {} if self.screening is None else {"screening": json_ready(self.screening)}
         return {
             "kind": self.kind,
             "costs": [{"name": n, "meaning": m, "unit": u} for n, m, u in self.cost_names],
@@ -157,6 +162,7 @@ class SelectionResult:
             "ranking": rows,
             "chosen": json_ready(self.chosen),
             "passed_over": [r["rank"] for r in self.passed_over],
+            **extra,
         }
 
 
@@ -229,6 +235,7 @@ def select_qdd(
     progress: Progress | None = None,
     executor: Executor | None = None,
     chunk_size: int = CHUNK_SIZE,
+    screen_top: int | None = None,
 ) -> SelectionResult:
     """Rank every motor × gearhead pair as a QDD on the arm (Sec. 4.1).
 
@@ -242,11 +249,22 @@ def select_qdd(
     The simulations run in chunks of `chunk_size` candidates (memory is bounded by it),
     here or on `executor` (a process pool, or a Dask cluster's ``get_executor()``); the
     ranking does not depend on where they ran.
+
+    `screen_top` K: screen every pair first (:mod:`jointlab.design.screen`) and simulate
+    only the K best (plus each cost's best, its normaliser); the table then holds the
+    simulated candidates, every figure from the closed loop.  None (default): all.
     """
     if not motors or not gearheads:
         raise ValueError("select_qdd needs at least one motor and one gearhead")
     arm, reference, position, options = _setup(arm, reference, position, options)
     pairs = list(itertools.product(motors, gearheads))
+    screening = None
+    if screen_top is not None:
+        kept, screening = _screened(
+            "qdd", pairs, (), weights, screen_top, arm, reference, position, options, window,
+            normalisation, mass_limit,
+        )  # fmt: skip
+        pairs = [pairs[i] for i in kept]
     actuators = [QuasiDirectDrive(m, g) for m, g in pairs]
     cases = [Case(arm, (Joint(a, JointController(position)),), reference) for a in actuators]
     batch = simulate(cases, options, progress, chunk_size=chunk_size, executor=executor)
@@ -276,9 +294,33 @@ def select_qdd(
                 "violated": violated,
             }
         )
-    return _rank(
+    result = _rank(
         "qdd", rows, costs, QDD_COSTS, weights, normalisation, cases, options, np.array(feasible)
     )
+    return result if screening is None else replace(result, screening=screening)
+
+
+def _screened(
+    kind, pairs, springs, weights, top, arm, reference, position, options, window,
+    normalisation, mass_limit, alpha=SELECTION_TORQUE_ALPHA,
+):  # fmt: skip
+    """Indices of the candidates to simulate, and the screening summary (None: all)."""
+    from jointlab.design import screen
+
+    if isinstance(top, bool) or not isinstance(top, int | np.integer) or top < 1:
+        raise ParameterError("screen_top", top, "must be an integer >= 1 (or None: all)")
+    count = len(pairs) * (len(springs) if kind == "sea" else 1)
+    if top >= count:  # nothing to leave out: brute force, exactly
+        return list(range(count)), None
+    common = {"arm": arm, "reference": reference, "position": position, "options": options}
+    if kind == "qdd":
+        found = screen.screen_qdd(pairs, window=window, mass_limit=mass_limit, **common)
+    else:
+        found = screen.screen_sea(
+            pairs, springs, alpha=alpha, window=window, mass_limit=mass_limit, **common
+        )
+    kept = screen.shortlist(found, weights, top, normalisation=normalisation)
+    return kept.tolist(), screen.screening_summary(found, kept, top)
 
 
 def sea_cases(
@@ -290,17 +332,29 @@ def sea_cases(
     arm: Arm | None = None,
     reference: Sinusoid | None = None,
     position: PositionPD | None = None,
+    pairs: Sequence[tuple[Motor, Gearhead]] | None = None,
 ) -> list[Case]:
-    """One motion-scenario case per motor × gearhead × spring, torque loop at α."""
+    """One motion-scenario case per motor × gearhead × spring, torque loop at α.
+
+    `pairs`: the (motor, gearhead) candidates (e.g. ``Catalog.pairs()``); default every
+    motor × gearhead.  Order: pair-major, spring-minor.
+    """
     arm = arm or Arm()
     reference = reference or thesis_reference()
     position = position or thesis_position_pd()
-    cases = []
-    for m, g, s in itertools.product(motors, gearheads, springs):
-        sea = SeriesElastic(m, g, s)
-        loop = TorqueLoop.from_alpha(sea.elastic, s.stiffness, alpha)
-        cases.append(Case(arm, (Joint(sea, JointController(position, loop)),), reference))
-    return cases
+    triples = _triples(motors, gearheads, springs, pairs)
+    return [_sea_case(arm, reference, position, alpha, *t) for t in triples]
+
+
+def _sea_case(arm, reference, position, alpha, motor, gearhead, spring) -> Case:
+    sea = SeriesElastic(motor, gearhead, spring)
+    loop = TorqueLoop.from_alpha(sea.elastic, spring.stiffness, alpha)
+    return Case(arm, (Joint(sea, JointController(position, loop)),), reference)
+
+
+def _triples(motors, gearheads, springs, pairs=None) -> list[tuple[Motor, Gearhead, Spring]]:
+    chosen = list(itertools.product(motors, gearheads)) if pairs is None else list(pairs)
+    return [(m, g, s) for m, g in chosen for s in springs]
 
 
 def select_sea(
@@ -320,6 +374,8 @@ def select_sea(
     progress: Progress | None = None,
     executor: Executor | None = None,
     chunk_size: int = CHUNK_SIZE,
+    pairs: Sequence[tuple[Motor, Gearhead]] | None = None,
+    screen_top: int | None = None,
 ) -> SelectionResult:
     """Rank every motor × gearhead × spring as an SEA on the arm (Sec. 4.2, Fig. 4.4).
 
@@ -328,14 +384,29 @@ def select_sea(
     free; (3) the normal motion, for losses and feasibility.  Costs E1, E2 are RMS over
     `window`, E3 friction and E4 heat over `window`.  All candidates, over every motor,
     are normalised jointly (SPEC-NOTES).  `executor` and `chunk_size` as in
-    :func:`select_qdd`.
+    :func:`select_qdd`.  `pairs`: the (motor, gearhead) candidates instead of every
+    motor × gearhead (e.g. a real catalogue's compatible ``Catalog.pairs()``).
+    `screen_top` as in :func:`select_qdd` (the screen covers all three tests).
     """
-    if not motors or not gearheads or not springs:
+    if pairs is not None:
+        pairs = list(pairs)
+        if not pairs:
+            raise ValueError("select_sea needs at least one (motor, gearhead) pair")
+    elif not motors or not gearheads:
+        raise ValueError("select_sea needs at least one motor, gearhead and spring")
+    if not springs:
         raise ValueError("select_sea needs at least one motor, gearhead and spring")
     arm, reference, position, options = _setup(arm, reference, position, options)
-    cases = sea_cases(
-        motors, gearheads, springs, alpha=alpha, arm=arm, reference=reference, position=position
-    )
+    triples = _triples(motors, gearheads, springs, pairs)
+    screening = None
+    if screen_top is not None:
+        candidates = list(itertools.product(motors, gearheads)) if pairs is None else pairs
+        kept, screening = _screened(
+            "sea", candidates, springs, weights, screen_top, arm, reference, position,
+            options, window, normalisation, mass_limit, alpha,
+        )  # fmt: skip
+        triples = [triples[i] for i in kept]
+    cases = [_sea_case(arm, reference, position, alpha, *t) for t in triples]
     scenarios = [
         replace(options, demand="position", locked_link=True),
         replace(options, demand="zero", locked_link=False),
@@ -361,8 +432,8 @@ def select_sea(
         ]
     )
     rows, feasible = [], []
-    seas = [SeriesElastic(m, g, k) for m, g, k in itertools.product(motors, gearheads, springs)]
-    for i, sea in enumerate(seas):  # the order of sea_cases
+    seas = [SeriesElastic(m, g, k) for m, g, k in triples]
+    for i, sea in enumerate(seas):  # the order of the cases
         violated = []
         for batch, label in ((tracking, "tracking"), (transparency, "transparency")):
             if batch.status[i] != "ok":
@@ -387,9 +458,10 @@ def select_sea(
                 "violated": violated,
             }
         )
-    return _rank(
+    result = _rank(
         "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, np.array(feasible)
     )
+    return result if screening is None else replace(result, screening=screening)
 
 
 def mass_budget(qdd, sea, limit: float) -> dict[str, float | bool]:
