@@ -124,8 +124,9 @@ class SelectionResult:
     cases: tuple = field(repr=False)
     options: SimOptions = field(repr=False)
     screening: dict | None = field(default=None, repr=False)
-    """With ``screen_top``: what the screen did (:func:`~jointlab.design.screen.screening_summary`);
-    the table then holds the verified candidates only."""
+    """With ``screen_top``: what the screen did
+    (:func:`~jointlab.design.screen.screening_summary`); the table then holds the
+    verified candidates only."""
 
     @property
     def passed_over(self) -> list[dict]:
