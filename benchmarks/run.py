@@ -44,7 +44,7 @@ from jointlab.design.selection import sea_cases
 from jointlab.sim.integrate import fastest_pole, linearise, rk4_step
 from jointlab.sim.simulate import CHUNK_SIZE
 from jointlab.sim.system import ClosedLoop, pack
-from jointlab.thesis.designs import TORQUE_ALPHA, thesis_reference
+from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, TORQUE_ALPHA, thesis_reference
 
 BASELINE = {"method": "RK45", "rtol": 1e-8, "atol": 1e-10}
 STIFF_BASELINE = {"method": "Radau", "rtol": 1e-8, "atol": 1e-10}
@@ -349,6 +349,164 @@ def run_map(quick: bool) -> dict:
     }
 
 
+MAXON_SCREEN_TOP = 64
+"""K of the maxon-sea workload (the default :data:`jointlab.design.screen.SCREEN_TOP`)."""
+RECALL_SUBSETS = {True: (2, 4), False: (6, 16)}
+"""(random subsets, pairs per subset) of the screen-quality check, quick and full."""
+
+
+def _maxon_sea_inputs(quick: bool):
+    from jointlab.components.mgdb import load_mgdb
+
+    start = time.perf_counter()
+    catalog = load_mgdb("maxon").catalog
+    pairs = list(catalog.pairs())
+    if quick:
+        pairs = pairs[::50]
+    return catalog, pairs, time.perf_counter() - start
+
+
+def maxon_sea_quality(catalog, pairs, subsets: int, size: int, seed: int = 0) -> dict:
+    """Screen against brute force on random subsets of the Maxon pairs (× every spring).
+
+    Subsets are drawn from the pairs that are not proven infeasible with every spring
+    (those the screen excludes by proof are no test of its ranking).
+    """
+    from jointlab.design import screen as scr
+    from jointlab.design.selection import _setup
+
+    arm, reference, position, options = _setup(None, None, None, None)
+    found = scr.screen_sea(
+        pairs,
+        catalog.springs,
+        alpha=SELECTION_TORQUE_ALPHA,
+        arm=arm,
+        reference=reference,
+        position=position,
+        options=options,
+    )
+    open_pairs = np.flatnonzero(
+        ~found.proven_infeasible.reshape(len(pairs), len(catalog.springs)).all(axis=1)
+    )
+    rng = np.random.default_rng(seed)
+    tops = (1, 4, 16, MAXON_SCREEN_TOP)
+    runs = []
+    for _ in range(subsets):
+        picks = rng.choice(open_pairs, size=min(size, len(open_pairs)), replace=False)
+        chosen = [pairs[i] for i in sorted(picks)]
+        runs.append(scr.screen_quality("sea", chosen, catalog.springs, tops=tops))
+    won = [r for r in runs if r["winner_screen_rank"] is not None or r["in_top"][1]]
+    with_winner = [r for r in runs if any(r["in_top"].values()) or r["winner_screen_rank"]]
+    rhos = [r["spearman"] for r in runs if r["spearman"] is not None]
+    return {
+        "subsets": subsets,
+        "pairs_per_subset": size,
+        "candidates_per_subset": size * len(catalog.springs),
+        "subsets_with_a_feasible_winner": len(with_winner),
+        "recall_at": {
+            str(k): (sum(r["in_top"][k] for r in won) / len(won) if won else None) for k in tops
+        },
+        "winner_screen_ranks": [r["winner_screen_rank"] for r in runs],
+        "winner_proven_infeasible": any(r["winner_proven_infeasible"] for r in runs),
+        "spearman_min": min(rhos) if rhos else None,
+        "spearman_mean": float(np.mean(rhos)) if rhos else None,
+        "spearman_costs_min": [
+            min(
+                (r["spearman_costs"][j] for r in runs if r["spearman_costs"][j] is not None),
+                default=None,
+            )
+            for j in range(4)
+        ],
+    }
+
+
+def run_maxon_sea(quick: bool, subset: int) -> dict:
+    """select_sea over Maxon pairs × the thesis's springs, screened then verified."""
+    from jointlab.design.selection import _sea_case, _setup
+
+    catalog, pairs, load_seconds = _maxon_sea_inputs(quick)
+    springs = catalog.springs
+    options = jl.SimOptions(record=False)
+    start = time.perf_counter()
+    result = jl.select_sea(
+        (), (), springs, pairs=pairs, options=options, screen_top=MAXON_SCREEN_TOP
+    )
+    seconds = time.perf_counter() - start
+    count = len(pairs) * len(springs)
+    screening = result.screening or {}
+    # baselines, for brute force over every candidate and test
+    arm, reference, position, _ = _setup(None, None, None, None)
+    sample = np.unique(np.linspace(0, count - 1, min(count, 512)).round().astype(int))
+    sample_cases = [
+        _sea_case(
+            arm,
+            reference,
+            position,
+            SELECTION_TORQUE_ALPHA,
+            *pairs[i // len(springs)],
+            springs[i % len(springs)],
+        )
+        for i in sample
+    ]
+    rk4 = [numpy_rk4_seconds(sample_cases, o) for o in SEA_SCENARIOS]
+    for r in rk4:  # timed on an even sample of the candidates: scale to all of them
+        r["sampled_candidates"] = len(sample_cases)
+        r["extrapolated_seconds"] *= count / len(sample_cases)
+    rk4_seconds = sum(r["extrapolated_seconds"] for r in rk4)
+    table = result.table
+    verified = list(result.cases)
+    # solve_ivp (Radau) needs minutes on the stiffest Maxon SEAs (|λ| up to 5e6 1/s):
+    # it is timed on the `subset` least stiff verified candidates (an underestimate of
+    # its brute-force time, so the speedup is a lower bound)
+    loop = ClosedLoop(pack(verified), "position", False)
+    lam = fastest_pole(linearise(loop, loop.initial_state(0.0)))
+    finite = np.isfinite(table["total"].to_numpy(float, na_value=np.nan))
+    rows_at = np.array([i for i in np.argsort(lam, kind="stable") if finite[i]][:subset])
+    clock = time.perf_counter()
+    theirs = np.array(
+        [[solve_ivp_energies(verified[i], o, STIFF_BASELINE) for o in SEA_SCENARIOS]
+         for i in rows_at]
+    )  # fmt: skip
+    per_case = (time.perf_counter() - clock) / len(rows_at)
+    rows = table.iloc[rows_at]
+    ours = np.column_stack([rows["E4"].to_numpy(float), rows["E3"].to_numpy(float)])
+    motion = theirs[:, 2, :]  # the motion test gives E3 (friction) and E4 (heat)
+    rel = np.abs(ours - motion) / np.abs(motion)
+    subsets, size = RECALL_SUBSETS[quick]
+    quality = maxon_sea_quality(catalog, pairs, subsets, size)
+    chosen = result.chosen
+    return {
+        "name": "maxon-sea",
+        "candidates": count,
+        "simulations": len(table) * len(SEA_SCENARIOS),
+        "seconds": seconds,
+        "candidates_per_second": count / seconds,
+        "load_seconds": load_seconds,
+        "screen_seconds": screening.get("screen_seconds"),
+        "screen_top": MAXON_SCREEN_TOP,
+        "screening": screening,
+        "chosen": None
+        if chosen is None
+        else [chosen["motor_id"], chosen["gearhead_id"], chosen["spring_id"]],
+        "brute_force_simulations": count * len(SEA_SCENARIOS),
+        "baseline": {
+            "name": "solve_ivp loop (Radau, rtol 1e-08, atol 1e-10), brute force, timed "
+            "on the least stiff verified candidates",
+            "timed_candidates": len(rows_at),
+            "seconds_per_candidate": per_case,
+            "extrapolated_seconds": per_case * count,
+        },
+        "numpy_rk4_baseline": rk4,
+        "speedup_vs_solve_ivp": per_case * count / seconds,
+        "speedup_vs_numpy_rk4": rk4_seconds / seconds,
+        "max_rel_energy_error": float(rel.max()),
+        "recall_top_k": quality["recall_at"][str(MAXON_SCREEN_TOP)],
+        "spearman": quality["spearman_min"],
+        "screen_quality": quality,
+        "peak_memory_MB": peak_memory_mb(),
+    }
+
+
 def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     """The workloads of a run, as (name, arguments of `run_one`)."""
     n = 100 if quick else 1000
@@ -361,6 +519,7 @@ def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     ]
     out += [("qdd-sweep", {"size": size, "subset": 3}) for size in sizes]
     out.append(("qdd-sweep-dask", {"size": sizes[-1], "subset": 3}))
+    out.append(("maxon-sea", {"quick": quick, "subset": 1}))
     return out
 
 
@@ -378,6 +537,8 @@ def run_one(name: str, kw: dict) -> dict:
         return run_sweep(kw["size"], kw["subset"])
     if name == "qdd-sweep-dask":
         return run_sweep(kw["size"], kw["subset"], dask_workers=2)
+    if name == "maxon-sea":
+        return run_maxon_sea(kw["quick"], kw["subset"])
     raise ValueError(f"unknown workload {name!r}")
 
 
@@ -426,7 +587,7 @@ def main(argv=None) -> int:
         if not args.json:
             report(workloads[-1])
     local = [w for w in workloads if w["name"] == "qdd-sweep"][-1]
-    remote = workloads[-1]
+    remote = [w for w in workloads if w["name"] == "qdd-sweep-dask"][-1]
     summary = {
         "python": sys.version.split()[0],
         "numpy": np.__version__,
@@ -476,6 +637,19 @@ def report(w: dict) -> None:
     print(
         f"  max relative energy difference {w['max_rel_energy_error']:.2e}, "
         f"peak RSS {w['peak_memory_MB']:.0f} MB"
+    )
+    if "recall_top_k" in w:
+        report_screen(w)
+
+
+def report_screen(w: dict) -> None:
+    """The screen's figures of a screened workload."""
+    q = w["screen_quality"]
+    print(
+        f"  screened {w['candidates']} in {w['screen_seconds']:.1f} s, verified "
+        f"{w['screening']['verified']} (K = {w['screen_top']}); on {q['subsets']} random "
+        f"subsets of {q['candidates_per_subset']}: recall {q['recall_at']}, Spearman "
+        f"min {q['spearman_min']}"
     )
 
 

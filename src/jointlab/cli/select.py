@@ -12,6 +12,7 @@ from jointlab.cli.options import (
     SPEEDS,
     add_budget_option,
     add_selection_options,
+    count_positive,
     executor,
     float_list,
     parse_weights,
@@ -50,8 +51,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     kinds = select.add_subparsers(dest="kind", required=True)
     qdd = kinds.add_parser("qdd", help="motor × gearhead for the QDD (Sec. 4.1)")
     add_selection_options(qdd, "0.3,0.2,0.5")
+    _add_screen_top(qdd)
     sea = kinds.add_parser("sea", help="gearhead × spring (× motor) for the SEA (Sec. 4.2)")
     add_selection_options(sea, "0.3,0.3,0.3,0.1")
+    _add_screen_top(sea)
     sea.add_argument(
         "--motor",
         action="append",
@@ -96,6 +99,15 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     add_budget_option(sleg)
     sleg.add_argument("--json", action="store_true", help="print one JSON object")
     select.set_defaults(handler=run)
+
+
+def _add_screen_top(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--screen-top",
+        type=count_positive,
+        metavar="K",
+        help="screen every candidate, simulate only the K best (default: simulate all)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -163,6 +175,7 @@ def run_qdd(args: argparse.Namespace) -> int:
             progress=update,
             executor=pool,
             chunk_size=args.chunk_size,
+            screen_top=args.screen_top,
             **selection_options(args),
         )
     extra = {}
@@ -215,6 +228,7 @@ def run_sea(args: argparse.Namespace) -> int:
             progress=update,
             executor=chunks,
             chunk_size=args.chunk_size,
+            screen_top=args.screen_top,
             **selection_options(args),
         )
     extra: dict[str, object] = {}

@@ -284,6 +284,50 @@ def sea_responses(
     return {"q": (qa, qb), "motor_torque": (ua, ub), "motor_speed": (wa, wb)}
 
 
+def hurwitz(coefficients: np.ndarray) -> np.ndarray:
+    """Whether each polynomial (rows, highest power first, degree ≤ 4) has all its roots
+    in the open left half-plane (Routh–Hurwitz conditions)."""
+    c = np.asarray(coefficients, dtype=float)
+    positive = (c > 0).all(axis=1)
+    if c.shape[1] <= 3:
+        return positive
+    if c.shape[1] == 4:
+        a3, a2, a1, a0 = c.T
+        return positive & (a2 * a1 > a3 * a0)
+    a4, a3, a2, a1, a0 = c.T
+    return positive & (a3 * a2 > a4 * a1) & (a3 * a2 * a1 > a4 * a1**2 + a3**2 * a0)
+
+
+def qdd_stable(drive: dict[str, np.ndarray], arm: Arm, position: PositionPD) -> np.ndarray:
+    """The QDD loop without gravity, (I + n²J) s² + (f + n²B + Kd) s + Kp, is stable."""
+    n = drive["ratio"]
+    mass = arm.inertia + n**2 * drive["inertia"]
+    damping = arm.joint_friction + n**2 * drive["damping"] + position.kd
+    return hurwitz(np.column_stack([mass, damping, np.full_like(n, position.kp)]))
+
+
+def sea_stable(drive: dict[str, np.ndarray], arm: Arm, position: PositionPD) -> np.ndarray:
+    """The SEA's loops without gravity are stable: the torque loop (the tracking and
+    transparency tests) and the motion test's (I s² + f s) D(s) + c (Kp + Kd s) + P(s)."""
+    n, j, b, k, tkp, tkd = (
+        drive[key] for key in ("ratio", "inertia", "damping", "stiffness", "kp", "kd")
+    )
+    c = 1.0 / n + tkp
+    a2, a1, a0 = n * j / k, n * b / k + tkd, c
+    torque = hurwitz(np.column_stack([a2, a1, a0]))
+    inertia, f = arm.inertia, arm.joint_friction
+    quartic = np.column_stack(
+        [
+            inertia * a2,
+            inertia * a1 + f * a2,
+            inertia * a0 + f * a1 + n * j,
+            f * a0 + c * position.kd + n * b,
+            c * position.kp,
+        ]
+    )
+    return torque & hurwitz(quartic)
+
+
 def mean_square(harmonics: np.ndarray, samples: int) -> np.ndarray:
     """Mean of x² over a period from its first rfft harmonics (Parseval), per row.
 
@@ -314,8 +358,9 @@ class Screen:
     torque_bound, speed_bound : ndarray
         Provable lower bounds on those peaks (:func:`peak_bound`). [N·m, rad/s]
     torque_limit, speed_limit, mass : ndarray
-        What the bounds are held against: the larger of stall and intermittent torque,
-        the no-load speed, and the actuator mass. [N·m, rad/s, kg]
+        What the bounds are held against, the limits of the feasibility report's torque
+        and speed checks: the stall torque and the no-load speed; and the actuator
+        mass. [N·m, rad/s, kg]
     proven_infeasible : ndarray of bool
         A bound exceeds its limit (or the mass exceeds `mass_limit`).
     estimated_feasible : ndarray of bool
@@ -325,6 +370,9 @@ class Screen:
         proven infeasible).
     converged : ndarray of bool
         The harmonic balance converged (else the candidate's estimate is kept, marked).
+    stable : ndarray of bool
+        The linear loop (gravity aside) is stable.  An unstable candidate has no periodic
+        steady state: it is neither estimated feasible nor proven infeasible.
     """
 
     costs: np.ndarray
@@ -339,6 +387,7 @@ class Screen:
     estimated_feasible: np.ndarray
     borderline: np.ndarray
     converged: np.ndarray
+    stable: np.ndarray
     seconds: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict, repr=False)
 
@@ -347,8 +396,12 @@ class Screen:
 
 
 def _torque_limit(motor: Motor) -> float:
-    extra = motor.max_intermittent_torque
-    return max(motor.stall_torque, extra if extra is not None else 0.0)
+    """The limit of :func:`jointlab.sim.feasibility.torque_check`: the stall torque.
+
+    The screen's bounds and estimates are held against the feasibility report's own
+    limits; a change there (e.g. an intermittent-torque rule) must be mirrored here.
+    """
+    return motor.stall_torque
 
 
 def _drive_arrays(drives: Sequence[Drive]) -> dict[str, np.ndarray]:
@@ -378,15 +431,18 @@ def _losses(periodic: Periodic, arrays, window_s: float):
     return heat, friction, periodic.peak("motor_torque"), periodic.peak("motor_speed")
 
 
-def _finish(costs, peaks, bounds, arrays, converged, mass_limit, seconds, extra=None) -> Screen:
+def _finish(
+    costs, peaks, bounds, arrays, converged, stable, mass_limit, seconds, extra=None
+) -> Screen:
     from jointlab.sim.feasibility import within
 
     tl, sl, mass = arrays["torque_limit"], arrays["speed_limit"], arrays["mass"]
-    proven = ~within(bounds[0], tl) | ~within(bounds[1], sl)
-    fits = within(peaks[0], tl) & within(peaks[1], sl)
+    proven = (~within(bounds[0], tl) | ~within(bounds[1], sl)) & stable
+    fits = within(peaks[0], tl) & within(peaks[1], sl) & stable & converged
     near = within(peaks[0], tl * (1 + ESTIMATE_SLACK)) & within(
         peaks[1], sl * (1 + ESTIMATE_SLACK)
     )
+    near = near & stable & converged
     if mass_limit is not None:
         heavy = ~within(mass, mass_limit)
         proven = proven | heavy
@@ -403,6 +459,7 @@ def _finish(costs, peaks, bounds, arrays, converged, mass_limit, seconds, extra=
         estimated_feasible=np.asarray(fits) & ~np.asarray(proven),
         borderline=np.asarray(near) & ~np.asarray(fits) & ~np.asarray(proven),
         converged=converged,
+        stable=stable,
         seconds=seconds,
         extra=extra or {},
     )
@@ -451,6 +508,7 @@ def screen_qdd(
         (btq, bsp),
         arrays,
         converged,
+        qdd_stable(arrays, arm, position),
         mass_limit,
         time.perf_counter() - start,
     )
@@ -572,6 +630,7 @@ def screen_sea(
         (out["bt"], out["bs"]),
         arrays,
         converged,
+        sea_stable(arrays, arm, position),
         mass_limit,
         time.perf_counter() - start,
     )
@@ -669,6 +728,7 @@ def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[st
         "borderline": int(screen.borderline.sum()),
         "verified": len(verified),
         "not_converged": int((~screen.converged).sum()),
+        "unstable": int((~screen.stable).sum()),
         "screen_seconds": float(screen.seconds),
     }
 
