@@ -204,7 +204,7 @@ def peak_bound(
     Returns
     -------
     ndarray
-        (π/4) max(0, |a₁| A − |b₁| (4/π) k) per candidate, in the signal's unit.
+        ``(π/4) max(0, |a₁| A − |b₁| (4/π) k)`` per candidate, in the signal's unit.
     """
     a, b = response
     fundamental = np.abs(a[:, 1]) * abs(amplitude) - np.abs(b[:, 1]) * (4 / math.pi) * abs(
@@ -288,7 +288,7 @@ def hurwitz(coefficients: np.ndarray) -> np.ndarray:
     """Whether each polynomial (rows, highest power first, degree ≤ 4) has all its roots
     in the open left half-plane (Routh–Hurwitz conditions)."""
     c = np.asarray(coefficients, dtype=float)
-    positive = (c > 0).all(axis=1)
+    positive = np.asarray((c > 0).all(axis=1))
     if c.shape[1] <= 3:
         return positive
     if c.shape[1] == 4:
@@ -641,7 +641,7 @@ def screen_sea(
 
 
 def rank_screen(
-    costs: np.ndarray, weights: Sequence[float], normalisation: Normalisation = "min"
+    costs: np.ndarray, weights: Sequence[float] | np.ndarray, normalisation: Normalisation = "min"
 ) -> tuple[np.ndarray, np.ndarray]:
     """Scaled costs and weighted totals of a screen (Sec. 4.1.1, Eq. 4.1).
 
@@ -658,7 +658,7 @@ def rank_screen(
     from jointlab.design.selection import normalise, validate_weights
 
     costs = np.asarray(costs, dtype=float)
-    w = validate_weights(weights, costs.shape[1])
+    w = validate_weights(list(weights), costs.shape[1])
     finite = np.isfinite(costs).all(axis=1)
     if finite.all():
         scaled = normalise(costs, normalisation)
@@ -781,8 +781,10 @@ def screen_quality(
         pairs = list(itertools.product(motors, gears))  # what select_qdd brute-forces
         found = screen_qdd(pairs, window=window, mass_limit=select.get("mass_limit"), **common)
         brute = sel.select_qdd(motors, gears, weights=w, **select)
-        own = {(m.id, g.id): i for i, (m, g) in enumerate(pairs)}
-        keys = list(zip(brute.table["motor_id"], brute.table["gearhead_id"], strict=True))
+        own: dict[tuple, int] = {(m.id, g.id): i for i, (m, g) in enumerate(pairs)}
+        keys: list[tuple] = list(
+            zip(brute.table["motor_id"], brute.table["gearhead_id"], strict=True)
+        )
         rows = [own[k] for k in keys]
     else:
         w = sel.SEA_WEIGHTS if weights is None else weights
