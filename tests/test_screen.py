@@ -4,6 +4,7 @@ and screened selections against brute force."""
 from __future__ import annotations
 
 import itertools
+import json
 import math
 
 import numpy as np
@@ -271,3 +272,27 @@ def test_property_sea_bounds_are_lower_bounds(pairs, stiffness):
     ok = batch.status == "ok"
     assert (found.torque_bound[ok] <= batch.peak_torque[ok, 0] * (1 + 1e-9)).all()
     assert (found.speed_bound[ok] <= batch.peak_speed[ok, 0] * (1 + 1e-9)).all()
+
+
+@pytest.mark.slow
+def test_cli_screen_top(capsys):
+    from jointlab.cli import main
+
+    assert main(["select", "qdd", "--duration", "1", "--json"]) == 0
+    brute = json.loads(capsys.readouterr().out)
+    assert main(["select", "qdd", "--duration", "1", "--screen-top", "4", "--json"]) == 0
+    screened = json.loads(capsys.readouterr().out)
+    assert "screening" not in brute
+    assert screened["screening"]["screen_top"] == 4
+    assert len(screened["ranking"]) == screened["screening"]["verified"] < 64
+    for key in ("motor_id", "gearhead_id", "total"):
+        assert screened["chosen"][key] == brute["chosen"][key]
+
+
+def test_cli_screen_top_must_be_positive(capsys):
+    from jointlab.cli import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(["select", "sea", "--screen-top", "0"])
+    assert stop.value.code == 2
+    assert "--screen-top" in capsys.readouterr().err
