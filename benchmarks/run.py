@@ -395,14 +395,13 @@ def maxon_sea_quality(catalog, pairs, subsets: int, size: int, seed: int = 0) ->
         picks = rng.choice(open_pairs, size=min(size, len(open_pairs)), replace=False)
         chosen = [pairs[i] for i in sorted(picks)]
         runs.append(scr.screen_quality("sea", chosen, catalog.springs, tops=tops))
-    won = [r for r in runs if r["winner_screen_rank"] is not None or r["in_top"][1]]
-    with_winner = [r for r in runs if any(r["in_top"].values()) or r["winner_screen_rank"]]
+    won = [r for r in runs if r["has_winner"]]
     rhos = [r["spearman"] for r in runs if r["spearman"] is not None]
     return {
         "subsets": subsets,
         "pairs_per_subset": size,
         "candidates_per_subset": size * len(catalog.springs),
-        "subsets_with_a_feasible_winner": len(with_winner),
+        "subsets_with_a_feasible_winner": len(won),
         "recall_at": {
             str(k): (sum(r["in_top"][k] for r in won) / len(won) if won else None) for k in tops
         },

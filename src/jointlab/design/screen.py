@@ -756,8 +756,8 @@ def screen_quality(
     Returns
     -------
     dict
-        ``candidates``, ``winner_screen_rank`` (1-based; None: not estimated feasible,
-        or nothing feasible), ``in_top`` {K: bool}, ``spearman`` (totals),
+        ``candidates``, ``has_winner`` (something is feasible in the closed loop),
+        ``winner_screen_rank`` (1-based; None: not estimated feasible, or no winner), ``in_top`` {K: bool}, ``spearman`` (totals),
         ``spearman_costs`` (per cost), ``winner_proven_infeasible`` (must be False).
     """
     from scipy.stats import spearmanr
@@ -825,6 +825,7 @@ def screen_quality(
         winner_rank = int(where[0]) + 1 if len(where) else None
     return {
         "candidates": len(found),
+        "has_winner": bool(feasible.any()),
         "winner_screen_rank": winner_rank,
         "in_top": {int(k): winner_rank is not None and winner_rank <= k for k in tops},
         "spearman": None if rho is None or not math.isfinite(rho) else rho,
