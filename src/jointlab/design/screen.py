@@ -757,7 +757,8 @@ def screen_quality(
     -------
     dict
         ``candidates``, ``has_winner`` (something is feasible in the closed loop),
-        ``winner_screen_rank`` (1-based; None: not estimated feasible, or no winner), ``in_top`` {K: bool}, ``spearman`` (totals),
+        ``winner_screen_rank`` (1-based; None: not estimated feasible, or no winner),
+        ``in_top`` {K: bool}, ``spearman`` (totals),
         ``spearman_costs`` (per cost), ``winner_proven_infeasible`` (must be False).
     """
     from scipy.stats import spearmanr
