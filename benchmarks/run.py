@@ -373,6 +373,7 @@ def maxon_sea_quality(catalog, pairs, subsets: int, size: int, seed: int = 0) ->
     (those the screen excludes by proof are no test of its ranking).
     """
     from jointlab.design import screen as scr
+    from jointlab.design.screen_quality import screen_quality
     from jointlab.design.selection import _setup
 
     arm, reference, position, options = _setup(None, None, None, None)
@@ -394,7 +395,7 @@ def maxon_sea_quality(catalog, pairs, subsets: int, size: int, seed: int = 0) ->
     for _ in range(subsets):
         picks = rng.choice(open_pairs, size=min(size, len(open_pairs)), replace=False)
         chosen = [pairs[i] for i in sorted(picks)]
-        runs.append(scr.screen_quality("sea", chosen, catalog.springs, tops=tops))
+        runs.append(screen_quality("sea", chosen, catalog.springs, tops=tops))
     won = [r for r in runs if r["has_winner"]]
     rhos = [r["spearman"] for r in runs if r["spearman"] is not None]
     return {

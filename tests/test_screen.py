@@ -296,3 +296,14 @@ def test_cli_screen_top_must_be_positive(capsys):
         main(["select", "sea", "--screen-top", "0"])
     assert stop.value.code == 2
     assert "--screen-top" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_screen_quality_on_the_thesis_qdd_catalogue(catalog):
+    from jointlab.design.screen_quality import screen_quality
+
+    t41 = catalog.from_table("4.1")
+    quality = screen_quality("qdd", list(itertools.product(t41.motors, t41.gearheads)))
+    assert quality["has_winner"] and quality["winner_screen_rank"] == 1
+    assert quality["in_top"][1] and not quality["winner_proven_infeasible"]
+    assert quality["spearman"] > 0.999
