@@ -12,6 +12,7 @@ from jointlab.cli.options import (
     SPEEDS,
     add_budget_option,
     add_selection_options,
+    count_positive,
     executor,
     float_list,
     parse_weights,
@@ -52,8 +53,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     kinds = select.add_subparsers(dest="kind", required=True)
     qdd = kinds.add_parser("qdd", help="motor × gearhead for the QDD (Sec. 4.1)")
     add_selection_options(qdd, "0.3,0.2,0.5")
+    _add_screen_top(qdd)
     sea = kinds.add_parser("sea", help="gearhead × spring (× motor) for the SEA (Sec. 4.2)")
     add_selection_options(sea, "0.3,0.3,0.3,0.1")
+    _add_screen_top(sea)
     sea.add_argument(
         "--motor",
         action="append",
@@ -98,6 +101,22 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     add_budget_option(sleg)
     sleg.add_argument("--json", action="store_true", help="print one JSON object")
     select.set_defaults(handler=run)
+
+
+def _add_screen_top(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--screen-top",
+        type=count_positive,
+        metavar="K",
+        help="screen every candidate, simulate only the K best (default: simulate all)",
+    )
+    p.add_argument(
+        "--max-simulations",
+        type=count_positive,
+        metavar="N",
+        help="allow up to N closed-loop simulations without --screen-top (default 200000; "
+        "a larger brute force is refused before it starts)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -172,6 +191,8 @@ def run_qdd(args: argparse.Namespace) -> int:
             executor=pool,
             chunk_size=args.chunk_size,
             compatible=user.compatible,
+            screen_top=args.screen_top,
+            max_simulations=args.max_simulations,
             **kwargs,
         )
     extra = {}
@@ -213,6 +234,14 @@ def run_sea(args: argparse.Namespace) -> int:
     else:
         motors = user.motors or (full.motor(SEA_MOTOR),)
     gearheads, springs = user.gearheads or t44.gearheads, user.springs or t44.springs
+    pairs = None
+    if user.compatible is not None:  # a real catalogue: only its compatible pairs
+        pairs = list(Catalog(tuple(motors), tuple(gearheads), compatible=user.compatible).pairs())
+        if not pairs:
+            raise ValueError(
+                f"--catalog {args.catalog}: no compatible (motor, gearhead) pair among the "
+                "chosen motors"
+            )
     weights = parse_weights(args.weights)
     validate_weights(weights, len(SEA_WEIGHTS), "--weights")
     kwargs, todo = selection_options(args, "select sea", duty=False)
@@ -226,6 +255,9 @@ def run_sea(args: argparse.Namespace) -> int:
             progress=update,
             executor=chunks,
             chunk_size=args.chunk_size,
+            pairs=pairs,
+            screen_top=args.screen_top,
+            max_simulations=args.max_simulations,
             **kwargs,
         )
     extra: dict[str, object] = {}

@@ -22,6 +22,7 @@ from jointlab.components.catalog import Catalog
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
 from jointlab.design.duty import task_options
+from jointlab.errors import BudgetError, ParameterError
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
@@ -126,6 +127,10 @@ class SelectionResult:
     reason: str
     cases: tuple = field(repr=False)
     options: SimOptions = field(repr=False)
+    screening: dict | None = field(default=None, repr=False)
+    """With ``screen_top``: what the screen did
+    (:func:`~jointlab.design.screen.screening_summary`); the table then holds the
+    verified candidates only."""
 
     @property
     def passed_over(self) -> list[dict]:
@@ -152,6 +157,7 @@ class SelectionResult:
         """The JSON object of ``jointlab select ... --json``."""
 
         rows = [json_ready(r) for r in self.table.to_dict("records")]
+        extra = {} if self.screening is None else {"screening": json_ready(self.screening)}
         return {
             "kind": self.kind,
             "costs": [{"name": n, "meaning": m, "unit": u} for n, m, u in self.cost_names],
@@ -161,6 +167,7 @@ class SelectionResult:
             "ranking": rows,
             "chosen": json_ready(self.chosen),
             "passed_over": [r["rank"] for r in self.passed_over],
+            **extra,
         }
 
 
@@ -218,6 +225,24 @@ def _setup(arm, reference, position, options):
     return arm, reference, position, options
 
 
+BRUTE_FORCE_LIMIT = 200_000
+"""Closed-loop simulations a selection runs without being asked (about a minute per 10⁴
+on 2 cores with the compiled kernel): beyond it, screen then verify (`screen_top`) or
+raise `max_simulations`.  The thesis's selections need 64 and 2,904."""
+
+
+def _check_simulations(kind: str, count: int, per: int, limit: int | None) -> None:
+    """Refuse a brute force of more than `limit` simulations before it starts."""
+    allowed = BRUTE_FORCE_LIMIT if limit is None else limit
+    if count * per > allowed:
+        raise BudgetError(
+            f"select {kind}: {count:,} candidates × {per} run(s) = {count * per:,} closed-loop "
+            f"simulations, over the limit of {allowed:,} (hours of brute force); screen then "
+            "verify with screen_top=K (--screen-top K), or allow it with max_simulations=N "
+            "(--max-simulations N)"
+        )
+
+
 def _duty_columns(batches, shares, index: int, window: Window) -> dict[str, Any]:
     """:func:`ranking_columns` over a duty cycle: energies as the weighted sum, the RMS
     torque as the root of the weighted mean square (the shares read as fractions of
@@ -255,6 +280,8 @@ def select_qdd(
     chunk_size: int = CHUNK_SIZE,
     compatible: frozenset[tuple[str, str]] | None = None,
     duty: DutyCycle | None = None,
+    screen_top: int | None = None,
+    max_simulations: int | None = None,
 ) -> SelectionResult:
     """Rank every motor × gearhead pair as a QDD on the arm (Sec. 4.1).
 
@@ -274,6 +301,13 @@ def select_qdd(
     The simulations run in chunks of `chunk_size` candidates (memory is bounded by it),
     here or on `executor` (a process pool, or a Dask cluster's ``get_executor()``); the
     ranking does not depend on where they ran.
+
+    `screen_top` K: screen every pair first (:mod:`jointlab.design.screen`) and simulate
+    only the K best (plus each cost's best, its normaliser); the table then holds the
+    simulated candidates, every figure from the closed loop.  None (default): all.
+    `max_simulations`: the most closed-loop runs allowed (default
+    :data:`BRUTE_FORCE_LIMIT`); a larger selection is refused with a ``BudgetError``
+    before it starts.
     """
     if not motors or not gearheads:
         raise ValueError("select_qdd needs at least one motor and one gearhead")
@@ -281,6 +315,18 @@ def select_qdd(
     pairs = list(Catalog(tuple(motors), tuple(gearheads), compatible=compatible).pairs())
     if not pairs:
         raise ValueError("select_qdd: no compatible (motor, gearhead) pair among the candidates")
+    screening = None
+    if screen_top is not None and duty is not None:
+        raise ParameterError(
+            "screen_top", screen_top, "screens one periodic motion: give it without a duty cycle"
+        )
+    if screen_top is not None:
+        kept, screening = _screened(
+            "qdd", pairs, (), weights, screen_top, arm, reference, position, options, window,
+            normalisation, mass_limit,
+        )  # fmt: skip
+        pairs = [pairs[i] for i in kept]
+    _check_simulations("qdd", len(pairs), 1 if duty is None else len(duty.tasks), max_simulations)
     actuators = [QuasiDirectDrive(m, g) for m, g in pairs]
     if duty is None:
         runs = [(reference, options, 1.0)]
@@ -336,9 +382,33 @@ def select_qdd(
                 "violated": violated,
             }
         )
-    return _rank(
+    result = _rank(
         "qdd", rows, costs, QDD_COSTS, weights, normalisation, cases, options, np.array(feasible)
     )
+    return result if screening is None else replace(result, screening=screening)
+
+
+def _screened(
+    kind, pairs, springs, weights, top, arm, reference, position, options, window,
+    normalisation, mass_limit, alpha=SELECTION_TORQUE_ALPHA,
+):  # fmt: skip
+    """Indices of the candidates to simulate, and the screening summary (None: all)."""
+    from jointlab.design import screen
+
+    if isinstance(top, bool) or not isinstance(top, int | np.integer) or top < 1:
+        raise ParameterError("screen_top", top, "must be an integer >= 1 (or None: all)")
+    count = len(pairs) * (len(springs) if kind == "sea" else 1)
+    if top >= count:  # nothing to leave out: brute force, exactly
+        return list(range(count)), None
+    common = {"arm": arm, "reference": reference, "position": position, "options": options}
+    if kind == "qdd":
+        found = screen.screen_qdd(pairs, window=window, mass_limit=mass_limit, **common)
+    else:
+        found = screen.screen_sea(
+            pairs, springs, alpha=alpha, window=window, mass_limit=mass_limit, **common
+        )
+    kept = screen.shortlist(found, weights, top, normalisation=normalisation)
+    return kept.tolist(), screen.screening_summary(found, kept, top)
 
 
 def sea_cases(
@@ -350,17 +420,29 @@ def sea_cases(
     arm: Arm | None = None,
     reference: Reference | None = None,
     position: PositionPD | None = None,
+    pairs: Sequence[tuple[Motor, Gearhead]] | None = None,
 ) -> list[Case]:
-    """One motion-scenario case per motor × gearhead × spring, torque loop at α."""
+    """One motion-scenario case per motor × gearhead × spring, torque loop at α.
+
+    `pairs`: the (motor, gearhead) candidates (e.g. ``Catalog.pairs()``); default every
+    motor × gearhead.  Order: pair-major, spring-minor.
+    """
     arm = arm or Arm()
     reference = reference or thesis_reference()
     position = position or thesis_position_pd()
-    cases = []
-    for m, g, s in itertools.product(motors, gearheads, springs):
-        sea = SeriesElastic(m, g, s)
-        loop = TorqueLoop.from_alpha(sea.elastic, s.stiffness, alpha)
-        cases.append(Case(arm, (Joint(sea, JointController(position, loop)),), reference))
-    return cases
+    triples = _triples(motors, gearheads, springs, pairs)
+    return [_sea_case(arm, reference, position, alpha, *t) for t in triples]
+
+
+def _sea_case(arm, reference, position, alpha, motor, gearhead, spring) -> Case:
+    sea = SeriesElastic(motor, gearhead, spring)
+    loop = TorqueLoop.from_alpha(sea.elastic, spring.stiffness, alpha)
+    return Case(arm, (Joint(sea, JointController(position, loop)),), reference)
+
+
+def _triples(motors, gearheads, springs, pairs=None) -> list[tuple[Motor, Gearhead, Spring]]:
+    chosen = list(itertools.product(motors, gearheads)) if pairs is None else list(pairs)
+    return [(m, g, s) for m, g in chosen for s in springs]
 
 
 def select_sea(
@@ -380,6 +462,9 @@ def select_sea(
     progress: Progress | None = None,
     executor: Executor | None = None,
     chunk_size: int = CHUNK_SIZE,
+    pairs: Sequence[tuple[Motor, Gearhead]] | None = None,
+    screen_top: int | None = None,
+    max_simulations: int | None = None,
 ) -> SelectionResult:
     """Rank every motor × gearhead × spring as an SEA on the arm (Sec. 4.2, Fig. 4.4).
 
@@ -388,14 +473,31 @@ def select_sea(
     free; (3) the normal motion, for losses and feasibility.  Costs E1, E2 are RMS over
     `window`, E3 friction and E4 heat over `window`.  All candidates, over every motor,
     are normalised jointly (SPEC-NOTES).  `executor` and `chunk_size` as in
-    :func:`select_qdd`.
+    :func:`select_qdd`.  `pairs`: the (motor, gearhead) candidates instead of every
+    motor × gearhead (e.g. a real catalogue's compatible ``Catalog.pairs()``).
+    `screen_top` and `max_simulations` as in :func:`select_qdd` (the screen covers all
+    three tests; each candidate is three simulations).
     """
-    if not motors or not gearheads or not springs:
+    if pairs is not None:
+        pairs = list(pairs)
+        if not pairs:
+            raise ValueError("select_sea needs at least one (motor, gearhead) pair")
+    elif not motors or not gearheads:
+        raise ValueError("select_sea needs at least one motor, gearhead and spring")
+    if not springs:
         raise ValueError("select_sea needs at least one motor, gearhead and spring")
     arm, reference, position, options = _setup(arm, reference, position, options)
-    cases = sea_cases(
-        motors, gearheads, springs, alpha=alpha, arm=arm, reference=reference, position=position
-    )
+    triples = _triples(motors, gearheads, springs, pairs)
+    screening = None
+    if screen_top is not None:
+        candidates = list(itertools.product(motors, gearheads)) if pairs is None else pairs
+        kept, screening = _screened(
+            "sea", candidates, springs, weights, screen_top, arm, reference, position,
+            options, window, normalisation, mass_limit, alpha,
+        )  # fmt: skip
+        triples = [triples[i] for i in kept]
+    _check_simulations("sea", len(triples), 3, max_simulations)
+    cases = [_sea_case(arm, reference, position, alpha, *t) for t in triples]
     scenarios = [
         replace(options, demand="position", locked_link=True),
         replace(options, demand="zero", locked_link=False),
@@ -421,8 +523,8 @@ def select_sea(
         ]
     )
     rows, feasible = [], []
-    seas = [SeriesElastic(m, g, k) for m, g, k in itertools.product(motors, gearheads, springs)]
-    for i, sea in enumerate(seas):  # the order of sea_cases
+    seas = [SeriesElastic(m, g, k) for m, g, k in triples]
+    for i, sea in enumerate(seas):  # the order of the cases
         violated = []
         for batch, label in ((tracking, "tracking"), (transparency, "transparency")):
             if batch.status[i] != "ok":
@@ -448,9 +550,10 @@ def select_sea(
                 "violated": violated,
             }
         )
-    return _rank(
+    result = _rank(
         "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, np.array(feasible)
     )
+    return result if screening is None else replace(result, screening=screening)
 
 
 def mass_budget(qdd, sea, limit: float) -> dict[str, float | bool]:

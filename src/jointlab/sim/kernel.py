@@ -201,6 +201,10 @@ def _build() -> dict[str, Any]:
     return sys.modules["jointlab.sim.kernel_numba"].KERNELS
 
 
+PIECE = 256
+"""Most candidates one compiled call integrates (the unit an interruption waits for)."""
+
+
 def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, options: Any) -> dict:
     """Integrate one covered group (see :func:`coverage`) on the compiled path.
 
@@ -260,7 +264,10 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
         )
     run = kernels[name]
     batch = x0.shape[0]
-    parts = np.array_split(np.arange(batch), max(1, min(threads(), batch // 16)))
+    workers = max(1, min(threads(), batch // 16))
+    # pieces of at most PIECE candidates, so that Ctrl-C or SIGTERM waits for one piece
+    # per thread, never for the whole queue (the pending pieces are cancelled)
+    parts = np.array_split(np.arange(batch), max(workers, -(-batch // PIECE)))
 
     def one(part):
         x, table = common[0][part], common[1][part]
@@ -270,8 +277,13 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
     if len(parts) == 1:
         out = one(parts[0])
     else:  # the kernels release the GIL: one thread per core
-        with ThreadPoolExecutor(len(parts)) as pool:
+        pool = ThreadPoolExecutor(workers)
+        try:
             pieces = list(pool.map(one, parts))
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        pool.shutdown()
         out = tuple(np.concatenate(arrays) for arrays in zip(*pieces, strict=True))
     names = ("steady", "final", "final_state", "peak_torque", "peak_speed", "died")
     return dict(zip(names, out, strict=True))
