@@ -182,7 +182,13 @@ def test_cli_writes_the_report(tmp_path, capsys):
     for d in data["designs"]:
         assert {"actuator", "parts", "gains", "energy", "motors", "feasible", "margins"} <= set(d)
         assert set(d["energy"]) == {"full", "steady"}
-        assert set(d["energy"]["steady"]) == {"heat_J", "friction_J", "total_J"}
+        assert set(d["energy"]["steady"]) == {
+            "heat_J",
+            "friction_J",
+            "total_J",
+            "supply_J",
+            "supply_no_regen_J",
+        }
     assert data["recommended"]["actuator"] in ("dd", "qdd", "sea", "redundant")
     assert json.loads((out / "design.json").read_text()) == data
     for name in ("index.html", "designs.csv", "margins.csv", "qdd_ranking.csv", "energy.png"):

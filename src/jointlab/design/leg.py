@@ -52,11 +52,14 @@ class LegSummary:
     status, message : str
         The simulation's status and its message.
     joints : tuple of dict
-        Per joint (ankle, knee, hip): ``joint``, ``heat_J`` and ``friction_J`` [J],
-        ``rms_error_rad`` [rad], ``feasible`` and ``motors`` (per motor: name, losses [J],
+        Per joint (ankle, knee, hip): ``joint``, ``heat_J``, ``friction_J``, ``supply_J``
+        and ``supply_no_regen_J`` (∫V·I dt with and without regeneration) [J],
+        ``rms_error_rad`` [rad], ``feasible`` and ``motors`` (per motor: name, losses and
+        supply energies [J],
         peak and stall torque [N·m], peak and no-load speed [rad/s]).
     energy : dict
-        The leg's ``heat_J``, ``friction_J`` and ``total_J``. [J]
+        The leg's ``heat_J``, ``friction_J``, ``total_J``, ``supply_J`` and
+        ``supply_no_regen_J``. [J]
     feasible : bool
     duration_s : float
         [s]
@@ -103,6 +106,8 @@ def leg_summary(result: BatchResult, index: int = 0) -> LegSummary:
     """Per joint: losses, peaks, feasibility and RMS error; the leg's totals (full run)."""
     heat = result.heat("full")[index]
     friction = result.friction("full")[index]
+    supply = result.supply("full")[index]
+    no_regen = result.supply_no_regen("full")[index]
     rms = result.rms_error("full")[index]
     names = result.motor_names
     report = result.feasibility(index)
@@ -114,6 +119,8 @@ def leg_summary(result: BatchResult, index: int = 0) -> LegSummary:
                 "joint": joint,
                 "heat_J": float(heat[motors].sum()),
                 "friction_J": float(friction[motors].sum()),
+                "supply_J": float(supply[motors].sum()),
+                "supply_no_regen_J": float(no_regen[motors].sum()),
                 "rms_error_rad": float(rms[j]),
                 "feasible": all(report.subject_feasible(names[m]) for m in motors),
                 "motors": [
@@ -121,6 +128,8 @@ def leg_summary(result: BatchResult, index: int = 0) -> LegSummary:
                         "name": names[m],
                         "heat_J": float(heat[m]),
                         "friction_J": float(friction[m]),
+                        "supply_J": float(supply[m]),
+                        "supply_no_regen_J": float(no_regen[m]),
                         "peak_torque_Nm": float(result.peak_torque[index, m]),
                         "stall_torque_Nm": float(result.stall_torque[index, m]),
                         "peak_speed_rad_s": float(result.peak_speed[index, m]),
@@ -139,6 +148,8 @@ def leg_summary(result: BatchResult, index: int = 0) -> LegSummary:
             "heat_J": total_heat,
             "friction_J": total_friction,
             "total_J": total_heat + total_friction,
+            "supply_J": float(supply.sum()),
+            "supply_no_regen_J": float(no_regen.sum()),
         },
         feasible=report.feasible,
         duration_s=result.options.duration,
