@@ -19,6 +19,26 @@ GRAVITY = 9.81
 """Gravitational acceleration used by the thesis. [m/s²]"""
 
 
+def arm_mass(inertia, q):
+    """The 1-DOF arm's mass M(q) = I about the joint, constant (Eq. 2.3). [kg·m²]
+
+    A pure elementwise function of plain values (arrays or scalars), so that the numpy
+    path (:meth:`_ArmArrays.mass_matrix`) and the compiled kernel
+    (:mod:`jointlab.sim.kernel`) share it; ``q`` [rad] is the signature of M(q).
+    """
+    return inertia
+
+
+def arm_bias(gravity_stiffness, q):
+    """The 1-DOF arm's bias force, its gravity moment k cos q (Eq. 2.3, 3.1). [N·m]
+
+    ``gravity_stiffness`` k = (m_l d_l + m_load L) g [N·m/rad], ``q`` [rad]; elementwise,
+    shared by the numpy path (:meth:`_ArmArrays.bias`) and the compiled kernel.  The arm
+    has no velocity-product terms.
+    """
+    return gravity_stiffness * np.cos(q)
+
+
 @dataclass(frozen=True)
 class Arm:
     """The 1-DOF arm: one rigid link on a horizontal axis, q = 0 horizontal (Eq. 2.3).
@@ -97,12 +117,12 @@ class _ArmArrays:
     joint_friction: np.ndarray
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """M(q), shape (batch, 1, 1): constant for the pendulum."""
-        return self.inertia[:, :, None]
+        """M(q), shape (batch, 1, 1): constant for the pendulum (:func:`arm_mass`)."""
+        return arm_mass(self.inertia, q)[:, :, None]
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Gravity plus velocity-product terms, shape (batch, 1)."""
-        return self.gravity_stiffness * np.cos(q)
+        """Gravity plus velocity-product terms, shape (batch, 1) (:func:`arm_bias`)."""
+        return arm_bias(self.gravity_stiffness, q)
 
     def potential_energy(self, q: np.ndarray) -> np.ndarray:
         """Gravitational potential energy relative to q = 0, shape (batch,). [J]"""

@@ -14,6 +14,24 @@ from jointlab.constants import ChirpMethod
 from jointlab.errors import ParameterError
 
 
+def sinusoid_signal(offset, s):
+    """r = offset + s from the generator state s = A sin ωt (Eq. 3.6, 5.1).
+
+    Pure and elementwise (arrays or scalars), shared by the numpy path
+    (:meth:`_SinusoidArrays.signal`) and the compiled kernel (:mod:`jointlab.sim.kernel`).
+    """
+    return offset + s
+
+
+def sinusoid_generator_rate(s, c, omega):
+    """The sinusoid generator's rate ż = (ṡ, ċ) = (c, −ω² s), elementwise.
+
+    ``s`` = A sin ωt, ``c`` = A ω cos ωt, ``omega`` ω [rad/s].  Shared by the numpy path
+    (:meth:`_SinusoidArrays.state_derivative`) and the compiled kernel.
+    """
+    return c, -(omega**2) * s
+
+
 @dataclass(frozen=True)
 class Sinusoid:
     """r(t) = offset + amplitude · sin(2π f t) (thesis Eq. 3.6 and 5.1).
@@ -92,11 +110,12 @@ class _SinusoidArrays:
     def state_derivative(self, z: np.ndarray) -> np.ndarray:
         """ż = (c, −ω² s)."""
         nj = self.amplitude.shape[1]
-        return np.concatenate([z[:, nj:], -(self.omega**2) * z[:, :nj]], axis=1)
+        rates = sinusoid_generator_rate(z[:, :nj], z[:, nj:], self.omega)
+        return np.concatenate(rates, axis=1)
 
     def signal(self, t, z: np.ndarray) -> np.ndarray:
-        """r from the generator states (t is not needed)."""
-        return self.offset + z[:, : self.amplitude.shape[1]]
+        """r from the generator states (t is not needed; :func:`sinusoid_signal`)."""
+        return sinusoid_signal(self.offset, z[:, : self.amplitude.shape[1]])
 
     def rate(self, t, z: np.ndarray) -> np.ndarray:
         """dr/dt from the generator states."""

@@ -45,7 +45,9 @@ from typing import Any
 
 import numpy as np
 
+from jointlab.models import arm as _arm
 from jointlab.models import physics as _physics
+from jointlab.models import references as _references
 from jointlab.models.arm import Arm
 from jointlab.models.references import Sinusoid
 from jointlab.sim import system as _model
@@ -172,10 +174,11 @@ def threads() -> int:
 
 def _cache_dir() -> str:
     """Where numba caches the compiled kernels: a folder named by a hash of the sources
-    they compile (numba itself watches only this file, not the model's functions in
-    jointlab.sim.system), under ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
+    they compile (numba itself watches only its own module, not the model's functions
+    in jointlab.sim.system, jointlab.models.arm and jointlab.models.references), under
+    ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
     digest = hashlib.sha256()
-    for module in (_model, _physics, sys.modules[__name__]):
+    for module in (_model, _physics, _arm, _references, sys.modules[__name__]):
         digest.update(Path(str(module.__file__)).read_bytes())
     digest.update(importlib.metadata.version("numba").encode())
     base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")

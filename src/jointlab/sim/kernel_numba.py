@@ -10,7 +10,9 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from jointlab.models.arm import arm_bias, arm_mass
 from jointlab.models.physics import coulomb_friction_torque
+from jointlab.models.references import sinusoid_generator_rate, sinusoid_signal
 from jointlab.sim import system as _model
 from jointlab.sim.integrate import DIVERGENCE_LIMIT
 from jointlab.sim.kernel import (
@@ -36,12 +38,18 @@ for fn in (
     _model.loop_rates,
     _model.joint_rates,
     _model.motor_rates,
+    _model.reflected_inertia,
     coulomb_friction_torque,
+    arm_mass,
+    arm_bias,
+    sinusoid_signal,
+    sinusoid_generator_rate,
 ):
     register_jitable(fn)
 njit = numba.njit
 loop_forces, loop_rates = _model.loop_forces, _model.loop_rates
 joint_rates, motor_rates = _model.joint_rates, _model.motor_rates
+reflected_inertia = _model.reflected_inertia
 n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
 
 
@@ -61,16 +69,16 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
     if st.split:
         low = x[lay[4]]
     gen = lay[5]
-    ref = row[OFFSET] + x[gen]  # Sinusoid generator: r = offset + s
+    ref = sinusoid_signal(row[OFFSET], x[gen])
     gains = LoopTerms(row[KP], row[KD], row[BJ], row[K], row[TKP], row[TKD], row[CUT])
     rigid, elastic = drive(row, RIGID), drive(row, ELASTIC)
     f = loop_forces(st, q, v, theta, omega, low, ref, 0.0, 0.0, 0.0, 0.0, gains, rigid, elastic)
     accel = 0.0
-    if not locked:  # the arm: M = J_l (+ n² J_m), bias = m g l cos q (jointlab.Arm)
-        mass = row[INERTIA]
+    if not locked:  # the arm's M and bias (jointlab.models.arm), plus the rigid drive's n² J
+        mass = arm_mass(row[INERTIA], q)
         if st.rigid:
-            mass = mass + rigid.ratio**2 * rigid.inertia
-        accel = (f.force - row[GRAVITY] * np.cos(q)) / mass
+            mass = mass + reflected_inertia(rigid.ratio, rigid.inertia)
+        accel = (f.force - arm_bias(row[GRAVITY], q)) / mass
     r = loop_rates(st, f, accel, v, omega, x[gen + 1], 0.0, gains, rigid, elastic)
     dx[lay[0]] = v
     dx[lay[1]] = accel
@@ -79,8 +87,7 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
         dx[lay[3]] = r.sea_accel
     if st.split:
         dx[lay[4]] = f.split_rate
-    dx[gen] = x[gen + 1]  # ż = (c, −ω² s)
-    dx[gen + 1] = -(row[OMEGA] ** 2) * x[gen]
+    dx[gen], dx[gen + 1] = sinusoid_generator_rate(x[gen], x[gen + 1], row[OMEGA])
     jr = joint_rates(ref - q, f.demand - r.joint_torque, r.sea_error, v, gains.joint_friction, 0.0)
     for k in range(n_joint_acc):
         if joff[k] >= 0:
@@ -270,8 +277,9 @@ def run_etdab4(
         )
         for k in range(1, n_samples):
             for _ in range(nsub):
-                for o in range(order - 1, 0, -1):
-                    hist[o, :] = hist[o - 1, :]
+                for o in range(order - 1, 0, -1):  # element by element: a slice copy
+                    for b in range(r):  # of overlapping rows allocates a temporary
+                        hist[o, b] = hist[o - 1, b]
                 for a in range(r):  # N = f − L x on the nonlinear rows
                     lx = 0.0
                     for c in range(n_dyn):

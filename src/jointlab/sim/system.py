@@ -360,6 +360,15 @@ class Rates(NamedTuple):
     joint_torque: Any  # torque the actuator delivers to the link [N·m]
 
 
+def reflected_inertia(ratio, inertia):
+    """A rigid drive's rotor inertia seen at the link, n² J (Eq. 2.4). [kg·m²]
+
+    Elementwise; the numpy path adds it to the robot's mass matrix and the compiled
+    kernel (:mod:`jointlab.sim.kernel`) to the arm's M.
+    """
+    return ratio**2 * inertia
+
+
 def _clip(value, limit):
     """value clipped to ±limit (limit = inf: unchanged, bit for bit)."""
     return np.minimum(np.maximum(value, -limit), limit)
@@ -611,7 +620,7 @@ class ClosedLoop:
         self._reflected = None
         if params.rigid is not None:
             r = params.rigid
-            self._reflected = (r.ratio**2 * r.inertia)[:, :, None] * np.eye(nj)
+            self._reflected = reflected_inertia(r.ratio, r.inertia)[:, :, None] * np.eye(nj)
         # the model's parameters as the pure functions (loop_forces, loop_rates) take them
         self.structure = Structure(
             demand=DEMAND_CODES[demand],
