@@ -8,6 +8,7 @@ step per candidate (periodic sweeps).  Divergence is flagged by the callers, all
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Sequence
 from dataclasses import replace
@@ -138,6 +139,21 @@ def substeps(fastest: np.ndarray, output_step: float, factor: float, max_step: f
     return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64)
 
 
+def _one_blas_thread():
+    """A context with BLAS on one thread (threadpoolctl, where installed).
+
+    scipy's batched expm calls BLAS on matrices of a few rows, one candidate at a time.
+    A threaded OpenBLAS then synchronises its threads for every one of them: on a
+    shared 2-core machine under load that made the ETDAB4 setup of 2000 candidates take
+    14 s instead of 0.25 s.  The result is the same bit for bit.
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return contextlib.nullcontext()
+    return threadpool_limits(1, user_api="blas")
+
+
 def phi_functions(
     matrix: np.ndarray, order: int = 3, columns: np.ndarray | None = None
 ) -> tuple[np.ndarray, ...]:
@@ -158,7 +174,8 @@ def phi_functions(
     for k in range(1, order):
         rows = n + (k - 1) * r + np.arange(r)
         block[:, rows, rows + r] = 1.0
-    top = expm(block)[:, :n, :]
+    with _one_blas_thread():
+        top = expm(block)[:, :n, :]
     return (top[:, :, :n], *(top[:, :, n + k * r : n + (k + 1) * r] for k in range(order)))
 
 
