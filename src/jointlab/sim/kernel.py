@@ -272,10 +272,26 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
     # per thread, never for the whole queue (the pending pieces are cancelled)
     parts = np.array_split(np.arange(batch), max(workers, -(-batch // PIECE)))
 
+    n, n_acc, n_motors = x0.shape[1], x0.shape[1] - system.n_dynamic, system.n_motors
+
     def one(part):
         x, table = common[0][part], common[1][part]
         more = extra and (extra[0][:, part], extra[1], extra[2][part], extra[3])
-        return run(x, table, *common[2:], *more)
+        m = len(part)
+        out = (
+            np.zeros((m, n_acc)),  # steady
+            np.zeros((m, n_acc)),  # final
+            np.zeros((m, n)),  # final_state
+            np.zeros((m, n_motors)),  # peak_torque
+            np.zeros((m, n_motors)),  # peak_speed
+            np.full(m, -1.0),  # died
+        )
+        # scratch rows of one candidate: the state, the field and the stages
+        scratch: tuple = (np.empty((6, n)),)
+        if extra:
+            scratch = (np.empty((4, n)), np.empty((extra[3], len(extra[1]))))
+        run(x, table, *common[2:], *more, *out, *scratch)
+        return out
 
     if len(parts) == 1:
         out = one(parts[0])

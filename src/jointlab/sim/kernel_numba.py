@@ -2,12 +2,16 @@
 
 Module-level, so that numba caches them on disk; :mod:`jointlab.sim.kernel` sets the
 cache folder before importing this module.
+
+Compiled without numba's reference-counted runtime (``_nrt=False``): the caller
+allocates the outputs and the scratch rows.  With it, every call and every array view
+in the step loop counted references with atomic operations, which cost several times
+the arithmetic of a step.
 """
 
 from __future__ import annotations
 
 import numba
-import numpy as np
 from numba.extending import register_jitable
 
 from jointlab.models.arm import arm_bias, arm_mass
@@ -53,12 +57,12 @@ reflected_inertia = _model.reflected_inertia
 n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def drive(row, start):
     return DriveTerms(row[start], row[start + 1], row[start + 2], row[start + 3], row[start + 4])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rate(x, dx, row, st, locked, lay, joff, moff):
     """The closed loop's field at x for one candidate (parameters `row`), into dx;
     returns the motor torques and speeds (motor 0, motor 1)."""
@@ -126,16 +130,19 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
     return tau0, w0, tau1, w1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def take(
     i, k, x, n_dyn, sig, steady_index, last, steady, final, final_state, peak_t, peak_w, n_motors
 ):
     """Sample k of candidate i (what jointlab.sim.simulate's collector keeps)."""
     if k == steady_index:
-        steady[i, :] = x[n_dyn:]
+        for c in range(n_dyn, x.shape[0]):
+            steady[i, c - n_dyn] = x[c]
     if k == last:
-        final[i, :] = x[n_dyn:]
-        final_state[i, :] = x
+        for c in range(x.shape[0]):
+            final_state[i, c] = x[c]
+            if c >= n_dyn:
+                final[i, c - n_dyn] = x[c]
     if k >= steady_index:
         peak_t[i, 0] = max(peak_t[i, 0], abs(sig[0]))
         peak_w[i, 0] = max(peak_w[i, 0], abs(sig[1]))
@@ -144,7 +151,7 @@ def take(
             peak_w[i, 1] = max(peak_w[i, 1], abs(sig[3]))
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def escaped(x, n_dyn):
     for c in range(n_dyn):
         if not abs(x[c]) <= DIVERGENCE_LIMIT:
@@ -152,25 +159,36 @@ def escaped(x, n_dyn):
     return False
 
 
-@njit(nogil=True, cache=True)
+@njit(nogil=True, cache=True, _nrt=False)
 def run_rk4(
-    x0, table, st, locked, lay, joff, moff, n_dyn, n_motors, h, nsub, n_samples, steady_index, dt
+    x0,
+    table,
+    st,
+    locked,
+    lay,
+    joff,
+    moff,
+    n_dyn,
+    n_motors,
+    h,
+    nsub,
+    n_samples,
+    steady_index,
+    dt,
+    steady,
+    final,
+    final_state,
+    peak_t,
+    peak_w,
+    died,
+    work,
 ):
     batch, n = x0.shape
-    steady = np.zeros((batch, n - n_dyn))
-    final = np.zeros((batch, n - n_dyn))
-    final_state = np.zeros((batch, n))
-    peak_t = np.zeros((batch, n_motors))
-    peak_w = np.zeros((batch, n_motors))
-    died = np.full(batch, -1.0)
+    x, f, k2, k3, k4, y = work[0], work[1], work[2], work[3], work[4], work[5]
     for i in range(batch):
         row = table[i]
-        x = x0[i].copy()
-        f = np.empty(n)
-        k2 = np.empty(n)
-        k3 = np.empty(n)
-        k4 = np.empty(n)
-        y = np.empty(n)
+        for c in range(n):
+            x[c] = x0[i, c]
         sig = rate(x, f, row, st, locked, lay, joff, moff)
         take(
             i,
@@ -219,10 +237,9 @@ def run_rk4(
                 peak_w,
                 n_motors,
             )
-    return steady, final, final_state, peak_t, peak_w, died
 
 
-@njit(nogil=True, cache=True)
+@njit(nogil=True, cache=True, _nrt=False)
 def run_etdab4(
     x0,
     table,
@@ -242,22 +259,25 @@ def run_etdab4(
     rows,
     lin_rows,
     order,
+    steady,
+    final,
+    final_state,
+    peak_t,
+    peak_w,
+    died,
+    work,
+    hist,
 ):
     batch, n = x0.shape
     r = rows.shape[0]
-    steady = np.zeros((batch, n - n_dyn))
-    final = np.zeros((batch, n - n_dyn))
-    final_state = np.zeros((batch, n))
-    peak_t = np.zeros((batch, n_motors))
-    peak_w = np.zeros((batch, n_motors))
-    died = np.full(batch, -1.0)
+    x, f, y, g = work[0], work[1], work[2], work[3]
     for i in range(batch):
         row = table[i]
-        x = x0[i].copy()
-        f = np.empty(n)
-        y = np.empty(n)
-        g = np.empty(n)
-        hist = np.zeros((order, r))
+        for c in range(n):
+            x[c] = x0[i, c]
+        for o in range(order):
+            for b in range(r):
+                hist[o, b] = 0.0
         filled = 0
         sig = rate(x, f, row, st, locked, lay, joff, moff)
         take(
@@ -321,7 +341,6 @@ def run_etdab4(
                 peak_w,
                 n_motors,
             )
-    return steady, final, final_state, peak_t, peak_w, died
 
 
 KERNELS = {"rk4": run_rk4, "etdab4": run_etdab4}
