@@ -11,6 +11,8 @@ the arithmetic of a step.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 from numba.extending import register_jitable
 
@@ -50,7 +52,7 @@ for fn in (
     sinusoid_generator_rate,
 ):
     register_jitable(fn)
-njit = numba.njit
+njit: Any = numba.njit  # its stubs do not list the _nrt option
 loop_forces, loop_rates = _model.loop_forces, _model.loop_rates
 joint_rates, motor_rates = _model.joint_rates, _model.motor_rates
 reflected_inertia = _model.reflected_inertia
