@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -158,3 +160,24 @@ def test_without_numba_auto_runs_numpy_and_numba_is_refused(monkeypatch):
     monkeypatch.undo()
     theirs = jl.simulate([jl.thesis_case("qdd")], replace(options, backend="numpy"))
     np.testing.assert_array_equal(ours.heat(), theirs.heat())
+
+
+def test_the_kernel_keeps_no_physics_of_its_own():
+    """The arm, the sinusoid and the loop come from the model's modules (one copy): the
+    kernel's source calls their pure functions and has no math function of its own."""
+    import inspect
+    import re
+
+    from jointlab.models import arm, references
+
+    source = inspect.getsource(kernel).split("def _build")[0]
+    spec = importlib.util.find_spec("jointlab.sim.kernel_numba")
+    assert spec is not None and spec.origin is not None
+    compiled = Path(spec.origin).read_text()
+    assert not re.search(r"np\.(cos|sin|tanh|exp|sqrt)\b", compiled + source)
+    for fn in (arm.arm_mass, arm.arm_bias, references.sinusoid_generator_rate):
+        assert f"{fn.__name__}(" in compiled
+    # the numpy path calls the same functions: the packed arm's bias is arm_bias's
+    arrays = jl.Arm.pack([jl.Arm()])
+    q = np.array([[0.3]])
+    np.testing.assert_array_equal(arrays.bias(q, q), arm.arm_bias(arrays.gravity_stiffness, q))
