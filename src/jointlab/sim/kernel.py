@@ -45,7 +45,9 @@ from typing import Any
 
 import numpy as np
 
+from jointlab.models import arm as _arm
 from jointlab.models import physics as _physics
+from jointlab.models import references as _references
 from jointlab.models.arm import Arm
 from jointlab.models.references import Sinusoid
 from jointlab.sim import system as _model
@@ -172,10 +174,11 @@ def threads() -> int:
 
 def _cache_dir() -> str:
     """Where numba caches the compiled kernels: a folder named by a hash of the sources
-    they compile (numba itself watches only this file, not the model's functions in
-    jointlab.sim.system), under ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
+    they compile (numba itself watches only its own module, not the model's functions
+    in jointlab.sim.system, jointlab.models.arm and jointlab.models.references), under
+    ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
     digest = hashlib.sha256()
-    for module in (_model, _physics, sys.modules[__name__]):
+    for module in (_model, _physics, _arm, _references, sys.modules[__name__]):
         digest.update(Path(str(module.__file__)).read_bytes())
     digest.update(importlib.metadata.version("numba").encode())
     base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")
@@ -269,10 +272,26 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
     # per thread, never for the whole queue (the pending pieces are cancelled)
     parts = np.array_split(np.arange(batch), max(workers, -(-batch // PIECE)))
 
+    n, n_acc, n_motors = x0.shape[1], x0.shape[1] - system.n_dynamic, system.n_motors
+
     def one(part):
         x, table = common[0][part], common[1][part]
         more = extra and (extra[0][:, part], extra[1], extra[2][part], extra[3])
-        return run(x, table, *common[2:], *more)
+        m = len(part)
+        out = (
+            np.zeros((m, n_acc)),  # steady
+            np.zeros((m, n_acc)),  # final
+            np.zeros((m, n)),  # final_state
+            np.zeros((m, n_motors)),  # peak_torque
+            np.zeros((m, n_motors)),  # peak_speed
+            np.full(m, -1.0),  # died
+        )
+        # scratch rows of one candidate: the state, the field and the stages
+        scratch: tuple = (np.empty((6, n)),)
+        if extra:
+            scratch = (np.empty((4, n)), np.empty((extra[3], len(extra[1]))))
+        run(x, table, *common[2:], *more, *out, *scratch)
+        return out
 
     if len(parts) == 1:
         out = one(parts[0])

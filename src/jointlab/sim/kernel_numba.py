@@ -2,15 +2,23 @@
 
 Module-level, so that numba caches them on disk; :mod:`jointlab.sim.kernel` sets the
 cache folder before importing this module.
+
+Compiled without numba's reference-counted runtime (``_nrt=False``): the caller
+allocates the outputs and the scratch rows.  With it, every call and every array view
+in the step loop counted references with atomic operations, which cost several times
+the arithmetic of a step.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
-import numpy as np
 from numba.extending import register_jitable
 
+from jointlab.models.arm import arm_bias, arm_mass
 from jointlab.models.physics import coulomb_friction_torque
+from jointlab.models.references import sinusoid_generator_rate, sinusoid_signal
 from jointlab.sim import system as _model
 from jointlab.sim.integrate import DIVERGENCE_LIMIT
 from jointlab.sim.kernel import (
@@ -36,21 +44,27 @@ for fn in (
     _model.loop_rates,
     _model.joint_rates,
     _model.motor_rates,
+    _model.reflected_inertia,
     coulomb_friction_torque,
+    arm_mass,
+    arm_bias,
+    sinusoid_signal,
+    sinusoid_generator_rate,
 ):
     register_jitable(fn)
-njit = numba.njit
+njit: Any = numba.njit  # its stubs do not list the _nrt option
 loop_forces, loop_rates = _model.loop_forces, _model.loop_rates
 joint_rates, motor_rates = _model.joint_rates, _model.motor_rates
+reflected_inertia = _model.reflected_inertia
 n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def drive(row, start):
     return DriveTerms(row[start], row[start + 1], row[start + 2], row[start + 3], row[start + 4])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rate(x, dx, row, st, locked, lay, joff, moff):
     """The closed loop's field at x for one candidate (parameters `row`), into dx;
     returns the motor torques and speeds (motor 0, motor 1)."""
@@ -61,16 +75,16 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
     if st.split:
         low = x[lay[4]]
     gen = lay[5]
-    ref = row[OFFSET] + x[gen]  # Sinusoid generator: r = offset + s
+    ref = sinusoid_signal(row[OFFSET], x[gen])
     gains = LoopTerms(row[KP], row[KD], row[BJ], row[K], row[TKP], row[TKD], row[CUT])
     rigid, elastic = drive(row, RIGID), drive(row, ELASTIC)
     f = loop_forces(st, q, v, theta, omega, low, ref, 0.0, 0.0, 0.0, 0.0, gains, rigid, elastic)
     accel = 0.0
-    if not locked:  # the arm: M = J_l (+ n² J_m), bias = m g l cos q (jointlab.Arm)
-        mass = row[INERTIA]
+    if not locked:  # the arm's M and bias (jointlab.models.arm), plus the rigid drive's n² J
+        mass = arm_mass(row[INERTIA], q)
         if st.rigid:
-            mass = mass + rigid.ratio**2 * rigid.inertia
-        accel = (f.force - row[GRAVITY] * np.cos(q)) / mass
+            mass = mass + reflected_inertia(rigid.ratio, rigid.inertia)
+        accel = (f.force - arm_bias(row[GRAVITY], q)) / mass
     r = loop_rates(st, f, accel, v, omega, x[gen + 1], 0.0, gains, rigid, elastic)
     dx[lay[0]] = v
     dx[lay[1]] = accel
@@ -79,8 +93,7 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
         dx[lay[3]] = r.sea_accel
     if st.split:
         dx[lay[4]] = f.split_rate
-    dx[gen] = x[gen + 1]  # ż = (c, −ω² s)
-    dx[gen + 1] = -(row[OMEGA] ** 2) * x[gen]
+    dx[gen], dx[gen + 1] = sinusoid_generator_rate(x[gen], x[gen + 1], row[OMEGA])
     jr = joint_rates(ref - q, f.demand - r.joint_torque, r.sea_error, v, gains.joint_friction, 0.0)
     for k in range(n_joint_acc):
         if joff[k] >= 0:
@@ -119,16 +132,19 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
     return tau0, w0, tau1, w1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def take(
     i, k, x, n_dyn, sig, steady_index, last, steady, final, final_state, peak_t, peak_w, n_motors
 ):
     """Sample k of candidate i (what jointlab.sim.simulate's collector keeps)."""
     if k == steady_index:
-        steady[i, :] = x[n_dyn:]
+        for c in range(n_dyn, x.shape[0]):
+            steady[i, c - n_dyn] = x[c]
     if k == last:
-        final[i, :] = x[n_dyn:]
-        final_state[i, :] = x
+        for c in range(x.shape[0]):
+            final_state[i, c] = x[c]
+            if c >= n_dyn:
+                final[i, c - n_dyn] = x[c]
     if k >= steady_index:
         peak_t[i, 0] = max(peak_t[i, 0], abs(sig[0]))
         peak_w[i, 0] = max(peak_w[i, 0], abs(sig[1]))
@@ -137,7 +153,7 @@ def take(
             peak_w[i, 1] = max(peak_w[i, 1], abs(sig[3]))
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def escaped(x, n_dyn):
     for c in range(n_dyn):
         if not abs(x[c]) <= DIVERGENCE_LIMIT:
@@ -145,25 +161,36 @@ def escaped(x, n_dyn):
     return False
 
 
-@njit(nogil=True, cache=True)
+@njit(nogil=True, cache=True, _nrt=False)
 def run_rk4(
-    x0, table, st, locked, lay, joff, moff, n_dyn, n_motors, h, nsub, n_samples, steady_index, dt
+    x0,
+    table,
+    st,
+    locked,
+    lay,
+    joff,
+    moff,
+    n_dyn,
+    n_motors,
+    h,
+    nsub,
+    n_samples,
+    steady_index,
+    dt,
+    steady,
+    final,
+    final_state,
+    peak_t,
+    peak_w,
+    died,
+    work,
 ):
     batch, n = x0.shape
-    steady = np.zeros((batch, n - n_dyn))
-    final = np.zeros((batch, n - n_dyn))
-    final_state = np.zeros((batch, n))
-    peak_t = np.zeros((batch, n_motors))
-    peak_w = np.zeros((batch, n_motors))
-    died = np.full(batch, -1.0)
+    x, f, k2, k3, k4, y = work[0], work[1], work[2], work[3], work[4], work[5]
     for i in range(batch):
         row = table[i]
-        x = x0[i].copy()
-        f = np.empty(n)
-        k2 = np.empty(n)
-        k3 = np.empty(n)
-        k4 = np.empty(n)
-        y = np.empty(n)
+        for c in range(n):
+            x[c] = x0[i, c]
         sig = rate(x, f, row, st, locked, lay, joff, moff)
         take(
             i,
@@ -212,10 +239,9 @@ def run_rk4(
                 peak_w,
                 n_motors,
             )
-    return steady, final, final_state, peak_t, peak_w, died
 
 
-@njit(nogil=True, cache=True)
+@njit(nogil=True, cache=True, _nrt=False)
 def run_etdab4(
     x0,
     table,
@@ -235,22 +261,25 @@ def run_etdab4(
     rows,
     lin_rows,
     order,
+    steady,
+    final,
+    final_state,
+    peak_t,
+    peak_w,
+    died,
+    work,
+    hist,
 ):
     batch, n = x0.shape
     r = rows.shape[0]
-    steady = np.zeros((batch, n - n_dyn))
-    final = np.zeros((batch, n - n_dyn))
-    final_state = np.zeros((batch, n))
-    peak_t = np.zeros((batch, n_motors))
-    peak_w = np.zeros((batch, n_motors))
-    died = np.full(batch, -1.0)
+    x, f, y, g = work[0], work[1], work[2], work[3]
     for i in range(batch):
         row = table[i]
-        x = x0[i].copy()
-        f = np.empty(n)
-        y = np.empty(n)
-        g = np.empty(n)
-        hist = np.zeros((order, r))
+        for c in range(n):
+            x[c] = x0[i, c]
+        for o in range(order):
+            for b in range(r):
+                hist[o, b] = 0.0
         filled = 0
         sig = rate(x, f, row, st, locked, lay, joff, moff)
         take(
@@ -270,8 +299,9 @@ def run_etdab4(
         )
         for k in range(1, n_samples):
             for _ in range(nsub):
-                for o in range(order - 1, 0, -1):
-                    hist[o, :] = hist[o - 1, :]
+                for o in range(order - 1, 0, -1):  # element by element: a slice copy
+                    for b in range(r):  # of overlapping rows allocates a temporary
+                        hist[o, b] = hist[o - 1, b]
                 for a in range(r):  # N = f − L x on the nonlinear rows
                     lx = 0.0
                     for c in range(n_dyn):
@@ -313,7 +343,6 @@ def run_etdab4(
                 peak_w,
                 n_motors,
             )
-    return steady, final, final_state, peak_t, peak_w, died
 
 
 KERNELS = {"rk4": run_rk4, "etdab4": run_etdab4}
