@@ -98,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
     """Design the joint; exit 1 if no design is feasible."""
     task = _task(args)
     robot = robot_file(args, "arm") or Arm()
+    assert isinstance(robot, Arm)  # robot_file(..., "arm") refuses a chain
     catalog = _catalog(args)
     if args.dd_motor is not None:
         try:
