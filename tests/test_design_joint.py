@@ -10,8 +10,11 @@ import pytest
 import jointlab as jl
 from jointlab.cli import main
 from jointlab.components.catalog import thesis_catalog
+from jointlab.components.mgdb import load_mgdb
 from jointlab.design.joint import Candidates, cutoff_grid, design_joint
+from jointlab.design.joint_candidates import screen_rule, task_sinusoid
 from jointlab.design.redundant import bandwidth_3db, sea_torque_loop_tf
+from jointlab.design.screen import SCREEN_TOP
 from jointlab.models.control import PositionPD, TorqueLoop
 from jointlab.models.robot_file import load_robot
 from jointlab.models.task import Task, load_task
@@ -148,8 +151,77 @@ def test_design_refuses_a_chain_a_torque_task_and_a_huge_catalogue():
     torque = Task(task.time, task.values, kind="torque", source="tau.csv")
     with pytest.raises(ValueError, match="tau.csv"):
         design_joint(torque, jl.Arm())
-    with pytest.raises(ValueError, match="candidate simulations"):
-        design_joint(task, jl.Arm(), thesis_catalog(), candidates=small_candidates(), max_cases=10)
+    with pytest.raises(ValueError, match="3 DD candidate simulations"):
+        design_joint(task, jl.Arm(), thesis_catalog(), candidates=small_candidates(), max_cases=2)
+    # over max_cases, a task that is no sinusoid cannot be screened: refused before running
+    wobble = Task(task.time, task.values[:, 0] + 0.01 * np.sin(12 * np.pi * task.time))
+    with pytest.raises(ValueError, match="sinusoidal task"):
+        design_joint(wobble, jl.Arm(), candidates=small_candidates(), max_cases=10)
+
+
+def test_task_sinusoid_finds_the_thesis_sinusoid_and_nothing_else():
+    sine = task_sinusoid(load_task(EXAMPLES / "task_sinusoid.csv"))
+    assert sine is not None
+    assert sine.amplitude == pytest.approx(math.pi / 2, rel=1e-9)
+    assert sine.frequency_hz == pytest.approx(2.0, rel=1e-12)
+    t = short_task(1.0).time
+    assert task_sinusoid(Task(t, 0.3 * np.sin(2 * np.pi * 3 * t))).amplitude == pytest.approx(0.3)
+    for q in (np.sin(4 * np.pi * t) + 0.01 * np.sin(12 * np.pi * t), np.cos(4 * np.pi * t)):
+        assert task_sinusoid(Task(t, q)) is None  # a harmonic; a phase
+
+
+def test_screen_rule_screens_above_max_cases_or_when_asked():
+    task = short_task(1.0)
+    assert screen_rule(100, 100, None, task) == (None, None)
+    top, sine = screen_rule(101, 100, None, task)
+    assert top == SCREEN_TOP == 64 and sine is not None
+    assert (sine.amplitude, sine.frequency_hz) == pytest.approx((math.pi / 2, 2.0))
+    assert screen_rule(5, 100, 3, task)[0] == 3
+
+
+MAXON = DATA / "mgdb" / "maxon"
+MINI = {  # a few Maxon rows: compatible pairs 397172 x 260551/260552 and 606793 x 223080
+    "motors": ("MM_397172", "MM_606793"),
+    "gearboxes": ("MM_260551", "MM_260552", "MM_223080", "MM_110308"),
+}
+
+
+def write_mini_mgdb(folder: Path) -> Path:
+    """A small MGDB folder: real Maxon rows, the compatibility rows of its motors."""
+    folder.mkdir()
+    for part, ids in (*MINI.items(), ("compatibility", MINI["motors"])):
+        lines = (MAXON / f"maxon_{part}.csv").read_text("utf-8").splitlines()
+        start = 0 if part == "compatibility" else 1  # the compatibility file has no header
+        kept = lines[:start] + [x for x in lines[start:] if x.split(",")[0] in ids]
+        assert len(kept) - start == len(ids)
+        (folder / f"maxon_{part}.csv").write_text("\n".join(kept) + "\n", "utf-8")
+    return folder
+
+
+def test_mgdb_folder_candidates_are_its_compatible_pairs(tmp_path):
+    catalog = load_mgdb(write_mini_mgdb(tmp_path / "mini")).catalog
+    cand = Candidates.from_catalog(catalog, "mini")
+    want = {("MM_397172", "MM_260551"), ("MM_397172", "MM_260552"), ("MM_606793", "MM_223080")}
+    assert {(m.id, g.id) for m, g in cand.qdd_pairs()} == want
+    assert {(m.id, g.id) for m, g in cand.sea_pairs()} == want
+    assert cand.simulations == {"dd": 2, "qdd": 3, "sea": 3 * 3 * 11}  # not 2 x 4 pairs
+
+
+def test_design_over_an_mgdb_folder_keeps_compatible_pairs_and_screens_the_sea(tmp_path):
+    catalog = load_mgdb(write_mini_mgdb(tmp_path / "mini")).catalog
+    result = design_joint(short_task(1.0), jl.Arm(), catalog, screen_top=8)
+    fits = catalog.compatible
+    qdd = result.qdd_selection  # 3 <= K candidates: brute force over the compatible pairs
+    assert qdd.screening is None and len(qdd.table) == 3
+    assert set(zip(qdd.table["motor_id"], qdd.table["gearhead_id"], strict=True)) <= fits
+    sea = result.sea_selection  # 3 pairs x 11 springs > K: screened, then verified
+    assert sea.screening is not None and sea.screening["screened"] == 33
+    assert set(zip(sea.table["motor_id"], sea.table["gearhead_id"], strict=True)) <= fits
+    assert len(sea.table) < 33 and result.settings["screen_top"] == {"qdd": 8, "sea": 8}
+    parts = {d["actuator"]: d.get("parts") for d in result.to_dict()["designs"]}
+    for role in ("qdd", "sea"):
+        if parts[role]:
+            assert (parts[role][f"{role}_motor"], parts[role][f"{role}_gearhead"]) in fits
 
 
 @pytest.mark.slow

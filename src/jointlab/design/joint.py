@@ -10,6 +10,9 @@
 3. the QDD by the costs E1–E3 (Sec. 4.1, :func:`~jointlab.design.selection.select_qdd`);
 4. the SEA by the three tests of Fig. 4.4 (:func:`~jointlab.design.selection.select_sea`),
    then its torque α re-tuned (Sec. 4.2.4, :data:`TORQUE_BOUND`);
+   over a real catalogue only its compatible (motor, gearhead) pairs are candidates, and
+   a selection of more than `max_cases` simulations is screened, then verified
+   (:data:`SCREEN_TOP`, :func:`screen_rule`);
 5. the redundant joint from the chosen QDD and SEA, its cutoff by :func:`cutoff_grid`;
 6. every design simulated in closed loop on the task.
 
@@ -34,9 +37,10 @@ from jointlab.components.actuators import (
     SeriesElastic,
 )
 from jointlab.components.catalog import Catalog, thesis_catalog
-from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Window
+from jointlab.design.joint_candidates import Candidates, screen_rule
 from jointlab.design.redundant import bandwidth_3db, sea_torque_loop_tf
+from jointlab.design.screen import SCREEN_TOP
 from jointlab.design.selection import SelectionResult, select_qdd, select_sea
 from jointlab.design.tuning import (
     POSITION_ALPHAS,
@@ -49,6 +53,7 @@ from jointlab.errors import ParameterError
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, LowPassSplit, PositionPD, TorqueLoop
+from jointlab.models.references import Sinusoid
 from jointlab.models.task import Task
 from jointlab.sim.results import SimulationResult
 from jointlab.sim.simulate import SimOptions, simulate
@@ -64,83 +69,12 @@ torque-tracking error (link locked) is at most 2 % of the RMS demand. [-]"""
 CUTOFF_POINTS = 9
 """How many cutoffs :func:`cutoff_grid` proposes."""
 MAX_CASES = 20_000
-"""Most simulated candidates :func:`design_joint` accepts before refusing the catalogue."""
+"""Most closed-loop simulations a selection of :func:`design_joint` runs by brute force:
+a selection over more is screened, then verified (:func:`screen_rule`); more DD
+candidates than this are refused."""
 KINDS = ("dd", "qdd", "sea", "redundant")
 
 Progress = Callable[[float], None]
-
-
-@dataclass(frozen=True)
-class Candidates:
-    """The parts each actuator type is chosen from.
-
-    Parameters
-    ----------
-    dd_motors : tuple of Motor
-        Motor-only (DD) candidates.
-    qdd_motors, qdd_gearheads : tuple
-        Every motor × gearhead is a QDD candidate.
-    sea_motors, sea_gearheads, sea_springs : tuple
-        Every motor × gearhead × spring is an SEA candidate.
-    source : str
-        Where they came from, for the report.
-    """
-
-    dd_motors: tuple[Motor, ...]
-    qdd_motors: tuple[Motor, ...]
-    qdd_gearheads: tuple[Gearhead, ...]
-    sea_motors: tuple[Motor, ...]
-    sea_gearheads: tuple[Gearhead, ...]
-    sea_springs: tuple[Spring, ...]
-    source: str = ""
-
-    @classmethod
-    def thesis(cls, catalog: Catalog | None = None) -> Candidates:
-        """The thesis's candidate tables: DD Table 3.1, QDD Table 4.1, SEA Tables 4.6 × 4.4."""
-        c = catalog or thesis_catalog()
-        t44 = c.from_table("4.4")
-        return cls(
-            c.from_table("3.1").motors,
-            c.from_table("4.1").motors,
-            c.from_table("4.1").gearheads,
-            c.from_table("4.6").motors,
-            t44.gearheads,
-            t44.springs,
-            "thesis Tables 3.1 (DD), 4.1 (QDD), 4.6 × 4.4 (SEA)",
-        )
-
-    @classmethod
-    def from_catalog(cls, catalog: Catalog, source: str = "") -> Candidates:
-        """Every part for every role: each motor as DD, every motor × gearhead, ...
-
-        A compatibility list of the catalogue is not applied: the selections rank every
-        motor × gearhead (see docs/design.md).
-        """
-        m, g, s = catalog.motors, catalog.gearheads, catalog.springs
-        return cls(m, m, g, m, g, s, source)
-
-    @property
-    def cases(self) -> int:
-        """How many candidates the selections simulate (the SEA's three times)."""
-        qdd = len(self.qdd_motors) * len(self.qdd_gearheads)
-        sea = len(self.sea_motors) * len(self.sea_gearheads) * len(self.sea_springs)
-        return len(self.dd_motors) + qdd + 3 * sea
-
-    def check(self, max_cases: int) -> None:
-        """Refuse an empty role or more than `max_cases` simulated candidates."""
-        for name in ("dd_motors", "qdd_motors", "qdd_gearheads", "sea_motors"):
-            if not getattr(self, name):
-                raise ParameterError("catalog", self.source, f"has no {name.replace('_', ' ')}")
-        for name in ("sea_gearheads", "sea_springs"):
-            if not getattr(self, name):
-                raise ParameterError("catalog", self.source, f"has no {name.replace('_', ' ')}")
-        if self.cases > max_cases:
-            raise ParameterError(
-                "catalog",
-                self.source,
-                f"gives {self.cases} candidate simulations, over the limit of {max_cases}; "
-                "use a smaller catalogue folder (or raise max_cases)",
-            )
 
 
 def cutoff_grid(task_bandwidth_hz: float, sea_bandwidth_hz: float) -> np.ndarray:
@@ -337,6 +271,7 @@ def _selection_summary(result: SelectionResult) -> dict[str, Any]:
         "reason": d["reason"],
         "chosen": d["chosen"],
         "passed_over": d["passed_over"],
+        "screening": d.get("screening"),
     }
 
 
@@ -386,6 +321,7 @@ def design_joint(
     torque_bound: float = TORQUE_BOUND,
     window: Window = "steady",
     max_cases: int = MAX_CASES,
+    screen_top: int | None = None,
     progress: Progress | None = None,
     executor: Executor | None = None,
 ) -> DesignResult:
@@ -399,7 +335,8 @@ def design_joint(
         The 1-DOF arm, e.g. from :func:`load_robot`.
     catalog : Catalog, optional
         Parts; default the thesis's, with its candidate tables (:meth:`Candidates.thesis`);
-        any other catalogue offers every part for every role.
+        any other catalogue offers every part for every role, its compatible
+        (motor, gearhead) pairs only (``Catalog.compatible``, :meth:`Candidates.from_catalog`).
     mass_limit : float, optional
         Mass budget of each actuator (QDD + SEA for the redundant joint). [kg]
     dd_motor : str, optional
@@ -416,7 +353,12 @@ def design_joint(
     window : {"steady", "full"}
         Window of the selections' costs and of the energies that decide.
     max_cases : int
-        Refuse a catalogue that needs more candidate simulations.
+        Brute force up to this many simulations per selection; a larger QDD or SEA
+        selection is screened, then verified (:func:`screen_rule`); more DD motors are
+        refused.
+    screen_top : int, optional
+        K of the screen; default :data:`SCREEN_TOP` (64), and only for a selection over
+        `max_cases`. Given, every selection larger than K is screened.
     progress : callable, optional
         Called with the fraction done in [0, 1].
     executor : Executor, optional
@@ -435,6 +377,11 @@ def design_joint(
     chosen SEA (Sec. 4.2.4). (4) The redundant joint from the chosen QDD and SEA, cutoff
     by :func:`cutoff_grid`. (5) Each design simulated on the task; the recommendation is
     the feasible one with the lowest total loss over `window`.
+
+    A screened selection (:func:`screen_rule`) screens every compatible candidate in
+    closed form and simulates only the shortlist, on the task's sinusoid
+    (:func:`~jointlab.design.joint_candidates.task_sinusoid`); the chosen design is
+    then simulated on the task itself.
     """
     _check_inputs(task, robot)
     catalog = catalog or thesis_catalog()
@@ -446,6 +393,8 @@ def design_joint(
     if dd_motor is not None:
         candidates = replace(candidates, dd_motors=(catalog.motor(dd_motor),))
     candidates.check(max_cases)
+    sims = candidates.simulations
+    screens = {k: screen_rule(sims[k], max_cases, screen_top, task) for k in ("qdd", "sea")}
     if mass_limit is not None and not (math.isfinite(mass_limit) and mass_limit > 0):
         raise ParameterError("mass_limit", mass_limit, "must be a finite number > 0 [kg]")
     options = SimOptions(duration=task.duration, initial_angle="reference")
@@ -492,7 +441,8 @@ def design_joint(
         mass_limit=mass_limit,
         progress=step("qdd"),
         executor=executor,
-        **common,
+        compatible=candidates.compatible,
+        **_screened(common, *screens["qdd"]),
     )
     # (3) SEA, Fig. 4.4's three tests at the selection α, then the α re-tune
     sea_sel = select_sea(
@@ -502,7 +452,8 @@ def design_joint(
         mass_limit=mass_limit,
         progress=step("sea"),
         executor=executor,
-        **common,
+        pairs=None if candidates.compatible is None else candidates.sea_pairs(),
+        **_screened(common, *screens["sea"]),
     )
     qdd = _chosen_qdd(qdd_sel, candidates)
     sea = _chosen_sea(sea_sel, candidates)
@@ -558,12 +509,17 @@ def design_joint(
     settings = {
         "candidates": candidates.source,
         "candidate_counts": {
-            "dd": len(candidates.dd_motors),
-            "qdd": len(candidates.qdd_motors) * len(candidates.qdd_gearheads),
-            "sea": len(candidates.sea_motors)
-            * len(candidates.sea_gearheads)
-            * len(candidates.sea_springs),
+            "dd": sims["dd"],
+            "qdd": sims["qdd"],
+            "sea": sims["sea"] // 3,
         },
+        "compatibility": "all motor × gearhead"
+        if candidates.compatible is None
+        else "the catalogue's compatible pairs",
+        "screen_top": {k: v[0] for k, v in screens.items()},
+        "screen_rule": f"a selection over {max_cases:,} brute-force simulations is screened, "
+        f"then its best {SCREEN_TOP if screen_top is None else screen_top} verified, on the "
+        "task's sinusoid",
         "dd_motor": dd.motor.id,
         "dd_rule": "named" if dd_motor else "feasible motor-only candidate with the lowest loss",
         "mass_limit_kg": mass_limit,
@@ -600,6 +556,13 @@ def design_joint(
         sea_selection=sea_sel,
         settings=settings,
     )
+
+
+def _screened(common: dict[str, Any], top: int | None, sine: Sinusoid | None) -> dict:
+    """The selection's keywords: `common`, or screened on the task's sinusoid."""
+    if top is None:
+        return common
+    return {**common, "reference": sine, "screen_top": top}
 
 
 def _case(robot, actuator, position, task, torque=None, cutoff=None) -> Case:
