@@ -119,6 +119,13 @@ def _mujoco_appendix(quick: bool) -> Artifacts:
     return mujoco_appendix(quick)
 
 
+def _maxon_appendix(quick: bool) -> Artifacts:
+    # imported here: report.maxon_appendix builds on this module's Artifacts
+    from jointlab.report.maxon_appendix import maxon_appendix
+
+    return maxon_appendix(quick)
+
+
 def _ch3_position(quick: bool) -> Artifacts:
 
     sec = thesis.SEC_3_1
@@ -617,6 +624,15 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         "Appendix: jointlab's closed loop cross-checked on MuJoCo's RK4",
         ("Sec. 5.2", "Sec. 6.3"),
         _mujoco_appendix,
+        quick=False,
+        show_tables=True,
+    ),
+    Experiment(
+        "maxon",
+        "7",
+        "Appendix: The thesis's joint from the real Maxon catalogue",
+        ("Table 4.1", "Table 4.2", "Sec. 4.1", "Sec. 4.2"),
+        _maxon_appendix,
         quick=False,
         show_tables=True,
     ),
