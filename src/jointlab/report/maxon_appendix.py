@@ -193,8 +193,16 @@ def thesis_joint_table(maxon: Catalog):
     return pd.DataFrame(rows)
 
 
-def _ranking(result, keep: tuple[str, ...]):
+def _ranking(result, keep: tuple[str, ...], closest: bool = False):
+    """The best :data:`TOP_ROWS` by total; `closest`: by fewest limits broken, then
+    total (the candidates nearest to feasible when none is)."""
     table = result.table
+    if closest:
+        broken = table["violated"].map(len)
+        table = table.assign(limits_broken=broken).sort_values(
+            ["limits_broken", "total"], kind="stable"
+        )
+        keep = (*keep, "limits_broken")
     cols = [c for c in keep if c in table.columns]
     return table[cols].head(TOP_ROWS).reset_index(drop=True)
 
@@ -266,7 +274,24 @@ def maxon_appendix(quick: bool) -> Artifacts:
     times.append({"step": "thesis QDD and stand-in pair", "seconds": time.perf_counter() - clock})
     art = Artifacts()
     art.tables["appendix_maxon_qdd"] = _ranking(qdd, RANKING_COLUMNS)
+    art.tables["appendix_maxon_qdd_closest"] = _ranking(qdd, RANKING_COLUMNS, closest=True)
     art.tables["appendix_maxon_sea"] = _ranking(sea, RANKING_COLUMNS)
+    art.tables["appendix_maxon_outcome"] = pd.DataFrame(
+        [
+            {
+                "selection": kind,
+                "candidates simulated": len(r.table),
+                "chosen": r.chosen
+                and " + ".join(
+                    str(r.chosen[k])
+                    for k in ("motor_id", "gearhead_id", "spring_id")
+                    if k in r.chosen
+                ),
+                "reason": r.reason,
+            }
+            for kind, r in (("QDD", qdd), ("SEA", sea))
+        ]
+    )
     art.tables["appendix_maxon_thesis_joint"] = thesis
     art.tables["appendix_maxon_stand_in"] = pd.DataFrame(
         [
