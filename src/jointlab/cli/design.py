@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     with progress(args, "design") as update:
         result = design_joint(
             task,
-            robot,  # type: ignore[arg-type]  # a chain: design_joint refuses it, naming select leg
+            robot,
             catalog,
             mass_limit=args.mass_limit,
             dd_motor=args.dd_motor,
