@@ -7,7 +7,7 @@ import pytest
 
 import jointlab.report.reproduce as rep
 from jointlab.cli import main
-from jointlab.report.experiments import READINGS, Experiment
+from jointlab.report.experiments import EXPERIMENTS, READINGS, Experiment
 
 
 @pytest.mark.slow
@@ -186,3 +186,30 @@ def test_design_report_fits_1280_px_in_headless_chromium(tmp_path):
     assert "data-errors" not in dom
     assert dom.index('id="summary"') < dom.index('class="toc"') < dom.index("<h2 id=")
     assert scroll_width(browser, flags, page) <= 1280
+
+
+def test_a_named_only_appendix_runs_only_when_named(tmp_path, monkeypatch):
+    from jointlab.report.experiments import Artifacts
+
+    ran = []
+
+    def experiment(key):
+        def run(quick):
+            ran.append(key)
+            return Artifacts()
+
+        return run
+
+    monkeypatch.setattr(
+        rep,
+        "EXPERIMENTS",
+        (
+            Experiment("short", "3", "short", (), experiment("short")),
+            Experiment("long", "7", "long", (), experiment("long"), named_only=True),
+        ),
+    )
+    rep.reproduce(tmp_path / "a", quick=False)
+    assert ran == ["short"]
+    rep.reproduce(tmp_path / "b", only=["long"])
+    assert ran == ["short", "long"]
+    assert any(e.key == "maxon" and e.named_only for e in EXPERIMENTS)

@@ -110,6 +110,7 @@ class Experiment:
     run: Callable[[bool], Artifacts]
     quick: bool = True  # part of --quick runs (unless named with --only)
     show_tables: bool = False  # its tables also go into index.html (the appendices)
+    named_only: bool = False  # runs only when --only names its key or chapter (long runs)
 
 
 def _mujoco_appendix(quick: bool) -> Artifacts:
@@ -635,5 +636,6 @@ EXPERIMENTS: tuple[Experiment, ...] = (
         _maxon_appendix,
         quick=False,
         show_tables=True,
+        named_only=True,  # about 7 minutes of brute force: `reproduce --only maxon`
     ),
 )

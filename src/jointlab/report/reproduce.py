@@ -52,6 +52,7 @@ def reproduce(
         for e in EXPERIMENTS
         if (not only or e.chapter in only or e.key in only)
         and (e.quick or not quick or bool(only and e.key in only))
+        and (not e.named_only or bool(only and (e.key in only or e.chapter in only)))
     ]
     if not chosen:
         valid = sorted({e.chapter for e in EXPERIMENTS} | {e.key for e in EXPERIMENTS})
