@@ -300,13 +300,32 @@ def test_select_qdd_duty_cycle_and_robot(capsys, tmp_path):
         assert e3 == pytest.approx(0.5 * costs[0][motor] + 0.5 * costs[1][motor], rel=1e-12)
 
 
-def test_select_refuses_a_torque_task_and_sea_duty(capsys, tmp_path):
+def test_select_sea_duty_cycle_is_the_weighted_sum(capsys, tmp_path):
+    a = sine_task(tmp_path, "a.csv", 0.3, 1.0, 0.6)
+    b = sine_task(tmp_path, "b.csv", 0.2, 2.0, 0.6)
+    argv = ["select", "sea", "--catalog", "tmotor", "--steady-from", "0.1", "--json"]
+    costs = []
+    for extra in (
+        ["--task", a],
+        ["--task", b],
+        ["--task", a, "--task", b, "--task-weights", "1,3"],
+    ):
+        code, out, _ = run(capsys, *argv, *extra)
+        data = json.loads(out)
+        key = ("motor_id", "gearhead_id", "spring_id")
+        costs.append({tuple(r[k] for k in key): (r["E1"], r["E3"]) for r in data["ranking"]})
+    assert data["settings"]["task_weights"] == [0.25, 0.75]
+    assert len(costs[2]) == 22  # T-motor: 2 compatible pairs × 11 springs
+    for cand, (e1, e3) in costs[2].items():
+        assert e1 == pytest.approx(0.25 * costs[0][cand][0] + 0.75 * costs[1][cand][0], rel=1e-12)
+        assert e3 == pytest.approx(0.25 * costs[0][cand][1] + 0.75 * costs[1][cand][1], rel=1e-12)
+
+
+def test_select_refuses_a_torque_task_and_an_unknown_motor(capsys, tmp_path):
     task = torque_task(tmp_path)
     err = user_error(capsys, "select", "qdd", "--task", task)
     assert f"--task {task}: a torque task" in err
     a = sine_task(tmp_path, "a.csv", 0.3, 1.0, 0.6)
-    err = user_error(capsys, "select", "sea", "--task", a, "--task", a)
-    assert "select sea takes one task" in err
     err = user_error(capsys, "select", "sea", "--motor", "M4.3-7", "--task", a)
     assert "--motor: no motor with id 'M4.3-7'" in err
 

@@ -742,7 +742,7 @@ def selection_options(
         if not duty:
             raise ValueError(
                 f"--task: {command} takes one task ({len(runs_)} given); a duty cycle of "
-                "several runs on select qdd, simulate arm and compare arm"
+                "several runs on select qdd|sea, simulate arm and compare arm"
             )
         tasks = tuple(r.reference for r in runs_)
         kwargs |= {

@@ -244,7 +244,7 @@ def run_sea(args: argparse.Namespace) -> int:
             )
     weights = parse_weights(args.weights)
     validate_weights(weights, len(SEA_WEIGHTS), "--weights")
-    kwargs, todo = selection_options(args, "select sea", duty=False)
+    kwargs, todo = selection_options(args, "select sea")
     with progress(args, "SEA selection") as update, executor(args) as chunks:
         result = select_sea(
             motors,

@@ -28,7 +28,7 @@ from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
 from jointlab.models.task import DutyCycle
 from jointlab.sim.feasibility import within
-from jointlab.sim.results import ranking_columns
+from jointlab.sim.results import BatchResult, ranking_columns
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
 from jointlab.tables import json_ready, nullable
 from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
@@ -243,6 +243,17 @@ def _check_simulations(kind: str, count: int, per: int, limit: int | None) -> No
         )
 
 
+def _duty_runs(reference, options: SimOptions, duty: DutyCycle | None) -> list:
+    """(reference, options, share) per run: the one reference, or each task of `duty`
+    over its own length (:func:`jointlab.design.duty.task_options`)."""
+    if duty is None:
+        return [(reference, options, 1.0)]
+    return [
+        (t, task_options(t, steady_from=options.steady_from, base=options), w)
+        for t, w in zip(duty.tasks, duty.weights or (), strict=True)
+    ]
+
+
 def _duty_columns(batches, shares, index: int, window: Window) -> dict[str, Any]:
     """:func:`ranking_columns` over a duty cycle: energies as the weighted sum, the RMS
     torque as the root of the weighted mean square (the shares read as fractions of
@@ -328,13 +339,7 @@ def select_qdd(
         pairs = [pairs[i] for i in kept]
     _check_simulations("qdd", len(pairs), 1 if duty is None else len(duty.tasks), max_simulations)
     actuators = [QuasiDirectDrive(m, g) for m, g in pairs]
-    if duty is None:
-        runs = [(reference, options, 1.0)]
-    else:
-        runs = [
-            (t, task_options(t, steady_from=options.steady_from, base=options), w)
-            for t, w in zip(duty.tasks, duty.weights or (), strict=True)
-        ]
+    runs = _duty_runs(reference, options, duty)
     batches, all_cases = [], []
     for k, (ref, opts, _) in enumerate(runs):
         cases = [Case(arm, (Joint(a, JointController(position)),), ref) for a in actuators]
@@ -465,6 +470,7 @@ def select_sea(
     pairs: Sequence[tuple[Motor, Gearhead]] | None = None,
     screen_top: int | None = None,
     max_simulations: int | None = None,
+    duty: DutyCycle | None = None,
 ) -> SelectionResult:
     """Rank every motor × gearhead × spring as an SEA on the arm (Sec. 4.2, Fig. 4.4).
 
@@ -476,7 +482,10 @@ def select_sea(
     :func:`select_qdd`.  `pairs`: the (motor, gearhead) candidates instead of every
     motor × gearhead (e.g. a real catalogue's compatible ``Catalog.pairs()``).
     `screen_top` and `max_simulations` as in :func:`select_qdd` (the screen covers all
-    three tests; each candidate is three simulations).
+    three tests; each candidate is three simulations per task).  A `duty` cycle of tasks
+    replaces `reference`, as in :func:`select_qdd`: the three tests run on each task over
+    its own length, the costs are the weighted sums, and a candidate is feasible on every
+    task.
     """
     if pairs is not None:
         pairs = list(pairs)
@@ -489,6 +498,10 @@ def select_sea(
     arm, reference, position, options = _setup(arm, reference, position, options)
     triples = _triples(motors, gearheads, springs, pairs)
     screening = None
+    if screen_top is not None and duty is not None:
+        raise ParameterError(
+            "screen_top", screen_top, "screens one periodic motion: give it without a duty cycle"
+        )
     if screen_top is not None:
         candidates = list(itertools.product(motors, gearheads)) if pairs is None else pairs
         kept, screening = _screened(
@@ -496,40 +509,58 @@ def select_sea(
             options, window, normalisation, mass_limit, alpha,
         )  # fmt: skip
         triples = [triples[i] for i in kept]
-    _check_simulations("sea", len(triples), 3, max_simulations)
-    cases = [_sea_case(arm, reference, position, alpha, *t) for t in triples]
-    scenarios = [
-        replace(options, demand="position", locked_link=True),
-        replace(options, demand="zero", locked_link=False),
-        options,
-    ]
-    share = 1.0 / len(scenarios)
-    results = []
-    for k, opts in enumerate(scenarios):
-        report = None
-        if progress is not None:
-
-            def report(f, k=k):
-                progress((k + f) * share)
-
-        results.append(simulate(cases, opts, report, chunk_size=chunk_size, executor=executor))
-    tracking, transparency, motion = results
-    costs = np.column_stack(
-        [
-            tracking.rms_torque_error(window)[:, 0],
-            transparency.rms_torque_error(window)[:, 0],
-            motion.friction(window).sum(axis=1),
-            motion.heat(window).sum(axis=1),
+    runs = _duty_runs(reference, options, duty)
+    _check_simulations("sea", len(triples), 3 * len(runs), max_simulations)
+    total = 3 * len(runs)
+    tests: list[tuple[BatchResult, BatchResult, BatchResult]] = []
+    for r, (ref, opts, _) in enumerate(runs):
+        cases = [_sea_case(arm, ref, position, alpha, *t) for t in triples]
+        scenarios = [  # the three tests of Fig. 4.4 on this run
+            replace(opts, demand="position", locked_link=True),
+            replace(opts, demand="zero", locked_link=False),
+            opts,
         ]
+        results = []
+        for k, scenario in enumerate(scenarios):
+            report = None
+            if progress is not None:
+
+                def report(f, k=k + 3 * r):
+                    progress((k + f) / total)
+
+            results.append(
+                simulate(cases, scenario, report, chunk_size=chunk_size, executor=executor)
+            )
+        tests.append((results[0], results[1], results[2]))
+        if r == 0:
+            first_cases = cases
+    shares = [w for _, _, w in runs]
+    costs = sum(
+        w
+        * np.column_stack(
+            [
+                tracking.rms_torque_error(window)[:, 0],
+                transparency.rms_torque_error(window)[:, 0],
+                motion.friction(window).sum(axis=1),
+                motion.heat(window).sum(axis=1),
+            ]
+        )
+        for (tracking, transparency, motion), w in zip(tests, shares, strict=True)
     )
+    motions = [t[2] for t in tests]
+    peak_torque = np.max([b.peak_torque[:, 0] for b in motions], axis=0)
+    peak_speed = np.max([b.peak_speed[:, 0] for b in motions], axis=0)
     rows, feasible = [], []
     seas = [SeriesElastic(m, g, k) for m, g, k in triples]
     for i, sea in enumerate(seas):  # the order of the cases
         violated = []
-        for batch, label in ((tracking, "tracking"), (transparency, "transparency")):
-            if batch.status[i] != "ok":
-                violated.append(f"diverged in the {label} test: {batch.message[i]}")
-        violated += motion.feasibility(i, mass_limit).violations
+        for (tracking, transparency, motion), (ref, _, _) in zip(tests, runs, strict=True):
+            label = f" (task {getattr(ref, 'source', '')})" if len(runs) > 1 else ""
+            for batch, test in ((tracking, "tracking"), (transparency, "transparency")):
+                if batch.status[i] != "ok":
+                    violated.append(f"diverged in the {test} test{label}: {batch.message[i]}")
+            violated += [f"{v}{label}" for v in motion.feasibility(i, mass_limit).violations]
+        violated = list(dict.fromkeys(violated))
         feasible.append(not violated)
         rows.append(
             {
@@ -542,14 +573,15 @@ def select_sea(
                 "gear_ratio": sea.gearhead.ratio,
                 "stiffness_Nm_rad": sea.series_spring.stiffness,
                 "mass_kg": sea.mass,
-                "peak_torque_Nm": motion.peak_torque[i, 0],
+                "peak_torque_Nm": peak_torque[i],
                 "stall_torque_Nm": sea.motor.stall_torque,
-                "peak_speed_rad_s": motion.peak_speed[i, 0],
+                "peak_speed_rad_s": peak_speed[i],
                 "no_load_speed_rad_s": sea.motor.no_load_speed,
-                **ranking_columns(motion, i, window),
+                **_duty_columns(motions, shares, i, window),
                 "violated": violated,
             }
         )
+    cases, options = first_cases, runs[0][1]
     result = _rank(
         "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, np.array(feasible)
     )
