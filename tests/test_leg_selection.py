@@ -179,7 +179,13 @@ def test_cli_json_schema_and_out_files(tmp_path, monkeypatch, capsys):
     assert data["mass_limit_kg"] == LEG_MASS_LIMIT
     assert [c["name"] for c in data["costs"]] == ["E1", "E2", "E3", "E4"]
     assert set(data["energy"]) == {"one_design", "per_joint"}
-    assert set(data["energy"]["per_joint"]) == {"heat_J", "friction_J", "total_J"}
+    assert set(data["energy"]["per_joint"]) == {
+        "heat_J",
+        "friction_J",
+        "total_J",
+        "supply_J",
+        "supply_no_regen_J",
+    }
     assert data["feasible"] == {"one_design": True, "per_joint": True}
     assert data["thesis_total_J"] is None
     assert [j["joint"] for j in data["joints"]] == ["ankle", "knee", "hip"]
