@@ -18,10 +18,11 @@ import os
 import shutil
 import stat
 import tempfile
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
-from jointlab.errors import OutputPathError
+from jointlab.errors import ConfigError, OutputPathError
 
 REPORT_MARKER = ".jointlab-report"
 """File that marks a folder as a jointlab report; it lists the files jointlab wrote."""
@@ -217,3 +218,33 @@ def remove_report_folder(folder: Path) -> None:
 def remove_build_folder(folder: Path) -> None:
     """Delete a temporary build folder that jointlab made with mkdtemp (on failure)."""
     shutil.rmtree(folder, ignore_errors=True)
+
+
+def read_toml(path: Path | str) -> dict:
+    """The table of a TOML file (UTF-8, a leading BOM dropped), for the robot, design and
+    co-design files.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file: unreadable, not UTF-8 (with the byte and its line), or not TOML.
+    """
+    name = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as error:
+        raise ConfigError(name, None, f"cannot read file: {error.strerror}") from None
+    try:
+        text = raw.decode("utf-8-sig")  # a leading BOM is dropped, as for the CSVs
+    except UnicodeDecodeError as error:
+        line = raw[: error.start].count(b"\n") + 1
+        raise ConfigError(
+            name,
+            None,
+            f"not UTF-8 text: byte 0x{raw[error.start]:02x} on line {line} "
+            "(save the file as UTF-8)",
+        ) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(name, None, f"not valid TOML: {error}") from None

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -21,6 +20,7 @@ from jointlab.constants import (
     Window,
 )
 from jointlab.errors import ConfigError
+from jointlab.files import read_toml
 from jointlab.models.arm import Arm
 from jointlab.models.references import Sinusoid
 from jointlab.sim.simulate import SimOptions
@@ -307,24 +307,7 @@ class CodesignConfig:
             Naming the file and the key, for a syntax error, an unknown key or a bad value.
         """
         path = Path(path)
-        try:
-            raw = path.read_bytes()
-        except OSError as error:
-            raise ConfigError(str(path), None, f"cannot read file: {error.strerror}") from None
-        try:
-            text = raw.decode("utf-8-sig")  # a leading BOM is dropped, as for the CSVs
-        except UnicodeDecodeError as error:
-            line = raw[: error.start].count(b"\n") + 1
-            raise ConfigError(
-                str(path),
-                None,
-                f"not UTF-8 text: byte 0x{raw[error.start]:02x} on line {line} "
-                "(save the file as UTF-8)",
-            ) from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as error:
-            raise ConfigError(str(path), None, f"not valid TOML: {error}") from None
+        data = read_toml(path)
         values: dict[str, Any] = {}
         for key, value in data.items():
             if key in TOML_SECTIONS:

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -54,6 +53,7 @@ from jointlab.components.actuators import (
 from jointlab.components.catalog import Catalog, thesis_catalog
 from jointlab.constants import ACTUATOR_KINDS, TORQUE_DERIVATIVES, ActuatorKind, TorqueDerivative
 from jointlab.errors import ConfigError, ParameterError, UnknownComponentError
+from jointlab.files import read_toml
 from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.chain import PlanarChain
@@ -206,20 +206,7 @@ def load_design(path: Path | str) -> DesignSpec:
         table, a missing one, a wrong type or a non-physical value.
     """
     name = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as error:
-        raise ConfigError(name, None, f"cannot read file: {error.strerror}") from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        raise ConfigError(
-            name, None, f"not UTF-8 text (byte {error.start}); save the file as UTF-8"
-        ) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise ConfigError(name, None, f"not valid TOML: {error}") from None
+    data = read_toml(path)
     valid = ("actuator", "dd", "qdd", "sea", "control")
     for key in data:
         if key not in valid:

@@ -37,12 +37,12 @@ parallel-axis term).
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from jointlab.errors import ConfigError
+from jointlab.files import read_toml
 from jointlab.models.arm import GRAVITY, Arm
 from jointlab.models.chain import PlanarChain
 
@@ -81,7 +81,7 @@ def load_robot(path: Path | str) -> Arm | PlanarChain:
         value, neither or both of ``[arm]`` and ``[[link]]``.
     """
     name = str(path)
-    data = _read(name, path)
+    data = read_toml(path)
     unknown = sorted(set(data) - {"arm", "link", "chain"})
     if unknown:
         raise ConfigError(name, unknown[0], "unknown key; valid: [arm], or [[link]] and [chain]")
@@ -120,23 +120,6 @@ def load_robot(path: Path | str) -> Arm | PlanarChain:
         joint_friction=optional("joint_friction"),
         **chain,
     )
-
-
-def _read(name: str, path: Path | str) -> dict[str, Any]:
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as error:
-        raise ConfigError(name, None, f"cannot read file: {error.strerror}") from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        raise ConfigError(
-            name, None, f"not UTF-8 text (byte {error.start}); save the file as UTF-8"
-        ) from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise ConfigError(name, None, f"not valid TOML: {error}") from None
 
 
 def _table(
