@@ -139,6 +139,10 @@ def substeps(fastest: np.ndarray, output_step: float, factor: float, max_step: f
     return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64)
 
 
+ONE_THREAD_BATCH = 64
+"""Batches of at least this many matrices run expm with BLAS on one thread."""
+
+
 def _one_blas_thread():
     """A context with BLAS on one thread (threadpoolctl, where installed).
 
@@ -174,7 +178,8 @@ def phi_functions(
     for k in range(1, order):
         rows = n + (k - 1) * r + np.arange(r)
         block[:, rows, rows + r] = 1.0
-    with _one_blas_thread():
+    # the thread limit costs about a millisecond per call: worth it on a big batch only
+    with _one_blas_thread() if len(block) >= ONE_THREAD_BATCH else contextlib.nullcontext():
         top = expm(block)[:, :n, :]
     return (top[:, :, :n], *(top[:, :, n + k * r : n + (k + 1) * r] for k in range(order)))
 
