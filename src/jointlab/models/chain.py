@@ -17,7 +17,7 @@ as point masses in kinetic and potential energy), not Appendix A's mixed form.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -140,13 +140,27 @@ class _ChainArrays:
     kinetic_point_mass: np.ndarray  # in the kinetic energy (0 under Appendix A)
     friction: np.ndarray
     gravity: np.ndarray
+    # the last q's kinematics and Jacobians: M(q) and h(q, q̇) + G(q) of one evaluation
+    # share them (same arithmetic, computed once); keyed by q's values, not its identity
+    _memo: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def joint_friction(self) -> np.ndarray:
         return self.friction
 
+    def _cached(self, name: str, q: np.ndarray, compute):
+        memo = self._memo.get(name)
+        if memo is not None and memo[0].shape == q.shape and np.array_equal(memo[0], q):
+            return memo[1]
+        value = compute(q)
+        self._memo[name] = (np.array(q, dtype=float), value)
+        return value
+
     def _kinematics(self, q: np.ndarray):
         """Absolute angles, unit vectors, and the prefix sums C_m = Σ_{j<m} L_j e⊥(φ_j)."""
+        return self._cached("kinematics", q, self._compute_kinematics)
+
+    def _compute_kinematics(self, q: np.ndarray):
         phi = np.cumsum(q, axis=1)
         e = np.stack([np.cos(phi), np.sin(phi)], axis=-1)  # (b, n, 2)
         e_perp = np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
@@ -156,6 +170,9 @@ class _ChainArrays:
 
     def _jacobians(self, q: np.ndarray):
         """Linear Jacobians of the centres of mass and of the joints, (b, n, 2, n)."""
+        return self._cached("jacobians", q, self._compute_jacobians)
+
+    def _compute_jacobians(self, q: np.ndarray):
         _, _, e_perp, prefix = self._kinematics(q)
         b, n = q.shape
         com = np.zeros((b, n, 2, n))

@@ -17,9 +17,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+
+
+DIFFERENCE_STEP = 1e-6
+"""Step of the central difference that gives the profile's rate. [s]"""
 
 
 @dataclass(frozen=True)
@@ -131,9 +135,16 @@ class SquatProfile:
         """q*(t), shape (..., 3). [rad]"""
         return self.angles(self.height(t))
 
-    def derivative(self, t, dt: float = 1e-6) -> np.ndarray:
+    def derivative(self, t, dt: float = DIFFERENCE_STEP) -> np.ndarray:
         """dq*/dt by a central difference. [rad/s]"""
         return (self.value(np.asarray(t) + dt) - self.value(np.asarray(t) - dt)) / (2 * dt)
+
+    def value_and_derivative(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(q*(t), dq*/dt) at one time, in one evaluation of the three times t, t ± dt:
+        the same numbers as :meth:`value` and :meth:`derivative`. [rad, rad/s]"""
+        dt = DIFFERENCE_STEP
+        rows = self.value(np.array([t, t + dt, t - dt], dtype=float))
+        return rows[0], (rows[1] - rows[2]) / (2 * dt)
 
     @staticmethod
     def pack(profiles: Sequence[SquatProfile], n_joints: int) -> _ProfileArrays:
@@ -147,15 +158,29 @@ class _ProfileArrays:
     """Batched squat profiles, evaluated from time (no generator states)."""
 
     profiles: tuple[SquatProfile, ...]
+    # signal(t) and rate(t) of one evaluation share one profile evaluation
+    _last: dict = field(default_factory=dict, repr=False, compare=False)
 
     n_states = 0
 
-    def _each(self, method: str, t: float) -> np.ndarray:
+    def _at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(value, rate), each (batch, 3); the last time's result is reused."""
+        last = self._last.get("at")
+        if last is not None and last[0] == t:
+            return last[1]
         first = self.profiles[0]
         if all(p == first for p in self.profiles):
-            row = getattr(first, method)(t)
-            return np.broadcast_to(row, (len(self.profiles), 3)).copy()
-        return np.stack([getattr(p, method)(t) for p in self.profiles])
+            pair = first.value_and_derivative(t)
+            shape = (len(self.profiles), 3)
+            out = (np.broadcast_to(pair[0], shape), np.broadcast_to(pair[1], shape))
+        else:
+            pairs = [p.value_and_derivative(t) for p in self.profiles]
+            out = (np.stack([v for v, _ in pairs]), np.stack([r for _, r in pairs]))
+        self._last["at"] = (t, out)
+        return out
+
+    def _each(self, which: int, t: float) -> np.ndarray:
+        return self._at(float(t))[which].copy()
 
     def initial_states(self) -> np.ndarray:
         return np.zeros((len(self.profiles), 0))
@@ -164,10 +189,10 @@ class _ProfileArrays:
         return z
 
     def signal(self, t: float, z: np.ndarray) -> np.ndarray:
-        return self._each("value", t)
+        return self._each(0, t)
 
     def rate(self, t: float, z: np.ndarray) -> np.ndarray:
-        return self._each("derivative", t)
+        return self._each(1, t)
 
     @property
     def bandwidth_hz(self) -> float:
