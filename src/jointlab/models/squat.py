@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-
 DIFFERENCE_STEP = 1e-6
 """Step of the central difference that gives the profile's rate. [s]"""
 
