@@ -92,7 +92,8 @@ def combine_summaries(
 
     Numbers combine as the weighted sum Σ wᵢ xᵢ (energies, costs, errors: the expectation
     per task run), except peaks (keys starting ``peak``), which take the largest, and
-    limits and masses, which are the same for every task (the first is kept).  Flags
+    limits, masses and durations (keys ending ``_s``, not rates such as ``_rad_s``),
+    which are the same for every task (the first is kept).  Flags
     are all-true; ``status`` is the first one that is not "ok"; other texts are kept
     when equal, else joined with "; ".  A None among numbers gives None.
     """
@@ -126,7 +127,8 @@ def _combine(values: list[Any], weights: Sequence[float], key: str) -> Any:
     numbers = [float(v) for v in values]
     if key.startswith(("peak", "max", "substeps")):
         return max(numbers)
-    if any(part in key for part in _SAME) or key.endswith("_s") and "lag" not in key:
+    duration = key.endswith("_s") and not key.endswith(("_rad_s", "_m_s")) and "lag" not in key
+    if any(part in key for part in _SAME) or duration:
         return numbers[0]
     return math.fsum(w * x for w, x in zip(weights, numbers, strict=True))
 

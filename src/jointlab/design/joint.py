@@ -38,7 +38,21 @@ from jointlab.components.actuators import (
 )
 from jointlab.components.catalog import Catalog, thesis_catalog
 from jointlab.constants import Window
+from jointlab.design.duty import combine_summaries
 from jointlab.design.joint_candidates import Candidates, screen_rule
+from jointlab.design.joint_duty import (
+    DUTY_RULES,
+    as_duty,
+    check_unscreened,
+    dd_table,
+    pick_cutoff,
+    simulate_tasks,
+    task_run,
+    task_run_dict,
+    weighted_loss,
+    worst_report,
+    worst_sweep,
+)
 from jointlab.design.redundant import bandwidth_3db, sea_torque_loop_tf
 from jointlab.design.screen import SCREEN_TOP
 from jointlab.design.selection import SelectionResult, select_qdd, select_sea
@@ -54,9 +68,10 @@ from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint
 from jointlab.models.control import JointController, LowPassSplit, PositionPD, TorqueLoop
 from jointlab.models.references import Sinusoid
-from jointlab.models.task import Task
+from jointlab.models.task import DutyCycle, Task
+from jointlab.sim.feasibility import FeasibilityReport
 from jointlab.sim.results import SimulationResult
-from jointlab.sim.simulate import SimOptions, simulate
+from jointlab.sim.simulate import simulate
 from jointlab.tables import json_ready
 from jointlab.thesis.designs import POSITION_ALPHA, SELECTION_TORQUE_ALPHA
 
@@ -97,32 +112,76 @@ def cutoff_grid(task_bandwidth_hz: float, sea_bandwidth_hz: float) -> np.ndarray
 
 @dataclass(frozen=True)
 class Design:
-    """One actuator type's design on the task, simulated in closed loop.
+    """One actuator type's design on the task (or duty cycle), simulated in closed loop.
 
     Attributes
     ----------
     actuator : {"dd", "qdd", "sea", "redundant"}
     case : Case or None
-        None where nothing of this type was feasible in its selection.
+        None where nothing of this type was feasible in its selection (over a duty cycle,
+        the case on the first task).
     result : SimulationResult or None
-        The closed-loop run on the task (with series).
+        The closed-loop run on the task (with series); over a duty cycle, the run on the
+        first task.
     reason : str
         Why there is no design ("" when there is).
+    runs : tuple of SimulationResult
+        Over a duty cycle of several tasks, the run on each task (empty for one task).
+    weights : tuple of float
+        The duty cycle's normalised weights, one per run. [-]
+    sources : tuple of str
+        The tasks' sources, one per run.
     """
 
     actuator: str
     case: Case | None
     result: SimulationResult | None = field(default=None, repr=False)
     reason: str = ""
+    runs: tuple[SimulationResult, ...] = field(default=(), repr=False)
+    weights: tuple[float, ...] = ()
+    sources: tuple[str, ...] = ()
 
     @property
     def feasible(self) -> bool:
-        """Simulated, not diverged, and every limit check passed."""
-        return self.result is not None and self.result.feasible
+        """Simulated, not diverged, and every limit check passed (on every task)."""
+        if not self.runs:
+            return self.result is not None and self.result.feasible
+        return all(r.feasible for r in self.runs)
+
+    def feasibility(self, mass_limit: float | None = None) -> FeasibilityReport | None:
+        """The limit checks; over a duty cycle, each the tightest over the tasks
+        (:func:`~jointlab.design.joint_duty.worst_report`); None without a design."""
+        if self.result is None:
+            return None
+        if not self.runs:
+            return self.result.feasibility(mass_limit)
+        return worst_report([r.feasibility(mass_limit) for r in self.runs], self.sources)
 
     def energy(self, window: Window = "steady") -> dict[str, float] | None:
-        """Heat, friction and total loss over all motors [J]; None without a design."""
-        return None if self.result is None else self.result.energy(window)
+        """Heat, friction and total loss over all motors [J], over a duty cycle the
+        weighted sum Σ wᵢ Eᵢ; None without a design."""
+        if self.result is None:
+            return None
+        if not self.runs:
+            return self.result.energy(window)
+        return combine_summaries(self.weights, [r.energy(window) for r in self.runs])
+
+    def rms_error(self, window: Window = "steady") -> float:
+        """RMS position error [rad]; over a duty cycle √(Σ wᵢ eᵢ²)."""
+        assert self.result is not None
+        if not self.runs:
+            return self.result.rms_error(window)
+        errors = [r.rms_error(window) for r in self.runs]
+        return math.sqrt(math.fsum(w * e**2 for w, e in zip(self.weights, errors, strict=True)))
+
+    def motors(self) -> list[dict[str, Any]]:
+        """Per motor: losses, peaks, limits (:meth:`SimulationResult.motors`); over a
+        duty cycle combined by :func:`~jointlab.design.duty.combine_summaries`."""
+        assert self.result is not None
+        if not self.runs:
+            return self.result.motors()
+        runs = [{"motors": r.motors()} for r in self.runs]
+        return combine_summaries(self.weights, runs)["motors"]
 
     def to_dict(self, mass_limit: float | None = None) -> dict[str, Any]:
         """The design's object in ``design.json``."""
@@ -139,30 +198,32 @@ class Design:
             }
         if ctrl.split is not None:
             gains["cutoff_Hz"] = ctrl.split.cutoff_hz
-        report = self.result.feasibility(mass_limit)
+        report = self.feasibility(mass_limit)
+        assert report is not None
         margins = {
             f"{c.name}:{c.subject}": {"margin": c.margin, "unit": c.unit, "passed": c.passed}
             for c in report.checks
             if c.ran
         }
-        return json_ready(
-            {
-                "actuator": self.actuator,
-                "parts": parts(joint.actuator),
-                "mass_kg": joint.actuator.mass,
-                "gains": gains,
-                "energy": {"full": self.energy("full"), "steady": self.energy("steady")},
-                "rms_error_rad": {
-                    "full": self.result.rms_error("full"),
-                    "steady": self.result.rms_error("steady"),
-                },
-                "motors": self.result.motors(),
-                "feasible": report.feasible,
-                "violations": report.violations,
-                "margins": margins,
-                "checks": [c.to_dict() for c in report.checks],
-            }
-        )
+        out: dict[str, Any] = {
+            "actuator": self.actuator,
+            "parts": parts(joint.actuator),
+            "mass_kg": joint.actuator.mass,
+            "gains": gains,
+            "energy": {"full": self.energy("full"), "steady": self.energy("steady")},
+            "rms_error_rad": {"full": self.rms_error("full"), "steady": self.rms_error("steady")},
+            "motors": self.motors(),
+            "feasible": report.feasible,
+            "violations": report.violations,
+            "margins": margins,
+            "checks": [c.to_dict() for c in report.checks],
+        }
+        if self.runs:
+            out["tasks"] = [
+                task_run_dict(source, weight, run, mass_limit)
+                for source, weight, run in zip(self.sources, self.weights, self.runs, strict=True)
+            ]
+        return json_ready(out)
 
 
 def parts(actuator: Actuator) -> dict[str, str]:
@@ -187,6 +248,7 @@ class DesignResult:
     Attributes
     ----------
     task : Task
+        The task; over a duty cycle, its first task (all of them in `duty`).
     robot : Arm
     designs : tuple of Design
         DD, QDD, SEA, redundant, in that order.
@@ -202,6 +264,8 @@ class DesignResult:
     qdd_selection, sea_selection : SelectionResult
     settings : dict
         The rules and options used.
+    duty : DutyCycle or None
+        The tasks and their normalised weights (a one-task cycle for one task).
     """
 
     task: Task
@@ -216,6 +280,7 @@ class DesignResult:
     qdd_selection: SelectionResult = field(repr=False)
     sea_selection: SelectionResult = field(repr=False)
     settings: dict[str, Any] = field(default_factory=dict)
+    duty: DutyCycle | None = field(default=None, repr=False)
 
     def design(self, actuator: str) -> Design:
         """The design of one actuator type."""
@@ -226,18 +291,16 @@ class DesignResult:
 
     def to_dict(self) -> dict[str, Any]:
         """The object of ``design.json`` (schema in the README, "Design your own joint")."""
-        task, robot = self.task, self.robot
+        robot = self.robot
+        duty = self.duty or DutyCycle((self.task,))
         mass_limit = self.settings.get("mass_limit_kg")
         return json_ready(
             {
-                "task": {
-                    "source": task.source,
-                    "kind": task.kind,
-                    "duration_s": task.duration,
-                    "samples": int(np.asarray(task.time).size),
-                    "periodic": task.periodic,
-                    "bandwidth_Hz": task.bandwidth_hz,
-                },
+                "task": _task_dict(self.task),
+                "tasks": [
+                    {**_task_dict(t), "weight": w}
+                    for t, w in zip(duty.tasks, duty.weights or (), strict=True)
+                ],
                 "robot": {
                     "link_mass_kg": robot.link_mass,
                     "link_inertia_kg_m2": robot.link_inertia,
@@ -261,6 +324,17 @@ class DesignResult:
                 "settings": self.settings,
             }
         )
+
+
+def _task_dict(task: Task) -> dict[str, Any]:
+    return {
+        "source": task.source,
+        "kind": task.kind,
+        "duration_s": task.duration,
+        "samples": int(np.asarray(task.time).size),
+        "periodic": task.periodic,
+        "bandwidth_Hz": task.bandwidth_hz,
+    }
 
 
 def _selection_summary(result: SelectionResult) -> dict[str, Any]:
@@ -293,8 +367,6 @@ def _position_gains(arm: Arm, dd: DirectDrive, alpha: float) -> PositionPD:
 
 
 def _check_inputs(task: Task, robot: Any) -> None:
-    if not isinstance(task, Task):
-        raise ParameterError("task", type(task).__name__, "must be a Task (load_task)")
     if task.kind != "angle":
         raise ParameterError("task", task.source, "must be a joint-angle task (t, q), not torque")
     if task.n_joints != 1:
@@ -309,7 +381,7 @@ def _check_inputs(task: Task, robot: Any) -> None:
 
 
 def design_joint(
-    task: Task,
+    task: Task | DutyCycle,
     robot: Arm,
     catalog: Catalog | None = None,
     *,
@@ -329,8 +401,10 @@ def design_joint(
 
     Parameters
     ----------
-    task : Task
-        The joint-angle trajectory (one joint), e.g. from :func:`load_task`.
+    task : Task or DutyCycle
+        The joint-angle trajectory (one joint), e.g. from :func:`load_task`; or a duty
+        cycle of such tasks with weights, every step then run on each task and the
+        results combined by the rules below (:data:`~jointlab.design.joint_duty.DUTY_RULES`).
     robot : Arm
         The 1-DOF arm, e.g. from :func:`load_robot`.
     catalog : Catalog, optional
@@ -382,8 +456,26 @@ def design_joint(
     closed form and simulates only the shortlist, on the task's sinusoid
     (:func:`~jointlab.design.joint_candidates.task_sinusoid`); the chosen design is
     then simulated on the task itself.
+
+    A duty cycle of several tasks (weights wᵢ, normalised to sum 1) runs each step on
+    every task, each over its own length, and combines: (1) the DD baseline is the motor
+    with the lowest weighted loss Σ wᵢ Lᵢ among those feasible on every task; the
+    position α is the smallest meeting the lag bound on every task (each task's lag at
+    its own bandwidth). (2, 3) The selections take the cycle (``select_qdd(duty=…)``,
+    ``select_sea(duty=…)``): weighted costs, feasible on every task. The SEA torque α is
+    the smallest meeting the bound on every task. (4) The cutoff grid starts from the
+    largest task bandwidth; the pick is feasible on every task with the lowest weighted
+    loss. (5) Each final design runs on each task: its energies are the weighted sums,
+    it is feasible only if feasible on every task, each margin is the worst over the
+    tasks. A selection that would be screened cannot take a duty cycle (the screen ranks
+    on one sinusoid): refused before any simulation. One task, or a cycle of one, gives
+    the same numbers as that task alone.
     """
-    _check_inputs(task, robot)
+    duty = as_duty(task)
+    for each in duty.tasks:
+        _check_inputs(each, robot)
+    task, weights = duty.tasks[0], duty.weights or ()
+    single = len(duty.tasks) == 1
     catalog = catalog or thesis_catalog()
     if candidates is None:
         thesis = catalog == thesis_catalog()
@@ -394,10 +486,12 @@ def design_joint(
         candidates = replace(candidates, dd_motors=(catalog.motor(dd_motor),))
     candidates.check(max_cases)
     sims = candidates.simulations
+    for kind in ("qdd", "sea"):
+        check_unscreened(duty, sims[kind], max_cases, screen_top)
     screens = {k: screen_rule(sims[k], max_cases, screen_top, task) for k in ("qdd", "sea")}
     if mass_limit is not None and not (math.isfinite(mass_limit) and mass_limit > 0):
         raise ParameterError("mass_limit", mass_limit, "must be a finite number > 0 [kg]")
-    options = SimOptions(duration=task.duration, initial_angle="reference")
+    options = task_run(task)
     run = replace(options, record=False)
     shares = {"dd": 0.03, "alpha": 0.07, "qdd": 0.1, "sea": 0.55, "retune": 0.1, "cut": 0.1}
     start = 0.0
@@ -410,21 +504,32 @@ def design_joint(
 
     # (1) the DD baseline, compared at the thesis's α, each with its own pole placement
     dds = [DirectDrive(m) for m in candidates.dd_motors]
-    dd_cases = [_case(robot, d, _position_gains(robot, d, POSITION_ALPHA), task) for d in dds]
-    dd_batch = simulate(dd_cases, run, step("dd"))
-    loss = dd_batch.total_loss(window)
-    ok = dd_batch.feasible_with(mass_limit) & np.isfinite(loss)
+    dd_gains = [_position_gains(robot, d, POSITION_ALPHA) for d in dds]
+    dd_batches = simulate_tasks(
+        duty, lambda t: [_case(robot, d, g, t) for d, g in zip(dds, dd_gains, strict=True)],
+        step("dd"),
+    )  # fmt: skip
+    loss, ok, dd_violated = weighted_loss(duty, dd_batches, window, mass_limit)
     pick = int(np.argmin(np.where(ok, loss, np.inf))) if ok.any() else int(np.nanargmin(loss))
     dd = dds[pick]
-    dd_table = _dd_table(dds, dd_batch, loss, ok, window, mass_limit)
-    # ... the position α by the rule on the DD arm, and the gains every design uses
-    sweep = sweep_position_alpha(
-        POSITION_ALPHAS,
-        actuator=dd,
-        arm=robot,
-        reference=task,
-        options=options,
-        progress=step("alpha"),
+    dds_table = dd_table(dds, loss, ok, dd_violated, window)
+    # ... the position α by the rule on the DD arm (on every task), the gains every design uses
+    part = _each(step("alpha"), len(duty.tasks))
+    sweep = worst_sweep(
+        duty,
+        [
+            sweep_position_alpha(
+                POSITION_ALPHAS,
+                actuator=dd,
+                arm=robot,
+                reference=t,
+                options=task_run(t),
+                progress=part(k),
+            )
+            for k, t in enumerate(duty.tasks)
+        ],
+        "phase_lag_s",
+        ["rms_error_rad", "rms_error_steady_rad"],
     )
     if position_alpha is None:
         position_alpha = propose_alpha(
@@ -434,6 +539,8 @@ def design_joint(
     common: dict[str, Any] = dict(
         arm=robot, reference=task, position=position, options=run, window=window
     )
+    if not single:
+        common["duty"] = duty
     # (2) QDD, E1–E3
     qdd_sel = select_qdd(
         candidates.qdd_motors,
@@ -458,16 +565,24 @@ def design_joint(
     qdd = _chosen_qdd(qdd_sel, candidates)
     sea = _chosen_sea(sea_sel, candidates)
     torque_alpha, torque_sweep, torque_note = None, None, ""
-    retune = step("retune")
+    retune = _each(step("retune"), len(duty.tasks))
     if sea is not None:
-        torque_sweep = sweep_torque_alpha(
-            [sea],
-            TORQUE_ALPHAS,
-            arm=robot,
-            reference=task,
-            position=position,
-            options=options,
-            progress=retune,
+        torque_sweep = worst_sweep(
+            duty,
+            [
+                sweep_torque_alpha(
+                    [sea],
+                    TORQUE_ALPHAS,
+                    arm=robot,
+                    reference=t,
+                    position=position,
+                    options=task_run(t),
+                    progress=retune(k),
+                )
+                for k, t in enumerate(duty.tasks)
+            ],
+            "relative_error",
+            ["rms_demand_Nm", "rms_torque_error_Nm", "rms_torque_error_steady_Nm"],
         )
         try:
             torque_alpha = propose_alpha(
@@ -482,19 +597,20 @@ def design_joint(
     # (4) the redundant joint and its cutoff
     cutoff, cutoff_table, sea_bw = None, None, None
     cut = step("cut")
+    bandwidth = max(t.bandwidth_hz for t in duty.tasks)
     if qdd is not None and sea is not None and torque_alpha is not None:
         loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, torque_alpha)
         sea_bw = bandwidth_3db(sea_torque_loop_tf(sea, loop))
-        grid = cutoff_grid(task.bandwidth_hz, sea_bw)
+        grid = cutoff_grid(bandwidth, sea_bw)
         red = Redundant(qdd, sea)
-        red_cases = [_case(robot, red, position, task, loop, c) for c in grid]
-        red_batch = simulate(red_cases, run, cut)
-        cutoff, cutoff_table = _pick_cutoff(grid, red_batch, mass_limit, window)
-    # (5) every design in closed loop on the task, with series
+        red_batches = simulate_tasks(
+            duty, lambda t: [_case(robot, red, position, t, loop, c) for c in grid], cut
+        )
+        cutoff, cutoff_table = pick_cutoff(grid, duty, red_batches, mass_limit, window)
+    # (5) every design in closed loop on the task (each task), with series
     designs = _final_designs(
         robot,
-        task,
-        options,
+        duty,
         position,
         dd,
         qdd,
@@ -506,7 +622,8 @@ def design_joint(
     if progress is not None:
         progress(1.0)
     recommended, why = _recommend(designs, window, mass_limit)
-    settings = {
+    bandwidths = ", ".join(f"{t.bandwidth_hz:g}" for t in duty.tasks)
+    settings: dict[str, Any] = {
         "candidates": candidates.source,
         "candidate_counts": {
             "dd": sims["dd"],
@@ -519,24 +636,38 @@ def design_joint(
         "screen_top": {k: v[0] for k, v in screens.items()},
         "screen_rule": f"a selection over {max_cases:,} brute-force simulations is screened, "
         f"then its best {SCREEN_TOP if screen_top is None else screen_top} verified, on the "
-        "task's sinusoid",
+        "task's sinusoid" + ("" if single else "; a duty cycle cannot be screened"),
         "dd_motor": dd.motor.id,
-        "dd_rule": "named" if dd_motor else "feasible motor-only candidate with the lowest loss",
+        "dd_rule": "named"
+        if dd_motor
+        else "feasible motor-only candidate with the lowest loss"
+        + ("" if single else f" ({DUTY_RULES['dd']})"),
         "mass_limit_kg": mass_limit,
         "window": window,
         "duration_s": options.duration,
         "initial_angle": options.initial_angle,
         "position_alpha_rule": f"smallest α with phase lag <= {1e3 * lag_bound:g} ms at the "
-        f"task's bandwidth ({task.bandwidth_hz:g} Hz), Sec. 3.1",
+        f"task's bandwidth ({task.bandwidth_hz:g} Hz), Sec. 3.1"
+        if single
+        else f"smallest α with phase lag <= {1e3 * lag_bound:g} ms on every task, each at "
+        f"its own bandwidth ({bandwidths} Hz), Sec. 3.1",
         "torque_alpha_rule": f"smallest α with RMS torque error <= {torque_bound:.1%} of the "
-        "RMS demand, link locked, Sec. 4.2.4" + (f"; {torque_note}" if torque_note else ""),
+        "RMS demand, link locked, Sec. 4.2.4"
+        + ("" if single else ", on every task")
+        + (f"; {torque_note}" if torque_note else ""),
         "selection_torque_alpha": SELECTION_TORQUE_ALPHA,
-        "cutoff_rule": "feasible cutoff with the lowest loss among "
-        f"{CUTOFF_POINTS} log-spaced from task bandwidth / 4 to min(SEA bandwidth, "
-        "4 × task bandwidth)",
+        "cutoff_rule": f"feasible{'' if single else ' on every task'} cutoff with the lowest "
+        f"{'' if single else 'weighted '}loss among {CUTOFF_POINTS} log-spaced from "
+        f"{'task' if single else 'largest task'} bandwidth / 4 to min(SEA bandwidth, "
+        f"4 × {'task' if single else 'largest task'} bandwidth)",
         "sea_bandwidth_Hz": sea_bw,
-        "recommend_rule": f"feasible design with the lowest total loss over the {window} window",
+        "recommend_rule": f"feasible design with the lowest total loss over the {window} window"
+        + ("" if single else " (the weighted sum over the tasks; feasible on every task)"),
+        "tasks": [t.source for t in duty.tasks],
+        "task_weights": list(weights),
     }
+    if not single:
+        settings["duty_cycle_rules"] = dict(DUTY_RULES)
     return DesignResult(
         task=task,
         robot=robot,
@@ -550,11 +681,12 @@ def design_joint(
             "position_alpha": sweep,
             "torque_alpha": torque_sweep,
             "cutoff": cutoff_table,
-            "dd": dd_table,
+            "dd": dds_table,
         },
         qdd_selection=qdd_sel,
         sea_selection=sea_sel,
         settings=settings,
+        duty=duty,
     )
 
 
@@ -570,21 +702,9 @@ def _case(robot, actuator, position, task, torque=None, cutoff=None) -> Case:
     return Case(robot, (Joint(actuator, JointController(position, torque, split)),), task)
 
 
-def _dd_table(dds, batch, loss, ok, window, mass_limit):
-    import pandas as pd
-
-    return pd.DataFrame(
-        {
-            "motor_id": [d.motor.id for d in dds],
-            "motor_name": [d.motor.name for d in dds],
-            "mass_kg": [d.mass for d in dds],
-            f"loss_{window}_J": loss,
-            "feasible": ok,
-            "violated": [
-                "; ".join(batch.feasibility(i, mass_limit).violations) for i in range(len(dds))
-            ],
-        }
-    )
+def _each(progress: Progress | None, n: int) -> Callable[[int], Progress | None]:
+    """The progress of the k-th of `n` equal parts of a step."""
+    return lambda k: _part(progress, k / n, 1 / n) if progress is not None else None
 
 
 def _chosen_qdd(sel: SelectionResult, c: Candidates) -> QuasiDirectDrive | None:
@@ -604,54 +724,42 @@ def _chosen_sea(sel: SelectionResult, c: Candidates) -> SeriesElastic | None:
     )
 
 
-def _pick_cutoff(grid, batch, mass_limit, window):
-    import pandas as pd
-
-    loss = batch.total_loss(window)
-    ok = batch.feasible_with(mass_limit) & np.isfinite(loss)
-    table = pd.DataFrame(
-        {
-            "cutoff_Hz": grid,
-            f"loss_{window}_J": loss,
-            "rms_error_rad": batch.rms_error(window)[:, 0],
-            "feasible": ok,
-            "violated": [
-                "; ".join(batch.feasibility(i, mass_limit).violations) for i in range(len(grid))
-            ],
-        }
-    )
-    if not ok.any():
-        return None, table
-    return float(grid[int(np.argmin(np.where(ok, loss, np.inf)))]), table
-
-
-def _final_designs(robot, task, options, position, dd, qdd, sea, alpha, cutoff, reasons):
-    cases: dict[str, Case | None] = {"dd": _case(robot, dd, position, task)}
-    cases["qdd"] = None if qdd is None else _case(robot, qdd, position, task)
-    loop = None
+def _final_designs(robot, duty, position, dd, qdd, sea, alpha, cutoff, reasons):
+    """Each design on each task of `duty`, with series (one run per task)."""
+    makers: dict[str, Callable[[Task], Case] | None] = {
+        "dd": lambda t: _case(robot, dd, position, t),
+        "qdd": None if qdd is None else lambda t: _case(robot, qdd, position, t),
+        "sea": None,
+        "redundant": None,
+    }
     if sea is not None and alpha is not None:
         loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, alpha)
-        cases["sea"] = _case(robot, sea, position, task, loop)
-    else:
-        cases["sea"] = None
-    if qdd is not None and loop is not None and cutoff is not None:
-        cases["redundant"] = _case(robot, Redundant(qdd, sea), position, task, loop, cutoff)
-    else:
-        cases["redundant"] = None
+        makers["sea"] = lambda t: _case(robot, sea, position, t, loop)
+        if qdd is not None and cutoff is not None:
+            red = Redundant(qdd, sea)
+            makers["redundant"] = lambda t: _case(robot, red, position, t, loop, cutoff)
     reasons = dict(reasons)
     reasons["redundant"] = (
         "no feasible QDD or SEA to assemble"
         if qdd is None or sea is None
         else "no cutoff of the grid is feasible"
     )
-    record = replace(options, record=True)
     out = []
     for kind in KINDS:  # one call per design: simulate takes one actuator kind per call
-        case = cases[kind]
-        if case is None:
+        make = makers[kind]
+        if make is None:
             out.append(Design(kind, None, None, reasons.get(kind, "not selected")))
+            continue
+        cases = [make(t) for t in duty.tasks]
+        runs = tuple(
+            simulate(c, replace(task_run(t), record=True))[0]
+            for c, t in zip(cases, duty.tasks, strict=True)
+        )
+        if len(runs) == 1:
+            out.append(Design(kind, cases[0], runs[0]))
         else:
-            out.append(Design(kind, case, simulate(case, record)[0]))
+            sources = tuple(t.source for t in duty.tasks)
+            out.append(Design(kind, cases[0], runs[0], "", runs, duty.weights, sources))
     return tuple(out)
 
 
@@ -660,7 +768,7 @@ def _recommend(designs: Sequence[Design], window: Window, mass_limit) -> tuple[s
     totals = {
         d.actuator: d.energy(window)["total_J"]  # type: ignore[index]
         for d in designs
-        if d.result is not None and d.result.feasibility(mass_limit).feasible
+        if d.result is not None and d.feasibility(mass_limit).feasible  # type: ignore[union-attr]
     }
     dd = designs[0].energy(window)
     lost = []
@@ -694,5 +802,5 @@ def _recommend(designs: Sequence[Design], window: Window, mass_limit) -> tuple[s
 def _failure(design: Design, mass_limit) -> str:
     if design.result is None:
         return design.reason
-    violations = design.result.feasibility(mass_limit).violations
+    violations = design.feasibility(mass_limit).violations  # type: ignore[union-attr]
     return "; ".join(violations) or "feasible"
