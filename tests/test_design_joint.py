@@ -281,8 +281,9 @@ def test_cli_errors_name_the_file_and_keep_foreign_folders(tmp_path, capsys):
     leg = ["design", "--task", str(EXAMPLES / "task_sinusoid.csv")]
     assert main([*leg, "--robot", str(EXAMPLES / "leg.toml")]) == 2
     assert "--robot" in capsys.readouterr().err
-    assert main([*leg, "--task", str(EXAMPLES / "task_sinusoid.csv")]) == 2
-    assert "--task: design takes one task" in capsys.readouterr().err
+    two = [*leg, "--task", str(EXAMPLES / "task_sinusoid.csv")]
+    assert main([*two, "--task-weights", "1"]) == 2
+    assert "--task-weights has 1 weight(s) for 2 --task" in capsys.readouterr().err
     assert main([*leg, "--task-weights", "1,2"]) == 2
     assert "--task-weights has 2 weight(s) for 1 --task" in capsys.readouterr().err
     precious = tmp_path / "mine"

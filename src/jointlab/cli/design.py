@@ -27,7 +27,7 @@ from jointlab.design.joint import DesignResult, design_joint
 from jointlab.errors import UnknownComponentError
 from jointlab.files import check_report_folder
 from jointlab.models.arm import Arm
-from jointlab.models.task import Task
+from jointlab.models.task import DutyCycle
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -50,17 +50,14 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=run)
 
 
-def _task(args: argparse.Namespace) -> Task:
+def _task(args: argparse.Namespace) -> DutyCycle:
+    """The task of --task, or the duty cycle of several --task with --task-weights."""
     duty = duty_cycle(args)
     if duty is None:
         raise ValueError("--task: design needs a task file (t, q columns; docs/tasks.md)")
-    if len(duty.tasks) > 1:
-        raise ValueError(
-            "--task: design takes one task; several tasks with --task-weights (a duty "
-            "cycle) run on simulate, compare, select and tune, not on design yet"
-        )
-    check_task(duty.tasks[0], 1, torque=False, command="design")
-    return duty.tasks[0]
+    for task in duty.tasks:
+        check_task(task, 1, torque=False, command="design")
+    return duty
 
 
 def _catalog(args: argparse.Namespace) -> Catalog:
@@ -73,10 +70,15 @@ def _catalog(args: argparse.Namespace) -> Catalog:
 def format_design(result: DesignResult) -> str:
     """The readable outcome: one line per design, then the recommendation."""
     data = result.to_dict()
+    tasks = ", ".join(
+        f"{t['source']} ({t['duration_s']:g} s, bandwidth {t['bandwidth_Hz']:.3g} Hz"
+        + (f", weight {t['weight']:.3g})" if len(data["tasks"]) > 1 else ")")
+        for t in data["tasks"]
+    )
     lines = [
-        f"task {data['task']['source']} ({data['task']['duration_s']:g} s, bandwidth "
-        f"{data['task']['bandwidth_Hz']:.3g} Hz); position α {result.position_alpha:g}, "
-        f"SEA torque α {result.torque_alpha}, cutoff {result.cutoff_hz} Hz"
+        f"{'task' if len(data['tasks']) == 1 else 'duty cycle'} {tasks}; position α "
+        f"{result.position_alpha:g}, SEA torque α {result.torque_alpha}, cutoff "
+        f"{result.cutoff_hz} Hz"
     ]
     for d in data["designs"]:
         if "energy" not in d:
@@ -95,8 +97,9 @@ def format_design(result: DesignResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Design the joint; exit 1 if no design is feasible."""
-    task = _task(args)
+    """Design the joint (on the duty cycle of several --task); exit 1 if no design is
+    feasible."""
+    duty = _task(args)
     robot = robot_file(args, "arm") or Arm()
     assert isinstance(robot, Arm)  # robot_file(..., "arm") refuses a chain
     catalog = _catalog(args)
@@ -109,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
         check_report_folder(args.out)  # before the long run
     with progress(args, "design") as update:
         result = design_joint(
-            task,
+            duty,
             robot,
             catalog,
             mass_limit=args.mass_limit,

@@ -487,7 +487,7 @@ def design_joint(
     candidates.check(max_cases)
     sims = candidates.simulations
     for kind in ("qdd", "sea"):
-        check_unscreened(duty, sims[kind], max_cases, screen_top)
+        check_unscreened(duty, sims[kind], max_cases, screen_top, kind)
     screens = {k: screen_rule(sims[k], max_cases, screen_top, task) for k in ("qdd", "sea")}
     if mass_limit is not None and not (math.isfinite(mass_limit) and mass_limit > 0):
         raise ParameterError("mass_limit", mass_limit, "must be a finite number > 0 [kg]")

@@ -45,6 +45,9 @@ DUTY_RULES = {
 def as_duty(task: Task | DutyCycle) -> DutyCycle:
     """`task` as a duty cycle: a Task is a cycle of one task of weight 1."""
     if isinstance(task, DutyCycle):
+        for i, each in enumerate(task.tasks):
+            if not isinstance(each, Task):
+                raise ParameterError(f"task.tasks[{i}]", type(each).__name__, "must be a Task")
         return task
     if not isinstance(task, Task):
         raise ParameterError(
@@ -58,7 +61,9 @@ def task_run(task: Task) -> SimOptions:
     return SimOptions(duration=task.duration, initial_angle="reference")
 
 
-def check_unscreened(duty: DutyCycle, simulations: int, max_cases: int, top: int | None) -> None:
+def check_unscreened(
+    duty: DutyCycle, simulations: int, max_cases: int, top: int | None, kind: str = ""
+) -> None:
     """Refuse a duty cycle over a selection that would be screened (:func:`screen_rule`).
 
     The screen ranks the candidates on one sinusoid (``select_qdd`` refuses
@@ -67,17 +72,19 @@ def check_unscreened(duty: DutyCycle, simulations: int, max_cases: int, top: int
     """
     if len(duty.tasks) == 1 or (top is None and simulations <= max_cases):
         return
+    role = f"{kind.upper()} " if kind else ""
     why = (
-        f"needs {simulations:,} selection simulations, over the limit of {max_cases:,}"
+        f"the catalogue's {role}selection needs {simulations:,} closed-loop simulations, "
+        f"over the limit of {max_cases:,}, so it would be screened"
         if top is None
-        else f"asks for a screen (screen_top={top})"
+        else f"a screen was asked for (screen_top={top})"
     )
     raise ParameterError(
         "task",
         ", ".join(t.source for t in duty.tasks),
-        f"is a duty cycle of {len(duty.tasks)} tasks (--task given {len(duty.tasks)} times), "
-        f"and the catalogue {why}: only one sinusoidal task can be screened; give one "
-        "--task, or use a smaller catalogue folder (or raise max_cases)",
+        f"is a duty cycle of {len(duty.tasks)} tasks (--task given {len(duty.tasks)} "
+        f"times) and {why}; the screen ranks the candidates on one sinusoidal task, so a "
+        "duty cycle cannot be screened: give one --task, or a smaller catalogue folder",
     )
 
 

@@ -77,6 +77,27 @@ def margins_table(result: DesignResult) -> pd.DataFrame:
     )
 
 
+def task_table(result: DesignResult) -> pd.DataFrame | None:
+    """Over a duty cycle, one row per design × task: weight, losses, feasibility; None
+    for one task."""
+    rows = []
+    for d in result.to_dict()["designs"]:
+        for t in d.get("tasks", []):
+            rows.append(
+                {
+                    "actuator": d["actuator"],
+                    "task": t["source"],
+                    "weight": t["weight"],
+                    "steady_total_J": t["energy"]["steady"]["total_J"],
+                    "full_total_J": t["energy"]["full"]["total_J"],
+                    "rms_error_steady_rad": t["rms_error_rad"]["steady"],
+                    "feasible": t["feasible"],
+                    "violations": "; ".join(t["violations"]),
+                }
+            )
+    return pd.DataFrame(rows) if rows else None
+
+
 def _energy_figure(result: DesignResult):
     from jointlab.plotting import _pyplot
 
@@ -148,6 +169,9 @@ def _tables(result: DesignResult) -> dict[str, pd.DataFrame]:
     for key in ("torque_alpha", "cutoff"):
         if result.sweeps[key] is not None:
             tables[f"{key}_sweep"] = result.sweeps[key]
+    per_task = task_table(result)
+    if per_task is not None:
+        tables["designs_per_task"] = per_task
     return tables
 
 
@@ -171,6 +195,7 @@ def summary_html(result: DesignResult) -> str:
             f"{d['mass_kg']:.3g} kg).</p>"
         )
     out.append(f"<p>{html.escape(data['recommended']['why'])}</p>")
+    out.append(f"<p>{tasks_text(data)}</p>")
     dd = data["designs"][0].get("energy")
     rows = [
         "<table><tr><th>design</th><th>steady loss [J]</th><th>vs DD</th><th>full-run loss "
@@ -212,6 +237,31 @@ def summary_html(result: DesignResult) -> str:
     return "".join(out)
 
 
+def tasks_text(data: dict[str, Any]) -> str:
+    """One sentence (HTML) naming the task, or the duty cycle's tasks and weights."""
+    tasks = data.get("tasks") or [{**data["task"], "weight": 1.0}]
+    if len(tasks) == 1:
+        return f"Task: {html.escape(str(tasks[0]['source']))}."
+    items = ", ".join(
+        f"{html.escape(str(t['source']))} (weight {100 * t['weight']:.3g} %)" for t in tasks
+    )
+    return (
+        f"Duty cycle of {len(tasks)} tasks: {items}; energies are the weighted sums over the "
+        "tasks, a design is feasible only if feasible on every task, each margin is the "
+        "worst over the tasks."
+    )
+
+
+def _task_html(task: dict[str, Any]) -> str:
+    return (
+        f"<p>Task {html.escape(task['source'])}: {task['samples']} samples over "
+        f"{task['duration_s']:g} s, bandwidth {task['bandwidth_Hz']:.3g} Hz, "
+        f"{'periodic' if task['periodic'] else 'not periodic'}"
+        + (f", weight {task['weight']:.3g}" if "weight" in task else "")
+        + ".</p>"
+    )
+
+
 def _sections(result: DesignResult, images: dict[str, tuple[Path, str]]) -> list:
     data = result.to_dict()
     tables = _tables(result)
@@ -223,17 +273,25 @@ def _sections(result: DesignResult, images: dict[str, tuple[Path, str]]) -> list
         f"<tr><td>{html.escape(str(k))}</td><td>{html.escape(json.dumps(json_ready(v)))}</td></tr>"
         for k, v in data["settings"].items()
     )
-    task = data["task"]
+    tasks = data["tasks"] if len(data.get("tasks", ())) > 1 else [data["task"]]
     s = [
         (
             2,
-            "The task and the arm",
-            f"<p>Task {html.escape(task['source'])}: {task['samples']} samples over "
-            f"{task['duration_s']:g} s, bandwidth {task['bandwidth_Hz']:.3g} Hz, "
-            f"{'periodic' if task['periodic'] else 'not periodic'}.</p>"
-            + _html_table(pd.DataFrame([data["robot"]])),
+            "The task and the arm" if len(tasks) == 1 else "The tasks and the arm",
+            "".join(_task_html(t) for t in tasks) + _html_table(pd.DataFrame([data["robot"]])),
         ),
-        (2, "The designs", _html_table(tables["designs"]) + img("energy.png")),
+        (
+            2,
+            "The designs",
+            _html_table(tables["designs"])
+            + (
+                "<p>On each task of the duty cycle (designs_per_task.csv):</p>"
+                + _html_table(tables["designs_per_task"])
+                if "designs_per_task" in tables
+                else ""
+            )
+            + img("energy.png"),
+        ),
         (2, "Feasibility margins", _html_table(tables["margins"])),
         (
             2,
@@ -284,7 +342,8 @@ def _sections(result: DesignResult, images: dict[str, tuple[Path, str]]) -> list
 def write_design_report(result: DesignResult, out: Path | str) -> Path:
     """Write the design report into `out` (new, empty, or an earlier jointlab report).
 
-    Files: ``design.json``, ``designs.csv``, ``margins.csv``, the tables behind each step
+    Files: ``design.json``, ``designs.csv``, ``margins.csv`` (over a duty cycle also
+    ``designs_per_task.csv``), the tables behind each step
     (``*_ranking.csv``, ``*_sweep.csv``, ``dd_candidates.csv``), figures (``*.png``) and
     a self-contained ``index.html``.  Returns the resolved folder.
     """
@@ -303,7 +362,10 @@ def write_design_report(result: DesignResult, out: Path | str) -> Path:
         for name, (draw, caption) in figures.items():
             save_figure(draw(), tmp / name)
             images[name] = (tmp / name, caption)
-        title = f"jointlab design: {Path(result.task.source).name}"
+        more = len(result.duty.tasks) - 1 if result.duty is not None else 0
+        title = f"jointlab design: {Path(result.task.source).name}" + (
+            f" + {more} more task{'s' if more > 1 else ''}" if more else ""
+        )
         text = page(title, summary_html(result), _sections(result, images))
         (tmp / "index.html").write_text(text, "utf-8")
         publish_report_folder(tmp, out)
