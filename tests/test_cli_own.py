@@ -449,3 +449,35 @@ def test_python_api_reaches_the_same_design():
     spec = load_design(QDD)
     case = design_case(spec, robot=Arm(), reference=load_task(TASK))
     assert case.joints[0] == thesis_case("qdd").joints[0]
+
+
+# --- tune leg --robot ----------------------------------------------------------------------
+
+
+def test_tune_leg_runs_on_the_chain_of_robot(capsys, tmp_path):
+    task = leg_task(tmp_path, 0.4)
+    base = ["tune", "leg", "--actuator", "dd", "--alphas", "5,7.1", "--tolerance", "0.99"]
+    base += ["--task", task, "--json"]
+    code, out, _ = run(capsys, *base)
+    thesis = json.loads(out)
+    code_same, out, _ = run(capsys, *base, "--robot", LEG)  # leg.toml is the thesis's leg
+    same = json.loads(out)
+    assert code == code_same == 0
+    assert same["gains"] == thesis["gains"] and same["sweeps"] == thesis["sweeps"]
+    assert same["settings"]["robot"] == LEG
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text((EXAMPLES / "leg.toml").read_text().replace("mass = 1.0", "mass = 1.3"))
+    code, out, _ = run(capsys, *base, "--robot", heavy)
+    moved = json.loads(out)
+    assert code == 0
+    # the gains are placed on the heavier chain, and the runs are on it: other errors
+    for mine, theirs in zip(moved["gains"], thesis["gains"], strict=True):
+        assert mine["kp"] > theirs["kp"]
+    errors = [r["rms_error_rad"] for s in moved["sweeps"] for r in s]
+    assert errors != [r["rms_error_rad"] for s in thesis["sweeps"] for r in s]
+    err = user_error(capsys, *base, "--robot", ARM)
+    assert "--robot" in err and "needs a chain" in err
+    two = tmp_path / "two.toml"
+    two.write_text("\n\n".join((EXAMPLES / "leg.toml").read_text().split("\n\n")[:2]))
+    err = user_error(capsys, *base, "--robot", two)
+    assert "2 link(s); the leg needs 3" in err

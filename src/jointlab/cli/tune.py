@@ -74,7 +74,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         default=0.15,
         help="stop where the next α improves the error by less than this",
     )
-    add_task_options(tleg, None)
+    add_task_options(tleg, "chain")
     add_budget_option(tleg)
     tleg.add_argument("--json", action="store_true")
     tq = loops.add_parser("torque", help="SEA torque loop, link locked (Fig. 3.4, 4.7)")
@@ -298,7 +298,8 @@ def run_torque(args: argparse.Namespace) -> int:
 
 
 def run_leg(args: argparse.Namespace) -> int:
-    """Tune the leg joint by joint (ankle, then knee, then hip)."""
+    """Tune the leg joint by joint (ankle, then knee, then hip), on the chain of --robot
+    (its gains placed on that chain) or the thesis's leg."""
     alphas = parse_alphas(args.alphas) if args.alphas is not None else list(LEG_TUNING_ALPHAS)
     todo = tuning_runs(args, "tune leg", joints=3)
     if todo is not None and len(todo) > 1:
@@ -307,6 +308,12 @@ def run_leg(args: argparse.Namespace) -> int:
             "chooses each joint's α on one motion"
         )
     profile = todo[0].reference if todo else squat_profile(args.speed)
+    chain = robot_file(args, "chain")
+    if chain is not None and chain.n_joints != 3:
+        raise ValueError(
+            f"--robot {args.robot_file}: {chain.n_joints} link(s); the leg needs 3 "
+            "(ankle, knee, hip)"
+        )
     with progress(args, "leg α sweeps") as update:
         out = tune_leg(
             args.actuator,
@@ -314,6 +321,7 @@ def run_leg(args: argparse.Namespace) -> int:
             profile=profile,  # type: ignore[arg-type]
             tolerance=args.tolerance,
             progress=update,
+            robot=chain,  # type: ignore[arg-type]
         )
     rule = f"smallest α after which the next improves the RMS error by < {args.tolerance:.0%}"
     tuning = out.to_dict()

@@ -9,7 +9,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from jointlab.constants import JOINT_NAMES, LegKind
+from jointlab.errors import ParameterError
 from jointlab.models.case import Case
+from jointlab.models.chain import PlanarChain, leg_position_gains
 from jointlab.models.squat import SquatProfile
 from jointlab.models.task import Task
 from jointlab.sim.results import BatchResult
@@ -224,6 +226,27 @@ class LegTuning:
         return plot_leg_tuning(self.sweeps, self.alphas, ax=ax)
 
 
+def _on_chain(case: Case, robot: PlanarChain | None, alphas: Sequence[float]) -> Case:
+    """`case` on the chain `robot` (None: as it is), each joint's position gains placed on
+    that chain at `alphas` with the thesis's Appendix A inertia, as :func:`leg_case` does
+    on the thesis's leg (Eq. 3.12, 3.13; the same gains for the thesis's own chain)."""
+    if robot is None:
+        return case
+    if not isinstance(robot, PlanarChain) or robot.n_joints != 3:
+        raise ParameterError(
+            "robot",
+            type(robot).__name__ if not isinstance(robot, PlanarChain) else robot.n_joints,
+            "must be a planar chain of 3 links (ankle, knee, hip)",
+        )
+    drives = [j.actuator.rigid for j in case.joints]
+    gains = leg_position_gains(robot, drives, alphas, inertia_model="appendix")
+    joints = tuple(
+        replace(j, controller=replace(j.controller, position=g))
+        for j, g in zip(case.joints, gains, strict=True)
+    )
+    return replace(case, robot=robot, joints=joints)
+
+
 def tune_leg(
     kind: LegKind,
     alphas: Sequence[float] = LEG_TUNING_ALPHAS,
@@ -232,12 +255,16 @@ def tune_leg(
     tolerance: float = 0.15,
     cutoffs: Sequence[float] = LEG_CUTOFFS,
     progress=None,
+    robot: PlanarChain | None = None,
 ) -> LegTuning:
     """The three-step gain tuning of Sec. 3.3.1 (Fig. 3.6) and 6.1 (Fig. 6.1).
 
     Step 1 sweeps the ankle's α with knee and hip held at their initial angles; step 2
     the knee's with the hip held and the ankle at its chosen α; step 3 the hip's with
-    everything free.  Each step is one batch.  `profile` is the squat or any angle task
+    everything free.  `robot`: a three-link chain (e.g. from
+    :func:`~jointlab.models.robot_file.load_robot`) instead of the thesis's leg; the
+    tuning then runs on it, the gains at each α placed on it (:func:`_on_chain`).
+    Each step is one batch.  `profile` is the squat or any angle task
     with columns q1, q2, q3.  The errors fall monotonically over the
     grid, so the rule is diminishing returns: the smallest α after which the next step
     of the grid improves that joint's RMS error by less than `tolerance` (15 %, a stated
@@ -268,7 +295,11 @@ def tune_leg(
         for a in alphas:
             trial = list(chosen)
             trial[step] = float(a)
-            cases.append(leg_case(kind, profile=profile, alphas=trial, cutoffs=cutoffs))
+            cases.append(
+                _on_chain(
+                    leg_case(kind, profile=profile, alphas=trial, cutoffs=cutoffs), robot, trial
+                )
+            )
         report = None
         if progress is not None:
 
@@ -289,7 +320,9 @@ def tune_leg(
             sweep["alpha"], sweep["rms_error_rad"], rule="marginal", tolerance=tolerance
         )
         sweeps.append(sweep)
-    final = leg_case(kind, profile=profile, alphas=chosen, cutoffs=cutoffs)
+    final = _on_chain(
+        leg_case(kind, profile=profile, alphas=chosen, cutoffs=cutoffs), robot, chosen
+    )
     return LegTuning(
         kind=kind,
         alphas=tuple(chosen),
