@@ -481,3 +481,28 @@ def test_tune_leg_runs_on_the_chain_of_robot(capsys, tmp_path):
     two.write_text("\n\n".join((EXAMPLES / "leg.toml").read_text().split("\n\n")[:2]))
     err = user_error(capsys, *base, "--robot", two)
     assert "2 link(s); the leg needs 3" in err
+
+
+# --- compare arm --json names its task -----------------------------------------------------
+
+
+def test_compare_arm_rows_name_the_task_and_weights(capsys, tmp_path):
+    a = sine_task(tmp_path, "a.csv", 0.5, 2.0, 0.4)
+    b = sine_task(tmp_path, "b.csv", 0.3, 3.0, 0.4)
+    base = ["compare", "arm", "--steady-from", "0.1", "--json"]
+    code, out, _ = run(capsys, *base, "--duration", "0.4")
+    rows = json.loads(out)
+    assert code == 0 and len(rows) == 4
+    assert all(r["task"] == "sinusoid" and "task_weights" not in r for r in rows)
+    code, out, _ = run(capsys, *base, "--task", a)
+    rows = json.loads(out)
+    assert all(r["task"] == str(a) and "task_weights" not in r for r in rows)
+    out_dir = tmp_path / "cmp"
+    code, out, _ = run(capsys, *base, "--task", a, "--task", b, "--task-weights", "3,1",
+                       "--out", out_dir)  # fmt: skip
+    rows = json.loads(out)
+    assert code == 0 and [r["actuator"] for r in rows] == ["dd", "qdd", "sea", "redundant"]
+    for r in rows:
+        assert r["task"] == [str(a), str(b)]
+        assert r["task_weights"] == pytest.approx([0.75, 0.25])
+    assert json.loads((out_dir / "arm_comparison.json").read_text()) == rows

@@ -10,6 +10,7 @@ import pandas as pd
 from jointlab.cli.design_options import check_flag_ids, design_file, design_spec
 from jointlab.cli.options import (
     ACTUATORS,
+    Run,
     add_arm_options,
     arm_catalog,
     arm_robot,
@@ -63,6 +64,17 @@ def weighted_table(tables: list[pd.DataFrame], weights: list[float]) -> pd.DataF
     return out
 
 
+def task_keys(rows: list[dict], todo: list[Run], from_files: bool) -> list[dict]:
+    """Every row with ``task``: "sinusoid" (the built-in motion), the --task file, or
+    the list of a duty cycle's files with ``task_weights`` (normalised, in order)."""
+    labels = [r.label for r in todo] if from_files else ["sinusoid"]
+    for row in rows:
+        row["task"] = labels[0] if len(labels) == 1 else labels
+        if len(labels) > 1:
+            row["task_weights"] = [r.weight for r in todo]
+    return rows
+
+
 def run(args: argparse.Namespace) -> int:
     """Compare the four actuators; exit 1 unless every run is ok."""
     catalog = with_illustrative(args, arm_catalog(args))
@@ -105,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         tables.append(comparison.table)
     assert comparison is not None
     table = tables[0] if len(tables) == 1 else weighted_table(tables, [r.weight for r in todo])
-    rows = records(table)
+    rows = task_keys(records(table), todo, bool(args.task))
     t0 = args.steady_from
     window = ", ".join(f"[{t0:g}, {r.options.duration:g}] s" for r in todo)
     what = (
