@@ -656,10 +656,13 @@ def design_joint(
         + ("" if single else ", on every task")
         + (f"; {torque_note}" if torque_note else ""),
         "selection_torque_alpha": SELECTION_TORQUE_ALPHA,
-        "cutoff_rule": f"feasible{'' if single else ' on every task'} cutoff with the lowest "
-        f"{'' if single else 'weighted '}loss among {CUTOFF_POINTS} log-spaced from "
-        f"{'task' if single else 'largest task'} bandwidth / 4 to min(SEA bandwidth, "
-        f"4 × {'task' if single else 'largest task'} bandwidth)",
+        "cutoff_rule": "feasible cutoff with the lowest loss among "
+        f"{CUTOFF_POINTS} log-spaced from task bandwidth / 4 to min(SEA bandwidth, "
+        "4 × task bandwidth)"
+        if single
+        else "cutoff feasible on every task with the lowest weighted loss among "
+        f"{CUTOFF_POINTS} log-spaced from the largest task bandwidth ({bandwidth:g} Hz) / 4 "
+        "to min(SEA bandwidth, 4 × the largest task bandwidth)",
         "sea_bandwidth_Hz": sea_bw,
         "recommend_rule": f"feasible design with the lowest total loss over the {window} window"
         + ("" if single else " (the weighted sum over the tasks; feasible on every task)"),

@@ -144,15 +144,19 @@ def _figures(result: DesignResult) -> dict[str, tuple[Callable[[], Any], str]]:
             lambda: plotting.plot_torque_sweep(result.sweeps["torque_alpha"], result.torque_alpha),
             "SEA torque α re-tune, link locked (as Fig. 4.7)",
         )
+    several = result.duty is not None and len(result.duty.tasks) > 1
+    on = f"the first task, {result.task.source}" if several else "the task"
     for d in result.designs:
         if d.result is not None:
             figs[f"run_{d.actuator}.png"] = (
                 d.result.plot,
-                f"{NAMES[d.actuator]}: closed loop on the task (as Fig. 5.1, 5.2)",
+                f"{NAMES[d.actuator]}: closed loop on {on} (as Fig. 5.1, 5.2)",
             )
             figs[f"feasibility_{d.actuator}.png"] = (
                 partial(plotting.plot_feasibility, d.result, title=NAMES[d.actuator]),
-                f"{NAMES[d.actuator]}: motor torque and speed against their limits (as Fig. 4.2)",
+                f"{NAMES[d.actuator]}: motor torque and speed against their limits"
+                + (f" on {on}" if several else "")
+                + " (as Fig. 4.2)",
             )
     return figs
 
