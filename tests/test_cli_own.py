@@ -449,3 +449,60 @@ def test_python_api_reaches_the_same_design():
     spec = load_design(QDD)
     case = design_case(spec, robot=Arm(), reference=load_task(TASK))
     assert case.joints[0] == thesis_case("qdd").joints[0]
+
+
+# --- tune leg --robot ----------------------------------------------------------------------
+
+
+def test_tune_leg_runs_on_the_chain_of_robot(capsys, tmp_path):
+    task = leg_task(tmp_path, 0.4)
+    base = ["tune", "leg", "--actuator", "dd", "--alphas", "5,7.1", "--tolerance", "0.99"]
+    base += ["--task", task, "--json"]
+    code, out, _ = run(capsys, *base)
+    thesis = json.loads(out)
+    code_same, out, _ = run(capsys, *base, "--robot", LEG)  # leg.toml is the thesis's leg
+    same = json.loads(out)
+    assert code == code_same == 0
+    assert same["gains"] == thesis["gains"] and same["sweeps"] == thesis["sweeps"]
+    assert same["settings"]["robot"] == LEG
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text((EXAMPLES / "leg.toml").read_text().replace("mass = 1.0", "mass = 1.3"))
+    code, out, _ = run(capsys, *base, "--robot", heavy)
+    moved = json.loads(out)
+    assert code == 0
+    # the gains are placed on the heavier chain, and the runs are on it: other errors
+    for mine, theirs in zip(moved["gains"], thesis["gains"], strict=True):
+        assert mine["kp"] > theirs["kp"]
+    errors = [r["rms_error_rad"] for s in moved["sweeps"] for r in s]
+    assert errors != [r["rms_error_rad"] for s in thesis["sweeps"] for r in s]
+    err = user_error(capsys, *base, "--robot", ARM)
+    assert "--robot" in err and "needs a chain" in err
+    two = tmp_path / "two.toml"
+    two.write_text("\n\n".join((EXAMPLES / "leg.toml").read_text().split("\n\n")[:2]))
+    err = user_error(capsys, *base, "--robot", two)
+    assert "2 link(s); the leg needs 3" in err
+
+
+# --- compare arm --json names its task -----------------------------------------------------
+
+
+def test_compare_arm_rows_name_the_task_and_weights(capsys, tmp_path):
+    a = sine_task(tmp_path, "a.csv", 0.5, 2.0, 0.4)
+    b = sine_task(tmp_path, "b.csv", 0.3, 3.0, 0.4)
+    base = ["compare", "arm", "--steady-from", "0.1", "--json"]
+    code, out, _ = run(capsys, *base, "--duration", "0.4")
+    rows = json.loads(out)
+    assert code == 0 and len(rows) == 4
+    assert all(r["task"] == "sinusoid" and "task_weights" not in r for r in rows)
+    code, out, _ = run(capsys, *base, "--task", a)
+    rows = json.loads(out)
+    assert all(r["task"] == str(a) and "task_weights" not in r for r in rows)
+    out_dir = tmp_path / "cmp"
+    code, out, _ = run(capsys, *base, "--task", a, "--task", b, "--task-weights", "3,1",
+                       "--out", out_dir)  # fmt: skip
+    rows = json.loads(out)
+    assert code == 0 and [r["actuator"] for r in rows] == ["dd", "qdd", "sea", "redundant"]
+    for r in rows:
+        assert r["task"] == [str(a), str(b)]
+        assert r["task_weights"] == pytest.approx([0.75, 0.25])
+    assert json.loads((out_dir / "arm_comparison.json").read_text()) == rows
