@@ -71,6 +71,37 @@ class Artifacts:
         )
 
 
+NOTES: dict[str, str] = {
+    "E2": "11-21 % low for all 8 motors: the swing carried 19 % more n^2 RMS(J q'' + B q') "
+    "in the thesis; window, filtering and alpha ruled out, not determinable "
+    "(docs/thesis.md, Table 4.7's E2)",
+    "dd friction": "the DD's alone: Appendix A's B = f_v + B_r with f_v = B_r gives 0.54 J; "
+    "not adopted (docs/thesis.md, the factor 2 in friction)",
+    "leg heat": "the squat profile is jointlab's (Fig. 3.5 is missing); the fitted squat "
+    "matches the DD heat (docs/thesis.md)",
+    "leg redundant heat": "profile, and the thesis's QDD carried more slow torque than its "
+    "stated first-order split gives (docs/thesis.md, where the redundant heat goes)",
+    "leg friction": "about 0.5 at ankle and knee in both legs, not DD-specific; part of it "
+    "is the profile (docs/thesis.md, the factor 2 in friction)",
+    "leg hip": "jointlab's upright trunk barely loads or turns the hip; a trunk lean "
+    "following the squat (the fitted squat) gives the DD hip heat and 0.95-0.97 of the "
+    "thesis's hip friction (docs/thesis.md)",
+    "dd leg total": "profile differs; the fitted squat gives 8640 J (docs/thesis.md)",
+    "redundant leg total": "profile and split; 0.72 of the thesis's with the fitted squat, "
+    "a held-out miss (docs/thesis.md)",
+}
+"""The cause, as docs/thesis.md found it, of each kind of number beyond 5 % of the thesis."""
+
+
+def _leg_note(kind: str, joint: str, key: str) -> str:
+    """The note of one Table 6.2 number (:data:`NOTES`)."""
+    if joint == "hip":
+        return NOTES["leg hip"]
+    if key == "friction_J":
+        return NOTES["leg friction"]
+    return NOTES["leg redundant heat" if kind == "redundant" else "leg heat"]
+
+
 READINGS: dict[str, str] = {
     "gains=pole-placement": "position gains by pole placement on the DD arm, I = I_l + J_r, "
     "d = B_r (Eq. 3.1-3.4)",
@@ -257,6 +288,7 @@ def _ch4_sea(quick: bool) -> Artifacts:
                 name,
                 thesis.TABLE_4_7[number][j],
                 row[name],
+                NOTES.get(name, ""),
             )
     return art
 
@@ -290,9 +322,7 @@ def _ch5_arm(quick: bool) -> Artifacts:
             ("friction_J", "friction loss [J]"),
             ("total_J", "total loss [J]"),
         ):
-            note = (
-                "unexplained factor 2 (SPEC-NOTES)" if (kind, key) == ("dd", "friction_J") else ""
-            )
+            note = NOTES["dd friction"] if (kind, key) == ("dd", "friction_J") else ""
             printed = thesis.THESIS_ENERGY_4_5_S[kind][key]
             art.compare("Table 5.3", kind, label, printed, e[key], note)
     return art
@@ -397,7 +427,7 @@ def _ch6_leg(quick: bool) -> Artifacts:
                         label,
                         thesis.THESIS_TABLE_6_2[kind][key][j],
                         row[key],
-                        "the squat profile is jointlab's (Fig. 3.5 is missing)",
+                        _leg_note(kind, row["joint"], key),
                     )
             art.compare(
                 "Table 6.2",
@@ -405,7 +435,7 @@ def _ch6_leg(quick: bool) -> Artifacts:
                 "total loss [J]",
                 thesis.THESIS_TABLE_6_2[kind]["total_J"],
                 summary.energy["total_J"],
-                "profile differs; see docs/thesis.md",
+                NOTES[f"{kind} leg total"],
             )
     art.tables["table6_1_leg_gains"] = pd.DataFrame(rows)
     return art
