@@ -32,6 +32,47 @@ def sinusoid_generator_rate(s, c, omega):
     return c, -(omega**2) * s
 
 
+CHIRP_LINEAR, CHIRP_LOGARITHMIC, CHIRP_CONSTANT = 0, 1, 2
+"""A chirp's sweep codes (:attr:`Chirp.sweep`): linear, logarithmic, and logarithmic at
+f1 / f0 = 1 (the limit k = ln(f1 / f0) → 0: a constant frequency)."""
+
+
+def chirp_phase(t, f0, f1, sweep_time, sweep):
+    """A chirp's phase φ(t) = 2π ∫ f dt (Sec. 5.3.1). [rad]
+
+    Pure and elementwise in t [s], f0, f1 [Hz] and sweep_time T [s] (arrays or scalars);
+    ``sweep`` is one code (:data:`CHIRP_LINEAR`, …) for the whole call.  Shared by
+    :class:`Chirp`, the numpy path (:class:`_TimeArrays`) and the compiled kernel
+    (:mod:`jointlab.sim.kernel`).
+    """
+    if sweep == CHIRP_LINEAR:  # f = f0 + (f1 − f0) t / T
+        return 2 * np.pi * (f0 * t + 0.5 * (f1 - f0) * (t * t) / sweep_time)
+    if sweep == CHIRP_LOGARITHMIC:  # f = f0 (f1 / f0)^(t / T)
+        k = np.log(f1 / f0)
+        return 2 * np.pi * f0 * sweep_time / k * ((f1 / f0) ** (t / sweep_time) - 1)
+    return 2 * np.pi * f0 * t
+
+
+def chirp_frequency(t, f0, f1, sweep_time, sweep):
+    """A chirp's instantaneous frequency f(t) = φ'(t) / 2π, elementwise like
+    :func:`chirp_phase`. [Hz]"""
+    if sweep == CHIRP_LINEAR:
+        return f0 + (f1 - f0) * t / sweep_time
+    return f0 * (f1 / f0) ** (t / sweep_time)
+
+
+def chirp_signal(t, amplitude, f0, f1, sweep_time, sweep):
+    """A chirp's value r(t) = A sin φ(t) (:func:`chirp_phase`), elementwise; A in the
+    reference's unit ([rad] or [N·m])."""
+    return amplitude * np.sin(chirp_phase(t, f0, f1, sweep_time, sweep))
+
+
+def chirp_rate(t, amplitude, f0, f1, sweep_time, sweep):
+    """A chirp's rate dr/dt = 2π A f(t) cos φ(t), elementwise like :func:`chirp_signal`."""
+    frequency = chirp_frequency(t, f0, f1, sweep_time, sweep)
+    return amplitude * 2 * np.pi * frequency * np.cos(chirp_phase(t, f0, f1, sweep_time, sweep))
+
+
 @dataclass(frozen=True)
 class Sinusoid:
     """r(t) = offset + amplitude · sin(2π f t) (thesis Eq. 3.6 and 5.1).
@@ -165,41 +206,71 @@ class Chirp:
             if not (math.isfinite(ratio) and ratio > 0):
                 raise ParameterError("Chirp.f1", self.f1, "over f0 must be a finite ratio > 0")
 
+    @property
+    def sweep(self) -> int:
+        """The sweep's code for :func:`chirp_signal`: :data:`CHIRP_LINEAR`,
+        :data:`CHIRP_LOGARITHMIC`, or :data:`CHIRP_CONSTANT` (logarithmic at f1 / f0 = 1)."""
+        if self.method == "linear":
+            return CHIRP_LINEAR
+        if np.log(self.f1 / self.f0) == 0:
+            return CHIRP_CONSTANT
+        return CHIRP_LOGARITHMIC
+
     def frequency(self, t):
         """Instantaneous frequency f(t) = φ'(t) / 2π. [Hz]"""
-        f0, f1, big_t = self.f0, self.f1, self.sweep_time
-        if self.method == "linear":
-            return f0 + (f1 - f0) * np.asarray(t) / big_t
-        return f0 * (f1 / f0) ** (np.asarray(t) / big_t)
+        return chirp_frequency(np.asarray(t), self.f0, self.f1, self.sweep_time, self.sweep)
 
     def phase(self, t):
         """φ(t) = 2π ∫ f dt. [rad]"""
-        f0, f1, big_t = self.f0, self.f1, self.sweep_time
-        t = np.asarray(t)
-        if self.method == "linear":
-            return 2 * np.pi * (f0 * t + 0.5 * (f1 - f0) * t**2 / big_t)
-        k = np.log(f1 / f0)
-        if k == 0:  # f0 = f1: the limit k → 0 is a constant frequency
-            return 2 * np.pi * f0 * t
-        return 2 * np.pi * f0 * big_t / k * ((f1 / f0) ** (t / big_t) - 1)
+        return chirp_phase(np.asarray(t), self.f0, self.f1, self.sweep_time, self.sweep)
 
     def value(self, t):
-        return self.amplitude * np.sin(self.phase(t))
+        """r(t) = A sin φ(t)."""
+        return chirp_signal(
+            np.asarray(t), self.amplitude, self.f0, self.f1, self.sweep_time, self.sweep
+        )
 
     def derivative(self, t):
-        return self.amplitude * 2 * np.pi * self.frequency(t) * np.cos(self.phase(t))
+        """dr/dt = 2π A f(t) cos φ(t)."""
+        return chirp_rate(
+            np.asarray(t), self.amplitude, self.f0, self.f1, self.sweep_time, self.sweep
+        )
 
     @staticmethod
     def pack(references, n_joints: int) -> _TimeArrays:
-        return _TimeArrays(tuple(references), n_joints)
+        """Batch chirps for the core: one per candidate, on every joint."""
+        references = tuple(references)
+
+        def column(values) -> np.ndarray:
+            return np.array(values, dtype=float)[:, None]
+
+        sweep = np.array([r.sweep for r in references], dtype=np.int64)
+        return _TimeArrays(
+            references,
+            n_joints,
+            amplitude=column([r.amplitude for r in references]),
+            f0=column([r.f0 for r in references]),
+            f1=column([r.f1 for r in references]),
+            sweep_time=column([r.sweep_time for r in references]),
+            sweep=sweep,
+            groups=tuple((int(c), np.flatnonzero(sweep == c)) for c in np.unique(sweep)),
+        )
 
 
 @dataclass(frozen=True)
 class _TimeArrays:
-    """Batched references evaluated from time (no generator states)."""
+    """Batched chirps, evaluated from time (no generator states): columns (batch, 1) of
+    each chirp's parameters, and the candidates of each sweep code (``groups``), each
+    evaluated at once by :func:`chirp_signal` and :func:`chirp_rate`."""
 
     references: tuple
     n_joints: int
+    amplitude: np.ndarray
+    f0: np.ndarray
+    f1: np.ndarray
+    sweep_time: np.ndarray
+    sweep: np.ndarray
+    groups: tuple[tuple[int, np.ndarray], ...]
 
     n_states = 0
 
@@ -209,14 +280,22 @@ class _TimeArrays:
     def state_derivative(self, z: np.ndarray) -> np.ndarray:
         return z
 
-    def _column(self, values) -> np.ndarray:
-        return np.asarray(values, dtype=float)[:, None] * np.ones((1, self.n_joints))
+    def _evaluate(self, fn, t) -> np.ndarray:
+        """fn(t, A, f0, f1, T, sweep) on every candidate, as a (batch, n_joints) array."""
+        terms = (self.amplitude, self.f0, self.f1, self.sweep_time)
+        if len(self.groups) == 1:
+            column = fn(t, *terms, self.groups[0][0])
+        else:  # mixed sweeps: one call per sweep code
+            column = np.empty((len(self.references), 1))
+            for sweep, index in self.groups:
+                column[index] = fn(t, *(a[index] for a in terms), sweep)
+        return column * np.ones((1, self.n_joints))
 
     def signal(self, t, z: np.ndarray) -> np.ndarray:
-        return self._column([r.value(t) for r in self.references])
+        return self._evaluate(chirp_signal, t)
 
     def rate(self, t, z: np.ndarray) -> np.ndarray:
-        return self._column([r.derivative(t) for r in self.references])
+        return self._evaluate(chirp_rate, t)
 
     @property
     def bandwidth_hz(self) -> float:
