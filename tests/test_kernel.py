@@ -102,15 +102,17 @@ def test_compiled_covers_coulomb_and_the_error_derivative_form():
 def test_uncovered_groups_fall_back_to_numpy_by_the_documented_rule():
     case = jl.thesis_case("qdd")
     system = ClosedLoop(pack([case]))
-    assert "record" in kernel.coverage(system, "rk4", record=True)
+    assert kernel.coverage(system, "rk4", record=True) is None
     assert "etdrk4" in kernel.coverage(system, "etdrk4", record=False)
     leg = ClosedLoop(pack([leg_case("dd")]))
     assert "arm" in kernel.coverage(leg, "rk4", record=False)
-    # a recorded run asked of the compiled backend is the numpy run, bit for bit
-    options = jl.SimOptions(duration=0.3, steady_from=0.1, record=True)
+    # a run the kernel does not cover, asked of the compiled backend, is the numpy run,
+    # bit for bit
+    options = jl.SimOptions(duration=0.3, steady_from=0.1, method="etdrk4")
     ours = jl.simulate([case], replace(options, backend="numba"))
     theirs = jl.simulate([case], replace(options, backend="numpy"))
     np.testing.assert_array_equal(ours.heat(), theirs.heat())
+    np.testing.assert_array_equal(ours.series["motor_torque"], theirs.series["motor_torque"])
 
 
 @needs_numba
@@ -181,3 +183,166 @@ def test_the_kernel_keeps_no_physics_of_its_own():
     arrays = jl.Arm.pack([jl.Arm()])
     q = np.array([[0.3]])
     np.testing.assert_array_equal(arrays.bias(q, q), arm.arm_bias(arrays.gravity_stiffness, q))
+
+
+# --- chirps (time-based references) -------------------------------------------------
+
+
+def test_batched_chirps_equal_each_chirp_and_scipy():
+    """_TimeArrays evaluates a mixed batch (linear, logarithmic, constant) at once; each
+    row equals its Chirp, and a Chirp equals A · scipy.signal.chirp(..., phi=-90)."""
+    from scipy import signal
+
+    chirps = [
+        jl.Chirp(1.0, 0.01, 20.0, 2.0),
+        jl.Chirp(-0.7, 0.5, 30.0, 3.0, "logarithmic"),
+        jl.Chirp(2.0, 4.0, 4.0, 1.0, "logarithmic"),  # f1 = f0: a constant frequency
+    ]
+    arrays = jl.Chirp.pack(chirps, 2)
+    assert sorted(code for code, _ in arrays.groups) == [0, 1, 2]
+    for t in (0.0, 0.37, 1.9):
+        got, rate = arrays.signal(t, None), arrays.rate(t, None)
+        assert got.shape == rate.shape == (3, 2)
+        for i, chirp in enumerate(chirps):
+            np.testing.assert_allclose(got[i], chirp.value(t), rtol=1e-13, atol=1e-15)
+            np.testing.assert_allclose(rate[i], chirp.derivative(t), rtol=1e-13, atol=1e-15)
+    for chirp in chirps:
+        t = np.linspace(0, chirp.sweep_time, 20001)
+        expected = chirp.amplitude * signal.chirp(
+            t, chirp.f0, chirp.sweep_time, chirp.f1, method=chirp.method, phi=-90
+        )
+        np.testing.assert_allclose(chirp.value(t), expected, atol=1e-9)
+        # dr/dt by finite differences of the value
+        numeric = np.gradient(chirp.value(t), t)[1:-1]
+        scale = np.abs(chirp.derivative(t)).max()
+        np.testing.assert_allclose(numeric, chirp.derivative(t)[1:-1], atol=1e-3 * scale)
+
+
+def _compare_energies(a: jl.BatchResult, b: jl.BatchResult, rtol: float = 1e-10) -> None:
+    """Like :func:`_assert_same`, but an integral that is zero to rounding on both sides
+    (a torque error of a rigid drive with the link locked) compares against the largest
+    integral's scale."""
+    ia, ib = _all_integrals(a), _all_integrals(b)
+    assert ia.keys() == ib.keys()
+    floor = max(np.abs(v).max() for v in ib.values()) * 1e-20
+    for name in ia:
+        tol = rtol * (100 if name.endswith("work") else 1)
+        scale = np.maximum(np.abs(ib[name]), floor)
+        assert np.all(np.abs(ia[name] - ib[name]) <= tol * scale), name
+    np.testing.assert_array_equal(a.status, b.status)
+
+
+CHIRPS = {
+    "linear": jl.Chirp(1.0, 0.01, 20.0, 2.0),
+    "logarithmic": jl.Chirp(0.5, 0.5, 10.0, 1.0, "logarithmic"),
+}
+
+
+@needs_numba
+@pytest.mark.parametrize("kind", ["qdd", "sea", "redundant"])
+@pytest.mark.parametrize("sweep", list(CHIRPS))
+@pytest.mark.parametrize("test", ["torque", "position"])
+def test_compiled_equals_numpy_on_chirps(kind, sweep, test):
+    """A chirp reference on the compiled path: every energy to 1e-10 relative."""
+    chirp = CHIRPS[sweep]
+    case = replace(jl.thesis_case(kind), reference=chirp)
+    scenario = dict(demand="torque", locked_link=True) if test == "torque" else {}
+    options = jl.SimOptions(method="rk4", stability_factor=2.0, **SHORT, **scenario)
+    system = ClosedLoop(pack([case]), options.demand, options.locked_link)
+    assert kernel.coverage(system, "rk4", record=False) is None
+    ours = jl.simulate([case], replace(options, backend="numba"))
+    theirs = jl.simulate([case], replace(options, backend="numpy"))
+    _compare_energies(ours, theirs)
+    assert ours.heat().min() > 0
+    np.testing.assert_allclose(ours.peak_torque, theirs.peak_torque, rtol=1e-10)
+
+
+@needs_numba
+@pytest.mark.parametrize("method", ["rk4", "etdab4"])
+def test_compiled_chirp_in_the_error_derivative_form_and_a_mixed_batch(method):
+    """The SEA's error form reads dr/dt (chirp_rate); a batch mixes the sweeps.  ETDAB4
+    under a chirp starts with ETDRK4 steps, which stay on numpy (the same run)."""
+    sea = jl.thesis_case("sea")
+    joint = sea.joints[0]
+    torque = replace(joint.controller.torque, derivative="error")
+    controller = replace(joint.controller, torque=torque)
+    sea = replace(sea, joints=(replace(joint, controller=controller),))
+    cases = [replace(sea, reference=c) for c in CHIRPS.values()]
+    options = jl.SimOptions(method=method, demand="torque", locked_link=True, **SHORT)
+    reason = kernel.coverage(ClosedLoop(pack(cases), "torque", True), method, record=False)
+    assert (reason is None) == (method == "rk4")
+    _compare_energies(
+        jl.simulate(cases, replace(options, backend="numba")),
+        jl.simulate(cases, replace(options, backend="numpy")),
+    )
+
+
+# --- recorded series (record=True) ---------------------------------------------------
+
+
+def _assert_same_series(a: jl.BatchResult, b: jl.BatchResult, rtol: float = 1e-10) -> None:
+    """The same series (names, order, shapes) and time grid; each series to `rtol` of its
+    own largest magnitude per candidate."""
+    assert list(a.series) == list(b.series) and a.series
+    np.testing.assert_array_equal(a.time, b.time)
+    for name, theirs in b.series.items():
+        ours = a.series[name]
+        assert ours.shape == theirs.shape, name
+        scale = np.maximum(np.abs(theirs).max(axis=1, keepdims=True), 1e-300)
+        assert np.all(np.abs(ours - theirs) <= rtol * scale), name
+
+
+@needs_numba
+@pytest.mark.parametrize(
+    ("kind", "method"), [("qdd", "rk4"), ("sea", "etdab4"), ("redundant", "rk4")]
+)
+def test_compiled_records_the_numpy_series(kind, method):
+    """record=True on the compiled path: every recorded signal at every sample, and the
+    energies, equal the numpy path's (1e-10 relative)."""
+    case = jl.thesis_case(kind)
+    options = jl.SimOptions(duration=0.5, steady_from=0.1, method=method, record=True)
+    assert kernel.coverage(ClosedLoop(pack([case])), method, record=True) is None
+    ours = jl.simulate([case, case], replace(options, backend="numba"))
+    theirs = jl.simulate([case, case], replace(options, backend="numpy"))
+    _assert_same_series(ours, theirs)
+    _assert_same(ours, theirs)
+    assert np.abs(ours.series["motor_torque"]).max() > 0  # a real run
+    expected = {"q", "dq", "ddq", "reference", "demand", "joint_torque", "motor_torque"}
+    assert expected <= set(ours.series)
+
+
+@needs_numba
+def test_compiled_records_a_diverging_candidate_like_numpy():
+    """After divergence both paths hold the state at zero and keep sampling its signals:
+    the series, peaks and status agree, the healthy candidate's too."""
+    good = jl.thesis_case("qdd")
+    joint = good.joints[0]
+    wild = replace(joint.controller.position, kd=-50.0)
+    controller = replace(joint.controller, position=wild)
+    bad = replace(good, joints=(replace(joint, controller=controller),))
+    options = jl.SimOptions(duration=1.0, steady_from=0.2, method="rk4", record=True)
+    ours = jl.simulate([good, bad], replace(options, backend="numba"))
+    theirs = jl.simulate([good, bad], replace(options, backend="numpy"))
+    assert list(ours.status) == ["ok", "diverged"]
+    assert list(ours.message) == list(theirs.message)
+    _assert_same_series(ours, theirs)
+    np.testing.assert_allclose(ours.peak_torque, theirs.peak_torque, rtol=1e-10)
+
+
+@needs_numba
+def test_compiled_chirp_tracking_equals_numpy(monkeypatch):
+    """The bandwidth study's experiment (chirp torque demand, link locked, RK4 at factor
+    2, recorded) on a short chirp: the same series and error-by-frequency table."""
+    from jointlab.design.redundant import chirp_tracking
+
+    chirp = jl.Chirp(1.0, 0.01, 20.0, 2.0)
+    cases = [jl.thesis_case("sea"), jl.thesis_case("sea", torque_alpha=3.0)]
+    system = ClosedLoop(pack([replace(cases[0], reference=chirp)]), "torque", True)
+    assert kernel.coverage(system, "rk4", record=True) is None
+    ours = chirp_tracking(cases, chirp, bins=10)  # backend "auto": the compiled one
+    monkeypatch.setattr(kernel, "available", lambda: False)  # "auto" is numpy now
+    theirs = chirp_tracking(cases, chirp, bins=10)
+    _assert_same_series(ours.result, theirs.result)
+    _assert_same(ours.result, theirs.result)
+    assert len(theirs.table) >= 5 and list(ours.table) == list(theirs.table)
+    np.testing.assert_allclose(ours.table.to_numpy(), theirs.table.to_numpy(), rtol=1e-10)

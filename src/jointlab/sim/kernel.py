@@ -17,16 +17,20 @@ What the compiled path covers (:func:`coverage` says why a group is not covered,
 :func:`jointlab.sim.simulate.simulate` then runs that group on numpy, with the same
 results to rounding):
 
-* the 1-DOF arm (:class:`jointlab.Arm`) with a :class:`jointlab.Sinusoid` reference;
+* the 1-DOF arm (:class:`jointlab.Arm`) with a :class:`jointlab.Sinusoid` or a
+  :class:`jointlab.Chirp` reference (:func:`~jointlab.models.references.chirp_signal`
+  and :func:`~jointlab.models.references.chirp_rate`, at each stage's time);
 * every actuator structure (DD, QDD, SEA, QDD+SEA), every demand, the locked link, both
   SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
 * the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
-  :class:`jointlab.sim.integrate.ExponentialAdams` itself);
-* streamed metrics only (``SimOptions(record=False)``).
+  :class:`jointlab.sim.integrate.ExponentialAdams` itself; under a chirp ETDAB4 starts
+  with ETDRK4 steps, so it stays on numpy there);
+* streamed metrics and recorded time series (``SimOptions(record=True)``: the kernel
+  writes every sample's signals, :data:`SIGNALS`, into the collector's series block).
 
-Not covered, so run on numpy: recorded time series, the leg and other robots, time-based
-references (tasks, chirps), torque-sensor noise and load disturbances, locked joints, the
-voltage-envelope and thermal checks (they read every sample's signals), and ETDRK4.
+Not covered, so run on numpy: the leg and other robots, sampled tasks, torque-sensor
+noise and load disturbances, locked joints, the voltage-envelope and thermal checks
+(they read every sample's signals), ETDAB4 under a time-based reference, and ETDRK4.
 
 numba is optional (``pip install jointlab[fast]``); without it everything runs on numpy.
 """
@@ -49,7 +53,7 @@ from jointlab.models import arm as _arm
 from jointlab.models import physics as _physics
 from jointlab.models import references as _references
 from jointlab.models.arm import Arm
-from jointlab.models.references import Sinusoid
+from jointlab.models.references import Chirp, Sinusoid
 from jointlab.sim import system as _model
 from jointlab.sim.system import (
     JOINT_ACCUMULATORS,
@@ -64,11 +68,51 @@ COMPILED = "numba"
 # columns of the packed parameter table, one row per candidate
 (KP, KD, BJ, K, TKP, TKD, CUT, INERTIA, GRAVITY, OFFSET, OMEGA) = range(11)
 RIGID, ELASTIC = 11, 18  # then ratio, inertia, damping, limit, coulomb, kt, resistance
-N_PARAMS = 25
+# the reference: −1 for a Sinusoid (generator states), else a Chirp's sweep code
+# (jointlab.models.references.CHIRP_LINEAR, …) and its A, f0, f1, T
+(REFERENCE, AMPLITUDE, F0, F1, SWEEP_TIME) = range(25, 30)
+N_PARAMS = 30
+
+
+SIGNALS = (
+    ("motor_torque", 0),
+    ("motor_speed", 0),
+    ("motor_torque", 1),
+    ("motor_speed", 1),
+    ("q", 0),
+    ("dq", 0),
+    ("ddq", 0),
+    ("reference", 0),
+    ("demand", 0),
+    ("joint_torque", 0),
+    ("sea_demand", 0),
+    ("spring_torque", 0),
+)
+"""The signals the compiled field returns, in order: (name of the recorded series, its
+column), the names of :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.
+evaluate>`'s signals."""
+
+
+def _columns(columns: dict[str, tuple[int, int]] | None) -> np.ndarray:
+    """Where each of :data:`SIGNALS` goes in the series block, from the block's layout
+    ``{name: (start, width)}``; −1 for a signal the block does not keep (no record)."""
+    if not columns:
+        return np.full(len(SIGNALS), -1, dtype=np.int64)
+    known = {name for name, _ in SIGNALS}
+    if extra := set(columns) - known:
+        raise AssertionError(f"the compiled path cannot record {sorted(extra)}")
+    return np.array(
+        [
+            columns[name][0] + k if name in columns and k < columns[name][1] else -1
+            for name, k in SIGNALS
+        ],
+        dtype=np.int64,
+    )
 
 
 _ARM_ARRAYS = type(Arm.pack([Arm()]))
 _SINUSOID_ARRAYS = type(Sinusoid.pack([Sinusoid()], 1))
+_CHIRP_ARRAYS = type(Chirp.pack([Chirp()], 1))
 
 
 def available() -> bool:
@@ -76,7 +120,7 @@ def available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
-def coverage(system: ClosedLoop, method: str, record: bool) -> str | None:
+def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | None:
     """Why the compiled path does not cover a group, or None where it does.
 
     Parameters
@@ -86,19 +130,20 @@ def coverage(system: ClosedLoop, method: str, record: bool) -> str | None:
     method : str
         The group's integrator ("rk4", "etdrk4", "etdab4").
     record : bool
-        Whether time series are recorded.
+        Whether time series are recorded (covered: the kernel writes them; kept in the
+        signature for the callers that ask).
     """
     p = system.params
     if not available():
         return "numba is not installed (pip install jointlab[fast])"
-    if record:
-        return "recorded time series (record=True) are kept on numpy"
     if method not in ("rk4", "etdab4"):
         return f"the {method} integrator is numpy only"
     if type(p.robot) is not _ARM_ARRAYS or p.n_joints != 1:
         return "only the 1-DOF arm is compiled"
-    if type(p.reference) is not _SINUSOID_ARRAYS:
-        return "only a Sinusoid reference (generator states) is compiled"
+    if type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS):
+        return "only Sinusoid and Chirp references are compiled"
+    if method == "etdab4" and p.reference.n_states == 0:
+        return "ETDAB4 under a time-based reference starts with ETDRK4 steps: numpy only"
     if p.torque_noise is not None or p.load is not None:
         return "torque-sensor noise and load disturbances are numpy only"
     if system._locked is not None:
@@ -112,7 +157,7 @@ def _pack(system: ClosedLoop) -> np.ndarray:
     """The parameter table of a covered group, shape (batch, N_PARAMS)."""
     p = system.params
     g = system.gains
-    robot: Any = p.robot  # an arm and a Sinusoid (coverage() checked)
+    robot: Any = p.robot  # an arm, and a Sinusoid or a Chirp (coverage() checked)
     reference: Any = p.reference
     table = np.zeros((p.batch, N_PARAMS))
 
@@ -123,8 +168,18 @@ def _pack(system: ClosedLoop) -> np.ndarray:
         put(col, value)
     put(INERTIA, robot.inertia)
     put(GRAVITY, robot.gravity_stiffness)
-    put(OFFSET, reference.offset)
-    put(OMEGA, reference.omega)
+    if type(reference) is _SINUSOID_ARRAYS:
+        put(REFERENCE, -1.0)
+        put(OFFSET, reference.offset)
+        put(OMEGA, reference.omega)
+    else:
+        put(REFERENCE, reference.sweep[:, None])
+        for col, value in zip(
+            (AMPLITUDE, F0, F1, SWEEP_TIME),
+            (reference.amplitude, reference.f0, reference.f1, reference.sweep_time),
+            strict=True,
+        ):
+            put(col, value)
     for start, terms, drive in (
         (RIGID, system.rigid, p.rigid),
         (ELASTIC, system.elastic, p.elastic),
@@ -208,7 +263,14 @@ PIECE = 256
 """Most candidates one compiled call integrates (the unit an interruption waits for)."""
 
 
-def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, options: Any) -> dict:
+def run_group(
+    system: ClosedLoop,
+    x0: np.ndarray,
+    nsub: int,
+    stepper: Any,
+    options: Any,
+    record: tuple[np.ndarray, dict[str, tuple[int, int]], np.ndarray] | None = None,
+) -> dict:
     """Integrate one covered group (see :func:`coverage`) on the compiled path.
 
     Parameters
@@ -224,6 +286,11 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
         matrices, nonlinear rows and order, are what the compiled loop uses.
     options : SimOptions
         Timing.
+    record : (block, columns, rows), optional
+        Where the recorded series go: the block (chunk batch, n_samples, Σ widths) that
+        the numpy collector records into too, its layout ``{name: (start, width)}``, and
+        the block's row of each candidate of the group.  The kernel writes every sample
+        there, in place.
 
     Returns
     -------
@@ -267,6 +334,10 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
         )
     run = kernels[name]
     batch = x0.shape[0]
+    if record is None:
+        block, cols, rows = np.zeros((1, 1, 1)), _columns(None), np.zeros(0, dtype=np.int64)
+    else:
+        block, cols, rows = record[0], _columns(record[1]), np.asarray(record[2], np.int64)
     workers = max(1, min(threads(), batch // 16))
     # pieces of at most PIECE candidates, so that Ctrl-C or SIGTERM waits for one piece
     # per thread, never for the whole queue (the pending pieces are cancelled)
@@ -286,11 +357,12 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
             np.zeros((m, n_motors)),  # peak_speed
             np.full(m, -1.0),  # died
         )
+        recorded = (block, rows[part] if rows.shape[0] else rows, cols)
         # scratch rows of one candidate: the state, the field and the stages
         scratch: tuple = (np.empty((6, n)),)
         if extra:
             scratch = (np.empty((4, n)), np.empty((extra[3], len(extra[1]))))
-        run(x, table, *common[2:], *more, *out, *scratch)
+        run(x, table, *common[2:], *more, *out, *recorded, *scratch)
         return out
 
     if len(parts) == 1:

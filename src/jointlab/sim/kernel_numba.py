@@ -18,20 +18,32 @@ from numba.extending import register_jitable
 
 from jointlab.models.arm import arm_bias, arm_mass
 from jointlab.models.physics import coulomb_friction_torque
-from jointlab.models.references import sinusoid_generator_rate, sinusoid_signal
+from jointlab.models.references import (
+    chirp_frequency,
+    chirp_phase,
+    chirp_rate,
+    chirp_signal,
+    sinusoid_generator_rate,
+    sinusoid_signal,
+)
 from jointlab.sim import system as _model
 from jointlab.sim.integrate import DIVERGENCE_LIMIT
 from jointlab.sim.kernel import (
+    AMPLITUDE,
     BJ,
     CUT,
     ELASTIC,
+    F0,
+    F1,
     GRAVITY,
     INERTIA,
     KD,
     KP,
     OFFSET,
     OMEGA,
+    REFERENCE,
     RIGID,
+    SWEEP_TIME,
     TKD,
     TKP,
     K,
@@ -50,6 +62,10 @@ for fn in (
     arm_bias,
     sinusoid_signal,
     sinusoid_generator_rate,
+    chirp_phase,
+    chirp_frequency,
+    chirp_signal,
+    chirp_rate,
 ):
     register_jitable(fn)
 njit: Any = numba.njit  # its stubs do not list the _nrt option
@@ -65,9 +81,26 @@ def drive(row, start):
 
 
 @njit(cache=True, _nrt=False)
-def rate(x, dx, row, st, locked, lay, joff, moff):
-    """The closed loop's field at x for one candidate (parameters `row`), into dx;
-    returns the motor torques and speeds (motor 0, motor 1)."""
+def reference(t, x, row, st, gen):
+    """The reference r and its rate dr/dt at time t (the rate only where the SEA's
+    error-derivative form reads it, as on the numpy path)."""
+    kind = row[REFERENCE]
+    if kind < 0.0:  # a Sinusoid: from its generator states
+        return sinusoid_signal(row[OFFSET], x[gen]), x[gen + 1]
+    sweep = int(kind)
+    a, f0, f1, big_t = row[AMPLITUDE], row[F0], row[F1], row[SWEEP_TIME]
+    value = chirp_signal(t, a, f0, f1, big_t, sweep)
+    rate = 0.0
+    if st.elastic and st.error_form and not st.split and st.demand != 2:
+        rate = chirp_rate(t, a, f0, f1, big_t, sweep)
+    return value, rate
+
+
+@njit(cache=True, _nrt=False)
+def rate(t, x, dx, row, st, locked, lay, joff, moff):
+    """The closed loop's field at (t, x) for one candidate (parameters `row`), into dx;
+    returns its signals, in the order of :data:`jointlab.sim.kernel.SIGNALS` (motor 0's
+    torque and speed, motor 1's, then q, q̇, q̈, r, τ*, the joint torque, τ*_s, τ_e)."""
     q, v = x[lay[0]], x[lay[1]]
     theta = omega = low = 0.0
     if st.elastic:
@@ -75,7 +108,7 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
     if st.split:
         low = x[lay[4]]
     gen = lay[5]
-    ref = sinusoid_signal(row[OFFSET], x[gen])
+    ref, ref_rate = reference(t, x, row, st, gen)
     gains = LoopTerms(row[KP], row[KD], row[BJ], row[K], row[TKP], row[TKD], row[CUT])
     rigid, elastic = drive(row, RIGID), drive(row, ELASTIC)
     f = loop_forces(st, q, v, theta, omega, low, ref, 0.0, 0.0, 0.0, 0.0, gains, rigid, elastic)
@@ -85,7 +118,7 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
         if st.rigid:
             mass = mass + reflected_inertia(rigid.ratio, rigid.inertia)
         accel = (f.force - arm_bias(row[GRAVITY], q)) / mass
-    r = loop_rates(st, f, accel, v, omega, x[gen + 1], 0.0, gains, rigid, elastic)
+    r = loop_rates(st, f, accel, v, omega, ref_rate, 0.0, gains, rigid, elastic)
     dx[lay[0]] = v
     dx[lay[1]] = accel
     if st.elastic:
@@ -93,7 +126,8 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
         dx[lay[3]] = r.sea_accel
     if st.split:
         dx[lay[4]] = f.split_rate
-    dx[gen], dx[gen + 1] = sinusoid_generator_rate(x[gen], x[gen + 1], row[OMEGA])
+    if gen >= 0:
+        dx[gen], dx[gen + 1] = sinusoid_generator_rate(x[gen], x[gen + 1], row[OMEGA])
     jr = joint_rates(ref - q, f.demand - r.joint_torque, r.sea_error, v, gains.joint_friction, 0.0)
     for k in range(n_joint_acc):
         if joff[k] >= 0:
@@ -129,14 +163,56 @@ def rate(x, dx, row, st, locked, lay, joff, moff):
         for k in range(n_motor_acc):
             if moff[k] >= 0:
                 dx[moff[k] + 1] = mr[k]
-    return tau0, w0, tau1, w1
+    return (
+        tau0,
+        w0,
+        tau1,
+        w1,
+        q,
+        v,
+        accel,
+        ref,
+        f.demand,
+        r.joint_torque,
+        f.sea_demand,
+        f.spring_torque,
+    )
+
+
+@njit(cache=True, _nrt=False)
+def keep(rec, row, k, sig, cols):
+    """Record sample k of the signals `sig` into row `row` of the series block `rec`
+    (column cols[s] for signal s of :data:`jointlab.sim.kernel.SIGNALS`, −1: not kept)."""
+    (a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11) = sig
+    values = (a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11)
+    for s in range(12):
+        if cols[s] >= 0:
+            rec[row, k, cols[s]] = values[s]
 
 
 @njit(cache=True, _nrt=False)
 def take(
-    i, k, x, n_dyn, sig, steady_index, last, steady, final, final_state, peak_t, peak_w, n_motors
+    i,
+    k,
+    x,
+    n_dyn,
+    sig,
+    steady_index,
+    last,
+    steady,
+    final,
+    final_state,
+    peak_t,
+    peak_w,
+    n_motors,
+    rec,
+    rec_rows,
+    cols,
 ):
-    """Sample k of candidate i (what jointlab.sim.simulate's collector keeps)."""
+    """Sample k of candidate i (what jointlab.sim.simulate's collector keeps), and its
+    recorded signals in row rec_rows[i] of `rec` (where ``cols`` keeps any)."""
+    if rec_rows.shape[0] > 0:
+        keep(rec, rec_rows[i], k, sig, cols)
     if k == steady_index:
         for c in range(n_dyn, x.shape[0]):
             steady[i, c - n_dyn] = x[c]
@@ -161,6 +237,59 @@ def escaped(x, n_dyn):
     return False
 
 
+@njit(cache=True, _nrt=False)
+def dead_samples(
+    i,
+    k,
+    x,
+    f,
+    row,
+    st,
+    locked,
+    lay,
+    joff,
+    moff,
+    dt,
+    n_dyn,
+    n_samples,
+    steady_index,
+    steady,
+    final,
+    final_state,
+    peak_t,
+    peak_w,
+    n_motors,
+    rec,
+    rec_rows,
+    cols,
+):
+    """Samples k, k + 1, … of candidate i, which diverged at sample k: as on the numpy
+    path (jointlab.sim.simulate._run), its state is zero from then on and each sample
+    takes the signals of that state at the sample's time."""
+    for c in range(x.shape[0]):
+        x[c] = 0.0
+    for j in range(k, n_samples):
+        sig = rate(j * dt, x, f, row, st, locked, lay, joff, moff)
+        take(
+            i,
+            j,
+            x,
+            n_dyn,
+            sig,
+            steady_index,
+            n_samples - 1,
+            steady,
+            final,
+            final_state,
+            peak_t,
+            peak_w,
+            n_motors,
+            rec,
+            rec_rows,
+            cols,
+        )
+
+
 @njit(nogil=True, cache=True, _nrt=False)
 def run_rk4(
     x0,
@@ -183,6 +312,9 @@ def run_rk4(
     peak_t,
     peak_w,
     died,
+    rec,
+    rec_rows,
+    cols,
     work,
 ):
     batch, n = x0.shape
@@ -191,7 +323,7 @@ def run_rk4(
         row = table[i]
         for c in range(n):
             x[c] = x0[i, c]
-        sig = rate(x, f, row, st, locked, lay, joff, moff)
+        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff)
         take(
             i,
             0,
@@ -206,23 +338,53 @@ def run_rk4(
             peak_t,
             peak_w,
             n_motors,
+            rec,
+            rec_rows,
+            cols,
         )
         for k in range(1, n_samples):
-            for _ in range(nsub):
+            tk = k * dt
+            for j in range(nsub):
+                ts = tk - dt + j * h  # the step's start, as jointlab.sim.simulate times it
                 for c in range(n):
                     y[c] = x[c] + (0.5 * h) * f[c]
-                rate(y, k2, row, st, locked, lay, joff, moff)
+                rate(ts + 0.5 * h, y, k2, row, st, locked, lay, joff, moff)
                 for c in range(n):
                     y[c] = x[c] + (0.5 * h) * k2[c]
-                rate(y, k3, row, st, locked, lay, joff, moff)
+                rate(ts + 0.5 * h, y, k3, row, st, locked, lay, joff, moff)
                 for c in range(n):
                     y[c] = x[c] + h * k3[c]
-                rate(y, k4, row, st, locked, lay, joff, moff)
+                rate(ts + h, y, k4, row, st, locked, lay, joff, moff)
                 for c in range(n):
                     x[c] = x[c] + (h / 6.0) * (f[c] + 2.0 * (k2[c] + k3[c]) + k4[c])
-                sig = rate(x, f, row, st, locked, lay, joff, moff)
+                sig = rate(ts + h, x, f, row, st, locked, lay, joff, moff)
             if escaped(x, n_dyn):
                 died[i] = k * dt
+                dead_samples(
+                    i,
+                    k,
+                    x,
+                    f,
+                    row,
+                    st,
+                    locked,
+                    lay,
+                    joff,
+                    moff,
+                    dt,
+                    n_dyn,
+                    n_samples,
+                    steady_index,
+                    steady,
+                    final,
+                    final_state,
+                    peak_t,
+                    peak_w,
+                    n_motors,
+                    rec,
+                    rec_rows,
+                    cols,
+                )
                 break
             take(
                 i,
@@ -238,6 +400,9 @@ def run_rk4(
                 peak_t,
                 peak_w,
                 n_motors,
+                rec,
+                rec_rows,
+                cols,
             )
 
 
@@ -267,6 +432,9 @@ def run_etdab4(
     peak_t,
     peak_w,
     died,
+    rec,
+    rec_rows,
+    cols,
     work,
     hist,
 ):
@@ -281,7 +449,7 @@ def run_etdab4(
             for b in range(r):
                 hist[o, b] = 0.0
         filled = 0
-        sig = rate(x, f, row, st, locked, lay, joff, moff)
+        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff)
         take(
             i,
             0,
@@ -296,9 +464,14 @@ def run_etdab4(
             peak_t,
             peak_w,
             n_motors,
+            rec,
+            rec_rows,
+            cols,
         )
         for k in range(1, n_samples):
-            for _ in range(nsub):
+            tk = k * dt
+            for j in range(nsub):
+                ts = tk - dt + j * h  # the step's start, as jointlab.sim.simulate times it
                 for o in range(order - 1, 0, -1):  # element by element: a slice copy
                     for b in range(r):  # of overlapping rows allocates a temporary
                         hist[o, b] = hist[o - 1, b]
@@ -319,7 +492,7 @@ def run_etdab4(
                     y[a] = acc
                 for c in range(n_dyn, n):
                     y[c] = x[c]
-                sig = rate(y, g, row, st, locked, lay, joff, moff)
+                sig = rate(ts + h, y, g, row, st, locked, lay, joff, moff)
                 for c in range(n_dyn, n):  # accumulators: trapezoidal rule
                     y[c] = x[c] + (0.5 * h) * (f[c] + g[c])
                 for c in range(n):
@@ -327,6 +500,31 @@ def run_etdab4(
                     f[c] = g[c]
             if escaped(x, n_dyn):
                 died[i] = k * dt
+                dead_samples(
+                    i,
+                    k,
+                    x,
+                    f,
+                    row,
+                    st,
+                    locked,
+                    lay,
+                    joff,
+                    moff,
+                    dt,
+                    n_dyn,
+                    n_samples,
+                    steady_index,
+                    steady,
+                    final,
+                    final_state,
+                    peak_t,
+                    peak_w,
+                    n_motors,
+                    rec,
+                    rec_rows,
+                    cols,
+                )
                 break
             take(
                 i,
@@ -342,6 +540,9 @@ def run_etdab4(
                 peak_t,
                 peak_w,
                 n_motors,
+                rec,
+                rec_rows,
+                cols,
             )
 
 

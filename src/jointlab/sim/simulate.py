@@ -358,7 +358,13 @@ def _run(system, x, linear, nsub, method, options, collector, index, report=None
         stepper = ClassicalRK4(system, h)
     compiled = kernel.resolve(options.backend) == kernel.COMPILED
     if compiled and kernel.coverage(system, method, options.record) is None:
-        out = kernel.run_group(system, x, nsub, stepper, options)
+        record = None
+        if options.record:  # the kernel writes into the collector's series block
+            if collector.block is None:
+                with np.errstate(all="ignore"):
+                    collector.allocate(system.evaluate(0.0, x, signals=True)[1])
+            record = (collector.block, collector.columns, index)
+        out = kernel.run_group(system, x, nsub, stepper, options, record)
         collector.steady[index] = out["steady"]
         collector.final[index] = out["final"]
         collector.final_state[index] = out["final_state"]
@@ -415,6 +421,10 @@ class _Collector:
         self.status = np.array(["ok"] * batch, dtype=object)
         self.message = np.array([""] * batch, dtype=object)
         self.series: dict[str, np.ndarray] = {}
+        # the recorded series: views of one block (batch, samples, Σ widths), which the
+        # compiled path (jointlab.sim.kernel) fills in place too
+        self.block: np.ndarray | None = None
+        self.columns: dict[str, tuple[int, int]] = {}
         # physics extensions (None when off: no per-sample work)
         p = system.params
         self.physics = p.physics
@@ -487,11 +497,21 @@ class _Collector:
                 )
                 self.envelope_margin[index] = np.minimum(self.envelope_margin[index], margin)
         if opts.record:
+            if self.block is None:
+                self.allocate(sig)
             for name, value in sig.items():
-                if name not in self.series:
-                    shape = (len(self.status), opts.n_samples, value.shape[1])
-                    self.series[name] = np.zeros(shape)
                 self.series[name][index, i] = value
+
+    def allocate(self, sig: dict) -> None:
+        """The recorded series of the chunk, zero, as views of one block: one series per
+        signal of `sig` (arrays (group, width)), in its order (:attr:`columns`)."""
+        widths = {name: value.shape[1] for name, value in sig.items()}
+        self.block = np.zeros((len(self.status), self.options.n_samples, sum(widths.values())))
+        start = 0
+        for name, width in widths.items():
+            self.columns[name] = (start, width)
+            self.series[name] = self.block[:, :, start : start + width]
+            start += width
 
     def metrics(self, substeps: np.ndarray, methods: np.ndarray) -> ChunkMetrics:
         """The chunk's metrics once every group has run: a public, picklable record."""
