@@ -346,3 +346,60 @@ def test_compiled_chirp_tracking_equals_numpy(monkeypatch):
     _assert_same(ours.result, theirs.result)
     assert len(theirs.table) >= 5 and list(ours.table) == list(theirs.table)
     np.testing.assert_allclose(ours.table.to_numpy(), theirs.table.to_numpy(), rtol=1e-10)
+
+
+# --- sampled tasks -------------------------------------------------------------------
+
+
+def _tasks():
+    from jointlab.models.task import Task
+
+    t = np.linspace(0.0, 1.0, 41)
+    periodic = Task(t, 0.5 * np.sin(2 * np.pi * 2 * t)[:, None], periodic=True)
+    held = Task(t, (0.3 * t**2)[:, None], periodic=False)  # held beyond t = 1 s
+    return periodic, held
+
+
+def test_piece_value_rate_is_the_task_evaluation():
+    """One (value, rate) function for both paths: Task.evaluate is it, joint by joint, and
+    it matches the spline's value and slope, wraps a periodic task and holds the other."""
+    from jointlab.models.task import Task, piece_value_rate
+
+    periodic, held = _tasks()
+    t = np.linspace(0.0, 1.0, 41)
+    two = Task(t, np.stack([np.sin(3 * t), t**3], axis=1))
+    for task in (periodic, held, two):
+        p = task._pieces
+        for time in (-0.2, 0.0, 0.013, 0.5, 0.99, 1.0, 1.7):
+            value, rate = task.evaluate(time)
+            for j in range(task.n_joints):
+                got = piece_value_rate(
+                    time, p.breaks, p.mid, p.coefficients[:, :, j], p.duration, p.periodic
+                )
+                assert got == (value[j], rate[j])
+            np.testing.assert_allclose(value, task.value(time), rtol=1e-12, atol=1e-14)
+            np.testing.assert_allclose(rate, task.derivative(time), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(periodic.evaluate(1.3)[0], periodic.evaluate(0.3)[0], atol=1e-12)
+    value, rate = held.evaluate(1.7)
+    np.testing.assert_array_equal(value, held.evaluate(1.0)[0])
+    np.testing.assert_array_equal(rate, [0.0])
+    assert held.evaluate(1.0)[1][0] > 0.5  # 0.6 t at the end: the hold drops it
+
+
+@needs_numba
+@pytest.mark.parametrize("kind", ["qdd", "sea", "redundant"])
+def test_compiled_equals_numpy_on_tasks(kind):
+    """Sampled tasks (periodic and held; one shared, one distinct) under RK4, recorded:
+    the same series and energies to 1e-10 (RK4: bit for bit)."""
+    periodic, held = _tasks()
+    cases = [replace(jl.thesis_case(kind), reference=r) for r in (periodic, held, periodic)]
+    options = jl.SimOptions(duration=1.5, steady_from=0.2, method="rk4", record=True)
+    assert kernel.coverage(ClosedLoop(pack(cases)), "rk4", record=True) is None
+    ours = jl.simulate(cases, replace(options, backend="numba"))
+    theirs = jl.simulate(cases, replace(options, backend="numpy"))
+    _assert_same_series(ours, theirs)
+    _assert_same(ours, theirs)
+    assert ours.heat().min() > 0
+    # ETDAB4 under a task starts with ETDRK4 steps: numpy only, and the same run
+    reason = kernel.coverage(ClosedLoop(pack(cases)), "etdab4", record=True)
+    assert reason is not None and "ETDRK4" in reason

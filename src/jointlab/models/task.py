@@ -47,7 +47,6 @@ picks ETDAB4, as for the built-in :class:`Sinusoid`.
 
 from __future__ import annotations
 
-import bisect
 import csv
 import math
 import re
@@ -268,7 +267,7 @@ class Task:
         c = np.stack(
             [_derivatives(splines, mid, k) / math.factorial(k) for k in range(DEGREE + 1)]
         )
-        return _Pieces(t.tolist(), mid, c)
+        return _Pieces(_frozen(t.copy()), mid, c, float(t[-1]), self.periodic is True)
 
     # -- properties ---------------------------------------------------------------------
 
@@ -362,24 +361,14 @@ class Task:
         return np.where(held[..., None], 0.0, out)
 
     def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(value, rate) at one time, fast (the core calls this every step)."""
-        big_t = self.duration
-        held = False
-        if self.periodic:
-            t = t % big_t
-        elif t > big_t or t < 0.0:
-            t, held = min(max(t, 0.0), big_t), True
-        pieces = self._pieces
-        i = min(max(bisect.bisect_right(pieces.breaks, t) - 1, 0), len(pieces.mid) - 1)
-        dx = t - pieces.mid[i]
-        c = pieces.coefficients[:, i]
-        value = c[DEGREE]
-        rate = DEGREE * c[DEGREE]
-        for k in range(DEGREE - 1, 0, -1):
-            value = value * dx + c[k]
-            rate = rate * dx + k * c[k]
-        value = value * dx + c[0]
-        return value, (0.0 * rate if held else rate)
+        """(value, rate) at one time, shape (joints,) each (the core calls this every
+        step): :func:`piece_value_rate` on each joint's pieces."""
+        p = self._pieces
+        pairs = [
+            piece_value_rate(t, p.breaks, p.mid, p.coefficients[:, :, j], p.duration, p.periodic)
+            for j in range(self.n_joints)
+        ]
+        return np.array([v for v, _ in pairs]), np.array([r for _, r in pairs])
 
     @staticmethod
     def pack(tasks: Sequence[Task], n_joints: int) -> _TaskArrays:
@@ -393,13 +382,44 @@ class Task:
         return _TaskArrays(tuple(tasks))
 
 
+def piece_value_rate(t, breaks, mid, coefficients, duration, periodic):
+    """(value, rate) at one time t [s] of one joint's piecewise quintic.
+
+    The pieces are Taylor polynomials about each interval's midpoint: ``breaks`` (n,)
+    the sample times [s], ``mid`` (n − 1,) the midpoints, ``coefficients``
+    (DEGREE + 1, n − 1) with c[k] = f⁽ᵏ⁾(mid) / k!.  A periodic task reads t mod
+    `duration`; a non-periodic one holds its end values outside [0, duration] (rate 0).
+    Bisection (``searchsorted``), then Horner's rule on the value and the rate.  Pure,
+    scalar and allocation-free: shared by :meth:`Task.evaluate` (the numpy path, one
+    call per joint) and the compiled kernel (:mod:`jointlab.sim.kernel`).
+    """
+    held = False
+    if periodic:
+        t = t % duration
+    elif t > duration or t < 0.0:
+        t, held = min(max(t, 0.0), duration), True
+    i = min(max(np.searchsorted(breaks, t, side="right") - 1, 0), mid.shape[0] - 1)
+    dx = t - mid[i]
+    value = coefficients[DEGREE, i]
+    rate = DEGREE * coefficients[DEGREE, i]
+    for k in range(DEGREE - 1, 0, -1):
+        value = value * dx + coefficients[k, i]
+        rate = rate * dx + k * coefficients[k, i]
+    value = value * dx + coefficients[0, i]
+    if held:
+        rate = 0.0 * rate
+    return value, rate
+
+
 @dataclass(frozen=True)
 class _Pieces:
     """The interpolant as Taylor coefficients about each interval's midpoint."""
 
-    breaks: list[float]  # sample times, for bisect
+    breaks: np.ndarray  # (n,) sample times [s]
     mid: np.ndarray  # (n − 1,)
     coefficients: np.ndarray  # (DEGREE + 1, n − 1, joints), c[k] = f⁽ᵏ⁾(mid) / k!
+    duration: float  # time of the last sample [s]
+    periodic: bool
 
 
 @dataclass(frozen=True)

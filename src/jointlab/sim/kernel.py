@@ -17,18 +17,20 @@ What the compiled path covers (:func:`coverage` says why a group is not covered,
 :func:`jointlab.sim.simulate.simulate` then runs that group on numpy, with the same
 results to rounding):
 
-* the 1-DOF arm (:class:`jointlab.Arm`) with a :class:`jointlab.Sinusoid` or a
-  :class:`jointlab.Chirp` reference (:func:`~jointlab.models.references.chirp_signal`
-  and :func:`~jointlab.models.references.chirp_rate`, at each stage's time);
+* the 1-DOF arm (:class:`jointlab.Arm`) with a :class:`jointlab.Sinusoid`, a
+  :class:`jointlab.Chirp` (:func:`~jointlab.models.references.chirp_signal` and
+  :func:`~jointlab.models.references.chirp_rate`, at each stage's time) or a sampled
+  :class:`jointlab.models.task.Task` reference (its pieces on a tape, read by
+  :func:`~jointlab.models.task.piece_value_rate`);
 * every actuator structure (DD, QDD, SEA, QDD+SEA), every demand, the locked link, both
   SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
 * the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
-  :class:`jointlab.sim.integrate.ExponentialAdams` itself; under a chirp ETDAB4 starts
-  with ETDRK4 steps, so it stays on numpy there);
+  :class:`jointlab.sim.integrate.ExponentialAdams` itself; under a chirp or a task
+  ETDAB4 starts with ETDRK4 steps, so it stays on numpy there);
 * streamed metrics and recorded time series (``SimOptions(record=True)``: the kernel
   writes every sample's signals, :data:`SIGNALS`, into the collector's series block).
 
-Not covered, so run on numpy: the leg and other robots, sampled tasks, torque-sensor
+Not covered, so run on numpy: the leg and other robots, torque-sensor
 noise and load disturbances, locked joints, the voltage-envelope and thermal checks
 (they read every sample's signals), ETDAB4 under a time-based reference, and ETDRK4.
 
@@ -52,8 +54,10 @@ import numpy as np
 from jointlab.models import arm as _arm
 from jointlab.models import physics as _physics
 from jointlab.models import references as _references
+from jointlab.models import task as _task
 from jointlab.models.arm import Arm
 from jointlab.models.references import Chirp, Sinusoid
+from jointlab.models.task import _TaskArrays
 from jointlab.sim import system as _model
 from jointlab.sim.system import (
     JOINT_ACCUMULATORS,
@@ -68,10 +72,13 @@ COMPILED = "numba"
 # columns of the packed parameter table, one row per candidate
 (KP, KD, BJ, K, TKP, TKD, CUT, INERTIA, GRAVITY, OFFSET, OMEGA) = range(11)
 RIGID, ELASTIC = 11, 18  # then ratio, inertia, damping, limit, coulomb, kt, resistance
-# the reference: −1 for a Sinusoid (generator states), else a Chirp's sweep code
-# (jointlab.models.references.CHIRP_LINEAR, …) and its A, f0, f1, T
+# the reference: SINUSOID (generator states), TASK, or a Chirp's sweep code
+# (jointlab.models.references.CHIRP_LINEAR, …) with its A, f0, f1, T; a task's pieces
+# on the tape (_tape): first piece, first break, pieces, duration, periodic
 (REFERENCE, AMPLITUDE, F0, F1, SWEEP_TIME) = range(25, 30)
-N_PARAMS = 30
+(TASK_PIECE, TASK_BREAK, TASK_PIECES, TASK_DURATION, TASK_PERIODIC) = range(30, 35)
+N_PARAMS = 35
+SINUSOID, TASK = -1.0, -2.0
 
 
 SIGNALS = (
@@ -140,8 +147,8 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
         return f"the {method} integrator is numpy only"
     if type(p.robot) is not _ARM_ARRAYS or p.n_joints != 1:
         return "only the 1-DOF arm is compiled"
-    if type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS):
-        return "only Sinusoid and Chirp references are compiled"
+    if type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS, _TaskArrays):
+        return "only Sinusoid, Chirp and Task references are compiled"
     if method == "etdab4" and p.reference.n_states == 0:
         return "ETDAB4 under a time-based reference starts with ETDRK4 steps: numpy only"
     if p.torque_noise is not None or p.load is not None:
@@ -169,9 +176,27 @@ def _pack(system: ClosedLoop) -> np.ndarray:
     put(INERTIA, robot.inertia)
     put(GRAVITY, robot.gravity_stiffness)
     if type(reference) is _SINUSOID_ARRAYS:
-        put(REFERENCE, -1.0)
+        put(REFERENCE, SINUSOID)
         put(OFFSET, reference.offset)
         put(OMEGA, reference.omega)
+    elif type(reference) is _TaskArrays:
+        put(REFERENCE, TASK)
+        first: dict[int, int] = {}  # each distinct task once on the tape
+        pieces = breaks = 0
+        for i, task in enumerate(reference.tasks):
+            k = first.setdefault(id(task), i)
+            if k == i:
+                n = len(task._pieces.mid)
+                table[i, TASK_PIECE], table[i, TASK_BREAK], table[i, TASK_PIECES] = (
+                    pieces,
+                    breaks,
+                    n,
+                )
+                pieces, breaks = pieces + n, breaks + n + 1
+            else:
+                table[i, TASK_PIECE : TASK_PIECES + 1] = table[k, TASK_PIECE : TASK_PIECES + 1]
+            table[i, TASK_DURATION] = task._pieces.duration
+            table[i, TASK_PERIODIC] = float(task._pieces.periodic)
     else:
         put(REFERENCE, reference.sweep[:, None])
         for col, value in zip(
@@ -194,6 +219,22 @@ def _pack(system: ClosedLoop) -> np.ndarray:
         put(start + 5, drive.kt)
         put(start + 6, drive.resistance)
     return table
+
+
+def _tape(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every distinct task's pieces laid end to end, in the order :func:`_pack` numbers
+    them: (breaks, midpoints, coefficients (DEGREE + 1, pieces)) of its one joint; a
+    harmless piece where the reference is no task."""
+    reference: Any = system.params.reference
+    if type(reference) is not _TaskArrays:
+        return np.zeros(2), np.zeros(1), np.zeros((_task.DEGREE + 1, 1))
+    unique = list({id(t): t for t in reference.tasks}.values())
+    pieces = [t._pieces for t in unique]
+    return (
+        np.ascontiguousarray(np.concatenate([p.breaks for p in pieces])),
+        np.ascontiguousarray(np.concatenate([p.mid for p in pieces])),
+        np.ascontiguousarray(np.concatenate([p.coefficients[:, :, 0] for p in pieces], axis=1)),
+    )
 
 
 def _layout(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -230,10 +271,11 @@ def threads() -> int:
 def _cache_dir() -> str:
     """Where numba caches the compiled kernels: a folder named by a hash of the sources
     they compile (numba itself watches only its own module, not the model's functions
-    in jointlab.sim.system, jointlab.models.arm and jointlab.models.references), under
+    in jointlab.sim.system, jointlab.models.arm, jointlab.models.references and
+    jointlab.models.task), under
     ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
     digest = hashlib.sha256()
-    for module in (_model, _physics, _arm, _references, sys.modules[__name__]):
+    for module in (_model, _physics, _arm, _references, _task, sys.modules[__name__]):
         digest.update(Path(str(module.__file__)).read_bytes())
     digest.update(importlib.metadata.version("numba").encode())
     base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")
@@ -310,6 +352,7 @@ def run_group(
         lay,
         joff,
         moff,
+        _tape(system),
         system.n_dynamic,
         system.n_motors,
         float(stepper.h),

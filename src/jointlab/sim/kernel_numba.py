@@ -26,6 +26,7 @@ from jointlab.models.references import (
     sinusoid_generator_rate,
     sinusoid_signal,
 )
+from jointlab.models.task import piece_value_rate
 from jointlab.sim import system as _model
 from jointlab.sim.integrate import DIVERGENCE_LIMIT
 from jointlab.sim.kernel import (
@@ -43,7 +44,14 @@ from jointlab.sim.kernel import (
     OMEGA,
     REFERENCE,
     RIGID,
+    SINUSOID,
     SWEEP_TIME,
+    TASK,
+    TASK_BREAK,
+    TASK_DURATION,
+    TASK_PERIODIC,
+    TASK_PIECE,
+    TASK_PIECES,
     TKD,
     TKP,
     K,
@@ -66,6 +74,7 @@ for fn in (
     chirp_frequency,
     chirp_signal,
     chirp_rate,
+    piece_value_rate,
 ):
     register_jitable(fn)
 njit: Any = numba.njit  # its stubs do not list the _nrt option
@@ -81,12 +90,24 @@ def drive(row, start):
 
 
 @njit(cache=True, _nrt=False)
-def reference(t, x, row, st, gen):
-    """The reference r and its rate dr/dt at time t (the rate only where the SEA's
-    error-derivative form reads it, as on the numpy path)."""
+def reference(t, x, row, st, gen, tape):
+    """The reference r and its rate dr/dt at time t (a chirp's rate only where the SEA's
+    error-derivative form reads it, as on the numpy path).  ``tape``: every task's
+    pieces, (breaks, midpoints, coefficients) laid end to end (jointlab.sim.kernel)."""
     kind = row[REFERENCE]
-    if kind < 0.0:  # a Sinusoid: from its generator states
+    if kind == SINUSOID:  # from its generator states
         return sinusoid_signal(row[OFFSET], x[gen]), x[gen + 1]
+    if kind == TASK:  # this candidate's pieces of the tape
+        breaks, mid, coefficients = tape
+        a, b, n = int(row[TASK_PIECE]), int(row[TASK_BREAK]), int(row[TASK_PIECES])
+        return piece_value_rate(
+            t,
+            breaks[b : b + n + 1],
+            mid[a : a + n],
+            coefficients[:, a : a + n],
+            row[TASK_DURATION],
+            row[TASK_PERIODIC] != 0.0,
+        )
     sweep = int(kind)
     a, f0, f1, big_t = row[AMPLITUDE], row[F0], row[F1], row[SWEEP_TIME]
     value = chirp_signal(t, a, f0, f1, big_t, sweep)
@@ -97,7 +118,7 @@ def reference(t, x, row, st, gen):
 
 
 @njit(cache=True, _nrt=False)
-def rate(t, x, dx, row, st, locked, lay, joff, moff):
+def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
     """The closed loop's field at (t, x) for one candidate (parameters `row`), into dx;
     returns its signals, in the order of :data:`jointlab.sim.kernel.SIGNALS` (motor 0's
     torque and speed, motor 1's, then q, q̇, q̈, r, τ*, the joint torque, τ*_s, τ_e)."""
@@ -108,7 +129,7 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff):
     if st.split:
         low = x[lay[4]]
     gen = lay[5]
-    ref, ref_rate = reference(t, x, row, st, gen)
+    ref, ref_rate = reference(t, x, row, st, gen, tape)
     gains = LoopTerms(row[KP], row[KD], row[BJ], row[K], row[TKP], row[TKD], row[CUT])
     rigid, elastic = drive(row, RIGID), drive(row, ELASTIC)
     f = loop_forces(st, q, v, theta, omega, low, ref, 0.0, 0.0, 0.0, 0.0, gains, rigid, elastic)
@@ -249,6 +270,7 @@ def dead_samples(
     lay,
     joff,
     moff,
+    tape,
     dt,
     n_dyn,
     n_samples,
@@ -269,7 +291,7 @@ def dead_samples(
     for c in range(x.shape[0]):
         x[c] = 0.0
     for j in range(k, n_samples):
-        sig = rate(j * dt, x, f, row, st, locked, lay, joff, moff)
+        sig = rate(j * dt, x, f, row, st, locked, lay, joff, moff, tape)
         take(
             i,
             j,
@@ -299,6 +321,7 @@ def run_rk4(
     lay,
     joff,
     moff,
+    tape,
     n_dyn,
     n_motors,
     h,
@@ -323,7 +346,7 @@ def run_rk4(
         row = table[i]
         for c in range(n):
             x[c] = x0[i, c]
-        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff)
+        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff, tape)
         take(
             i,
             0,
@@ -348,16 +371,16 @@ def run_rk4(
                 ts = tk - dt + j * h  # the step's start, as jointlab.sim.simulate times it
                 for c in range(n):
                     y[c] = x[c] + (0.5 * h) * f[c]
-                rate(ts + 0.5 * h, y, k2, row, st, locked, lay, joff, moff)
+                rate(ts + 0.5 * h, y, k2, row, st, locked, lay, joff, moff, tape)
                 for c in range(n):
                     y[c] = x[c] + (0.5 * h) * k2[c]
-                rate(ts + 0.5 * h, y, k3, row, st, locked, lay, joff, moff)
+                rate(ts + 0.5 * h, y, k3, row, st, locked, lay, joff, moff, tape)
                 for c in range(n):
                     y[c] = x[c] + h * k3[c]
-                rate(ts + h, y, k4, row, st, locked, lay, joff, moff)
+                rate(ts + h, y, k4, row, st, locked, lay, joff, moff, tape)
                 for c in range(n):
                     x[c] = x[c] + (h / 6.0) * (f[c] + 2.0 * (k2[c] + k3[c]) + k4[c])
-                sig = rate(ts + h, x, f, row, st, locked, lay, joff, moff)
+                sig = rate(ts + h, x, f, row, st, locked, lay, joff, moff, tape)
             if escaped(x, n_dyn):
                 died[i] = k * dt
                 dead_samples(
@@ -371,6 +394,7 @@ def run_rk4(
                     lay,
                     joff,
                     moff,
+                    tape,
                     dt,
                     n_dyn,
                     n_samples,
@@ -415,6 +439,7 @@ def run_etdab4(
     lay,
     joff,
     moff,
+    tape,
     n_dyn,
     n_motors,
     h,
@@ -449,7 +474,7 @@ def run_etdab4(
             for b in range(r):
                 hist[o, b] = 0.0
         filled = 0
-        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff)
+        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff, tape)
         take(
             i,
             0,
@@ -492,7 +517,7 @@ def run_etdab4(
                     y[a] = acc
                 for c in range(n_dyn, n):
                     y[c] = x[c]
-                sig = rate(ts + h, y, g, row, st, locked, lay, joff, moff)
+                sig = rate(ts + h, y, g, row, st, locked, lay, joff, moff, tape)
                 for c in range(n_dyn, n):  # accumulators: trapezoidal rule
                     y[c] = x[c] + (0.5 * h) * (f[c] + g[c])
                 for c in range(n):
@@ -511,6 +536,7 @@ def run_etdab4(
                     lay,
                     joff,
                     moff,
+                    tape,
                     dt,
                     n_dyn,
                     n_samples,
