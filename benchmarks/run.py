@@ -20,7 +20,8 @@ own.  The QDD sweep on a synthetic catalogue scales from 10² to 10⁵ candidate
 --quick), and runs once more on a two-worker Dask LocalCluster, whose ranking must equal
 the local one.  ``maxon-qdd`` runs every compatible Maxon pair (2000 of them with --quick)
 on the default backend (the compiled kernel where numba is installed) and times the numpy
-backend on a subset in the same run.
+backend on a subset in the same run; ``bandwidth`` does the same for the chirp bandwidth
+study of Sec. 5.3.1 (the numpy backend on a 10-s chirp).
 """
 
 from __future__ import annotations
@@ -351,6 +352,68 @@ def run_map(quick: bool) -> dict:
     }
 
 
+BANDWIDTH_QUICK_CHIRP = (1.0, 0.01, 20.0, 10.0)
+"""The chirp (A, f0, f1, T) the bandwidth workload times both backends on: 10 s of the
+100-s thesis chirp's sweep rate, to 20 Hz."""
+
+
+def run_bandwidth(quick: bool) -> dict:
+    """The bandwidth study of Sec. 5.3.1 (``bandwidth_study``: the SEA and 8 redundant
+    cutoffs tracking a chirp, link locked, RK4 at factor 2, recorded), on the default
+    backend (the compiled kernel where numba is installed), against the numpy backend on
+    the quick chirp in the same run (extrapolated by simulated time to the full one)."""
+    from jointlab.design.redundant import bandwidth_study
+    from jointlab.sim import kernel
+
+    quick_chirp = jl.Chirp(*BANDWIDTH_QUICK_CHIRP)
+    chirp = quick_chirp if quick else jl.Chirp()
+
+    def timed(chirp, numpy: bool):
+        saved = kernel.available
+        if numpy:  # "auto" resolves to numpy
+            kernel.available = lambda: False  # type: ignore[assignment]
+        try:
+            start = time.perf_counter()
+            study = bandwidth_study(chirp=chirp)
+            return study, time.perf_counter() - start
+        finally:
+            kernel.available = saved
+
+    timed(jl.Chirp(1.0, 0.01, 20.0, 0.05), numpy=False)  # load the kernels (disk cache)
+    study, seconds = timed(chirp, numpy=False)
+    fast, fast_seconds = (study, seconds) if quick else timed(quick_chirp, numpy=False)
+    slow, numpy_seconds = timed(quick_chirp, numpy=True)
+    scale = chirp.sweep_time / quick_chirp.sweep_time
+    rel = 0.0
+    for ours, theirs in ((fast.single, slow.single), (fast.sweep, slow.sweep)):
+        a, b = ours.result.integrals_full, theirs.result.integrals_full
+        for key in b:
+            x, y = np.asarray(a[key]), np.asarray(b[key])
+            rel = max(rel, float(np.max(np.abs(x - y) / np.maximum(np.abs(y), 1e-300))))
+    n = len(study.sweep.result.status) + len(study.single.result.status)
+    return {
+        "name": "bandwidth",
+        "candidates": n,
+        "simulations": n,
+        "seconds": seconds,
+        "candidates_per_second": n / seconds,
+        "chirp_seconds": chirp.sweep_time,
+        "backend": kernel.resolve("auto"),
+        "baseline": {
+            "name": "the numpy backend on the quick chirp, same run",
+            "chirp_seconds": quick_chirp.sweep_time,
+            "seconds": numpy_seconds,
+            "default_backend_seconds": fast_seconds,
+            "extrapolated_seconds": numpy_seconds * scale,
+        },
+        "speedup_vs_numpy_backend": numpy_seconds / fast_seconds,
+        "speedup_vs_solve_ivp": None,
+        "speedup_vs_numpy_rk4": None,
+        "max_rel_energy_error": rel,
+        "peak_memory_MB": peak_memory_mb(),
+    }
+
+
 MAXON_QDD_NUMPY_SUBSET = 1000
 """Candidates the jointlab numpy backend is timed on in the maxon-qdd workload."""
 
@@ -600,6 +663,7 @@ def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
         ("arm-redundant", {"n": min(n, 484), "subset": subset}),
         ("sea-selection", {"motors": 1 if quick else 8, "subset": max(2, subset // 4)}),
         ("torque-map", {"quick": quick}),
+        ("bandwidth", {"quick": quick}),
     ]
     out.append(("maxon-qdd", {"subset": subset, "limit": 2000 if quick else None}))
     out += [("qdd-sweep", {"size": size, "subset": 3}) for size in sizes]
@@ -618,6 +682,8 @@ def run_one(name: str, kw: dict) -> dict:
         return run_workload(name, cases, kw["subset"], SEA_SCENARIOS, STIFF_BASELINE)
     if name == "torque-map":
         return run_map(kw["quick"])
+    if name == "bandwidth":
+        return run_bandwidth(kw["quick"])
     if name == "maxon-qdd":
         return run_maxon_qdd(kw["subset"], kw.get("limit"))
     if name == "qdd-sweep":
@@ -707,6 +773,16 @@ def report(w: dict) -> None:
             f"{w['workers']} workers; one-at-a-time baseline extrapolated "
             f"{b['extrapolated_seconds']:.0f} s ({w['speedup_vs_one_at_a_time']:.0f}x); "
             f"max relative difference {w['max_rel_error_vs_one_at_a_time']:.1e}"
+        )
+        return
+    if w["name"] == "bandwidth":
+        print(
+            f"{w['name']}: {w['simulations']} chirp runs of {w['chirp_seconds']:g} s in "
+            f"{w['seconds']:.1f} s ({w['backend']}); numpy backend on the "
+            f"{b['chirp_seconds']:g}-s chirp {b['seconds']:.1f} s against "
+            f"{b['default_backend_seconds']:.1f} s ({w['speedup_vs_numpy_backend']:.1f}x), "
+            f"extrapolated to this chirp {b['extrapolated_seconds']:.0f} s; max relative "
+            f"energy difference {w['max_rel_energy_error']:.1e}"
         )
         return
     rk4 = sum(r["extrapolated_seconds"] for r in w["numpy_rk4_baseline"])

@@ -170,14 +170,21 @@ def test_the_kernel_keeps_no_physics_of_its_own():
     import inspect
     import re
 
-    from jointlab.models import arm, references
+    from jointlab.models import arm, references, task
 
     source = inspect.getsource(kernel).split("def _build")[0]
     spec = importlib.util.find_spec("jointlab.sim.kernel_numba")
     assert spec is not None and spec.origin is not None
     compiled = Path(spec.origin).read_text()
     assert not re.search(r"np\.(cos|sin|tanh|exp|sqrt)\b", compiled + source)
-    for fn in (arm.arm_mass, arm.arm_bias, references.sinusoid_generator_rate):
+    for fn in (
+        arm.arm_mass,
+        arm.arm_bias,
+        references.sinusoid_generator_rate,
+        references.chirp_signal,
+        references.chirp_rate,
+        task.piece_value_rate,
+    ):
         assert f"{fn.__name__}(" in compiled
     # the numpy path calls the same functions: the packed arm's bias is arm_bias's
     arrays = jl.Arm.pack([jl.Arm()])

@@ -204,11 +204,9 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
 def keep(rec, row, k, sig, cols):
     """Record sample k of the signals `sig` into row `row` of the series block `rec`
     (column cols[s] for signal s of :data:`jointlab.sim.kernel.SIGNALS`, −1: not kept)."""
-    (a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11) = sig
-    values = (a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11)
-    for s in range(12):
+    for s in range(len(sig)):
         if cols[s] >= 0:
-            rec[row, k, cols[s]] = values[s]
+            rec[row, k, cols[s]] = sig[s]
 
 
 @njit(cache=True, _nrt=False)
