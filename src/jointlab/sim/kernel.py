@@ -164,7 +164,7 @@ def _pack(system: ClosedLoop) -> np.ndarray:
     """The parameter table of a covered group, shape (batch, N_PARAMS)."""
     p = system.params
     g = system.gains
-    robot: Any = p.robot  # an arm, and a Sinusoid or a Chirp (coverage() checked)
+    robot: Any = p.robot  # an arm; a Sinusoid, a Chirp or a Task (coverage() checked)
     reference: Any = p.reference
     table = np.zeros((p.batch, N_PARAMS))
 
