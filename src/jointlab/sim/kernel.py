@@ -17,16 +17,22 @@ What the compiled path covers (:func:`coverage` says why a group is not covered,
 :func:`jointlab.sim.simulate.simulate` then runs that group on numpy, with the same
 results to rounding):
 
-* the 1-DOF arm (:class:`jointlab.Arm`) with a :class:`jointlab.Sinusoid` reference;
+* the 1-DOF arm (:class:`jointlab.Arm`) with a :class:`jointlab.Sinusoid`, a
+  :class:`jointlab.Chirp` (:func:`~jointlab.models.references.chirp_signal` and
+  :func:`~jointlab.models.references.chirp_rate`, at each stage's time) or a sampled
+  :class:`jointlab.models.task.Task` reference (its pieces on a tape, read by
+  :func:`~jointlab.models.task.piece_value_rate`);
 * every actuator structure (DD, QDD, SEA, QDD+SEA), every demand, the locked link, both
   SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
 * the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
-  :class:`jointlab.sim.integrate.ExponentialAdams` itself);
-* streamed metrics only (``SimOptions(record=False)``).
+  :class:`jointlab.sim.integrate.ExponentialAdams` itself; under a chirp or a task
+  ETDAB4 starts with ETDRK4 steps, so it stays on numpy there);
+* streamed metrics and recorded time series (``SimOptions(record=True)``: the kernel
+  writes every sample's signals, :data:`SIGNALS`, into the collector's series block).
 
-Not covered, so run on numpy: recorded time series, the leg and other robots, time-based
-references (tasks, chirps), torque-sensor noise and load disturbances, locked joints, the
-voltage-envelope and thermal checks (they read every sample's signals), and ETDRK4.
+Not covered, so run on numpy: the leg and other robots, torque-sensor
+noise and load disturbances, locked joints, the voltage-envelope and thermal checks
+(they read every sample's signals), ETDAB4 under a time-based reference, and ETDRK4.
 
 numba is optional (``pip install jointlab[fast]``); without it everything runs on numpy.
 """
@@ -48,8 +54,10 @@ import numpy as np
 from jointlab.models import arm as _arm
 from jointlab.models import physics as _physics
 from jointlab.models import references as _references
+from jointlab.models import task as _task
 from jointlab.models.arm import Arm
-from jointlab.models.references import Sinusoid
+from jointlab.models.references import Chirp, Sinusoid
+from jointlab.models.task import _TaskArrays
 from jointlab.sim import system as _model
 from jointlab.sim.system import (
     JOINT_ACCUMULATORS,
@@ -64,11 +72,54 @@ COMPILED = "numba"
 # columns of the packed parameter table, one row per candidate
 (KP, KD, BJ, K, TKP, TKD, CUT, INERTIA, GRAVITY, OFFSET, OMEGA) = range(11)
 RIGID, ELASTIC = 11, 18  # then ratio, inertia, damping, limit, coulomb, kt, resistance
-N_PARAMS = 25
+# the reference: SINUSOID (generator states), TASK, or a Chirp's sweep code
+# (jointlab.models.references.CHIRP_LINEAR, …) with its A, f0, f1, T; a task's pieces
+# on the tape (_tape): first piece, first break, pieces, duration, periodic
+(REFERENCE, AMPLITUDE, F0, F1, SWEEP_TIME) = range(25, 30)
+(TASK_PIECE, TASK_BREAK, TASK_PIECES, TASK_DURATION, TASK_PERIODIC) = range(30, 35)
+N_PARAMS = 35
+SINUSOID, TASK = -1.0, -2.0
+
+
+SIGNALS = (
+    ("motor_torque", 0),
+    ("motor_speed", 0),
+    ("motor_torque", 1),
+    ("motor_speed", 1),
+    ("q", 0),
+    ("dq", 0),
+    ("ddq", 0),
+    ("reference", 0),
+    ("demand", 0),
+    ("joint_torque", 0),
+    ("sea_demand", 0),
+    ("spring_torque", 0),
+)
+"""The signals the compiled field returns, in order: (name of the recorded series, its
+column), the names of :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.
+evaluate>`'s signals."""
+
+
+def _columns(columns: dict[str, tuple[int, int]] | None) -> np.ndarray:
+    """Where each of :data:`SIGNALS` goes in the series block, from the block's layout
+    ``{name: (start, width)}``; −1 for a signal the block does not keep (no record)."""
+    if not columns:
+        return np.full(len(SIGNALS), -1, dtype=np.int64)
+    known = {name for name, _ in SIGNALS}
+    if extra := set(columns) - known:
+        raise AssertionError(f"the compiled path cannot record {sorted(extra)}")
+    return np.array(
+        [
+            columns[name][0] + k if name in columns and k < columns[name][1] else -1
+            for name, k in SIGNALS
+        ],
+        dtype=np.int64,
+    )
 
 
 _ARM_ARRAYS = type(Arm.pack([Arm()]))
 _SINUSOID_ARRAYS = type(Sinusoid.pack([Sinusoid()], 1))
+_CHIRP_ARRAYS = type(Chirp.pack([Chirp()], 1))
 
 
 def available() -> bool:
@@ -76,7 +127,7 @@ def available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
-def coverage(system: ClosedLoop, method: str, record: bool) -> str | None:
+def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | None:
     """Why the compiled path does not cover a group, or None where it does.
 
     Parameters
@@ -86,19 +137,20 @@ def coverage(system: ClosedLoop, method: str, record: bool) -> str | None:
     method : str
         The group's integrator ("rk4", "etdrk4", "etdab4").
     record : bool
-        Whether time series are recorded.
+        Whether time series are recorded (covered: the kernel writes them; kept in the
+        signature for the callers that ask).
     """
     p = system.params
     if not available():
         return "numba is not installed (pip install jointlab[fast])"
-    if record:
-        return "recorded time series (record=True) are kept on numpy"
     if method not in ("rk4", "etdab4"):
         return f"the {method} integrator is numpy only"
     if type(p.robot) is not _ARM_ARRAYS or p.n_joints != 1:
         return "only the 1-DOF arm is compiled"
-    if type(p.reference) is not _SINUSOID_ARRAYS:
-        return "only a Sinusoid reference (generator states) is compiled"
+    if type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS, _TaskArrays):
+        return "only Sinusoid, Chirp and Task references are compiled"
+    if method == "etdab4" and p.reference.n_states == 0:
+        return "ETDAB4 under a time-based reference starts with ETDRK4 steps: numpy only"
     if p.torque_noise is not None or p.load is not None:
         return "torque-sensor noise and load disturbances are numpy only"
     if system._locked is not None:
@@ -112,7 +164,7 @@ def _pack(system: ClosedLoop) -> np.ndarray:
     """The parameter table of a covered group, shape (batch, N_PARAMS)."""
     p = system.params
     g = system.gains
-    robot: Any = p.robot  # an arm and a Sinusoid (coverage() checked)
+    robot: Any = p.robot  # an arm; a Sinusoid, a Chirp or a Task (coverage() checked)
     reference: Any = p.reference
     table = np.zeros((p.batch, N_PARAMS))
 
@@ -123,8 +175,36 @@ def _pack(system: ClosedLoop) -> np.ndarray:
         put(col, value)
     put(INERTIA, robot.inertia)
     put(GRAVITY, robot.gravity_stiffness)
-    put(OFFSET, reference.offset)
-    put(OMEGA, reference.omega)
+    if type(reference) is _SINUSOID_ARRAYS:
+        put(REFERENCE, SINUSOID)
+        put(OFFSET, reference.offset)
+        put(OMEGA, reference.omega)
+    elif type(reference) is _TaskArrays:
+        put(REFERENCE, TASK)
+        first: dict[int, int] = {}  # each distinct task once on the tape
+        pieces = breaks = 0
+        for i, task in enumerate(reference.tasks):
+            k = first.setdefault(id(task), i)
+            if k == i:
+                n = len(task._pieces.mid)
+                table[i, TASK_PIECE], table[i, TASK_BREAK], table[i, TASK_PIECES] = (
+                    pieces,
+                    breaks,
+                    n,
+                )
+                pieces, breaks = pieces + n, breaks + n + 1
+            else:
+                table[i, TASK_PIECE : TASK_PIECES + 1] = table[k, TASK_PIECE : TASK_PIECES + 1]
+            table[i, TASK_DURATION] = task._pieces.duration
+            table[i, TASK_PERIODIC] = float(task._pieces.periodic)
+    else:
+        put(REFERENCE, reference.sweep[:, None])
+        for col, value in zip(
+            (AMPLITUDE, F0, F1, SWEEP_TIME),
+            (reference.amplitude, reference.f0, reference.f1, reference.sweep_time),
+            strict=True,
+        ):
+            put(col, value)
     for start, terms, drive in (
         (RIGID, system.rigid, p.rigid),
         (ELASTIC, system.elastic, p.elastic),
@@ -139,6 +219,22 @@ def _pack(system: ClosedLoop) -> np.ndarray:
         put(start + 5, drive.kt)
         put(start + 6, drive.resistance)
     return table
+
+
+def _tape(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every distinct task's pieces laid end to end, in the order :func:`_pack` numbers
+    them: (breaks, midpoints, coefficients (DEGREE + 1, pieces)) of its one joint; a
+    harmless piece where the reference is no task."""
+    reference: Any = system.params.reference
+    if type(reference) is not _TaskArrays:
+        return np.zeros(2), np.zeros(1), np.zeros((_task.DEGREE + 1, 1))
+    unique = list({id(t): t for t in reference.tasks}.values())
+    pieces = [t._pieces for t in unique]
+    return (
+        np.ascontiguousarray(np.concatenate([p.breaks for p in pieces])),
+        np.ascontiguousarray(np.concatenate([p.mid for p in pieces])),
+        np.ascontiguousarray(np.concatenate([p.coefficients[:, :, 0] for p in pieces], axis=1)),
+    )
 
 
 def _layout(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -175,10 +271,11 @@ def threads() -> int:
 def _cache_dir() -> str:
     """Where numba caches the compiled kernels: a folder named by a hash of the sources
     they compile (numba itself watches only its own module, not the model's functions
-    in jointlab.sim.system, jointlab.models.arm and jointlab.models.references), under
+    in jointlab.sim.system, jointlab.models.arm, jointlab.models.references and
+    jointlab.models.task), under
     ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
     digest = hashlib.sha256()
-    for module in (_model, _physics, _arm, _references, sys.modules[__name__]):
+    for module in (_model, _physics, _arm, _references, _task, sys.modules[__name__]):
         digest.update(Path(str(module.__file__)).read_bytes())
     digest.update(importlib.metadata.version("numba").encode())
     base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")
@@ -208,7 +305,14 @@ PIECE = 256
 """Most candidates one compiled call integrates (the unit an interruption waits for)."""
 
 
-def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, options: Any) -> dict:
+def run_group(
+    system: ClosedLoop,
+    x0: np.ndarray,
+    nsub: int,
+    stepper: Any,
+    options: Any,
+    record: tuple[np.ndarray, dict[str, tuple[int, int]], np.ndarray] | None = None,
+) -> dict:
     """Integrate one covered group (see :func:`coverage`) on the compiled path.
 
     Parameters
@@ -224,6 +328,11 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
         matrices, nonlinear rows and order, are what the compiled loop uses.
     options : SimOptions
         Timing.
+    record : (block, columns, rows), optional
+        Where the recorded series go: the block (chunk batch, n_samples, Σ widths) that
+        the numpy collector records into too, its layout ``{name: (start, width)}``, and
+        the block's row of each candidate of the group.  The kernel writes every sample
+        there, in place.
 
     Returns
     -------
@@ -243,6 +352,7 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
         lay,
         joff,
         moff,
+        _tape(system),
         system.n_dynamic,
         system.n_motors,
         float(stepper.h),
@@ -267,6 +377,10 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
         )
     run = kernels[name]
     batch = x0.shape[0]
+    if record is None:
+        block, cols, rows = np.zeros((1, 1, 1)), _columns(None), np.zeros(0, dtype=np.int64)
+    else:
+        block, cols, rows = record[0], _columns(record[1]), np.asarray(record[2], np.int64)
     workers = max(1, min(threads(), batch // 16))
     # pieces of at most PIECE candidates, so that Ctrl-C or SIGTERM waits for one piece
     # per thread, never for the whole queue (the pending pieces are cancelled)
@@ -286,11 +400,12 @@ def run_group(system: ClosedLoop, x0: np.ndarray, nsub: int, stepper: Any, optio
             np.zeros((m, n_motors)),  # peak_speed
             np.full(m, -1.0),  # died
         )
+        recorded = (block, rows[part] if rows.shape[0] else rows, cols)
         # scratch rows of one candidate: the state, the field and the stages
         scratch: tuple = (np.empty((6, n)),)
         if extra:
             scratch = (np.empty((4, n)), np.empty((extra[3], len(extra[1]))))
-        run(x, table, *common[2:], *more, *out, *scratch)
+        run(x, table, *common[2:], *more, *out, *recorded, *scratch)
         return out
 
     if len(parts) == 1:
