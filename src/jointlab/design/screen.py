@@ -48,6 +48,8 @@ import numpy as np
 from jointlab.components.actuators import Drive
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
+from jointlab.design.screen_limits import drive_table, period_bounds, window_factors
+from jointlab.design.screen_limits import peak_bound as peak_bound  # re-exported (docs/api)
 from jointlab.errors import ParameterError
 from jointlab.models.arm import Arm
 from jointlab.models.control import PositionPD, torque_gains
@@ -183,33 +185,6 @@ def harmonic_balance(
             harmonics[name] = _forced(a, reference_h, h) + b * grav
             signals[name] = np.fft.irfft(harmonics[name], n=samples, axis=1)
     return Periodic(signals, done, harmonics)
-
-
-def peak_bound(
-    response: tuple[np.ndarray, np.ndarray], amplitude: float, gravity_stiffness: float
-) -> np.ndarray:
-    """Provable lower bound on max|y| of a periodic steady state (module docstring).
-
-    Parameters
-    ----------
-    response : (a, b)
-        The signal's response to the reference and to the gravity moment; column 1 is
-        the fundamental.
-    amplitude : float
-        Amplitude A of the sinusoidal reference. [rad]
-    gravity_stiffness : float
-        k of the gravity moment. [N·m/rad]
-
-    Returns
-    -------
-    ndarray
-        ``(π/4) max(0, |a₁| A − |b₁| (4/π) k)`` per candidate, in the signal's unit.
-    """
-    a, b = response
-    fundamental = np.abs(a[:, 1]) * abs(amplitude) - np.abs(b[:, 1]) * (4 / math.pi) * abs(
-        gravity_stiffness
-    )
-    return (math.pi / 4) * np.maximum(fundamental, 0.0)
 
 
 REFERENCE_HARMONICS = 2
@@ -357,16 +332,17 @@ class Screen:
     torque_bound, speed_bound : ndarray
         Provable lower bounds on those peaks (:func:`peak_bound`). [N·m, rad/s]
     torque_limit, speed_limit, mass : ndarray
-        What the bounds are held against, the limits of the feasibility report's torque
-        and speed checks: the stall torque and the no-load speed; and the actuator
-        mass. [N·m, rad/s, kg]
+        The limits of the feasibility report's torque and speed checks (the intermittent
+        torque where the catalogue gives one, else the stall torque; the no-load speed),
+        and the actuator mass. [N·m, rad/s, kg]
     proven_infeasible : ndarray of bool
-        A bound exceeds its limit (or the mass exceeds `mass_limit`).
+        A bound fails one of the feasibility report's checks
+        (:mod:`jointlab.design.screen_limits`), or the mass exceeds `mass_limit`.
     estimated_feasible : ndarray of bool
-        The screened peaks are within the limits.
+        The screened peaks and RMS values pass every check of the report.
     borderline : ndarray of bool
-        Not estimated feasible, but within :data:`ESTIMATE_SLACK` of the limits (and not
-        proven infeasible).
+        Not estimated feasible, but passing every check with the estimates less
+        :data:`ESTIMATE_SLACK` (and not proven infeasible).
     converged : ndarray of bool
         The harmonic balance converged (else the candidate's estimate is kept, marked).
     stable : ndarray of bool
@@ -389,18 +365,22 @@ class Screen:
     stable: np.ndarray
     seconds: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict, repr=False)
+    rms_torque: np.ndarray | None = None
+    """Screened RMS motor torque over a period of the motion test. [N·m]"""
+    rms_speed: np.ndarray | None = None
+    """Screened RMS motor speed over a period of the motion test. [rad/s]"""
+    rms_torque_bound: np.ndarray | None = None
+    """Provable lower bound on the RMS motor torque over a period
+    (:func:`~jointlab.design.screen_limits.rms_bound`). [N·m]"""
+    rms_speed_bound: np.ndarray | None = None
+    """Provable lower bound on the RMS motor speed over a period. [rad/s]"""
+    failing: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    """Per check of the report: where it fails on the screen's estimates."""
+    proving: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    """Per check of the report: where it fails on the screen's lower bounds."""
 
     def __len__(self) -> int:
         return len(self.costs)
-
-
-def _torque_limit(motor: Motor) -> float:
-    """The limit of :func:`jointlab.sim.feasibility.torque_check`: the stall torque.
-
-    The screen's bounds and estimates are held against the feasibility report's own
-    limits; a change there (e.g. an intermittent-torque rule) must be mirrored here.
-    """
-    return motor.stall_torque
 
 
 def _drive_arrays(drives: Sequence[Drive]) -> dict[str, np.ndarray]:
@@ -411,8 +391,8 @@ def _drive_arrays(drives: Sequence[Drive]) -> dict[str, np.ndarray]:
         "copper": np.array(
             [d.motor.winding_resistance / d.motor.torque_constant**2 for d in drives]
         ),
-        "torque_limit": np.array([_torque_limit(d.motor) for d in drives]),
-        "speed_limit": np.array([d.motor.no_load_speed for d in drives]),
+        "stall_torque": np.array([d.motor.stall_torque for d in drives]),
+        "no_load_speed": np.array([d.motor.no_load_speed for d in drives]),
         "mass": np.array([d.mass for d in drives]),
     }
 
@@ -422,45 +402,77 @@ def _chunks(total: int):
         yield slice(start, min(start + SCREEN_CHUNK, total))
 
 
+SIGNALS = ("peak_torque", "peak_speed", "rms_torque", "rms_speed")
+"""What the screen holds against the report's checks, per candidate."""
+
+
 def _losses(periodic: Periodic, arrays, window_s: float):
-    torque = periodic.signals["motor_torque"]
-    speed = periodic.signals["motor_speed"]
-    heat = arrays["copper"] * (torque**2).mean(axis=1) * window_s
-    friction = arrays["damping"] * (speed**2).mean(axis=1) * window_s
-    return heat, friction, periodic.peak("motor_torque"), periodic.peak("motor_speed")
+    """Heat and friction over the window, and the motor's peaks and RMS values."""
+    square_torque = (periodic.signals["motor_torque"] ** 2).mean(axis=1)
+    square_speed = (periodic.signals["motor_speed"] ** 2).mean(axis=1)
+    heat = arrays["copper"] * square_torque * window_s
+    friction = arrays["damping"] * square_speed * window_s
+    figures = (
+        periodic.peak("motor_torque"),
+        periodic.peak("motor_speed"),
+        np.sqrt(square_torque),
+        np.sqrt(square_speed),
+    )
+    return heat, friction, figures
 
 
 def _finish(
-    costs, peaks, bounds, arrays, converged, stable, mass_limit, seconds, extra=None
-) -> Screen:
+    costs, figures, bounds, factors, arrays, table, converged, stable, mass_limit, seconds,
+    extra=None,
+) -> Screen:  # fmt: skip
+    """Hold the figures and bounds against the report's checks (screen_limits.judge).
+
+    `bounds` are over one period; over the window they are scaled by `factors`
+    (:func:`~jointlab.design.screen_limits.window_factors`: peak, rms) and divided by
+    1 + :data:`~jointlab.design.screen_limits.BOUND_SLACK` before they prove anything.
+    """
+    from jointlab.design.screen_limits import BOUND_SLACK, judge
     from jointlab.sim.feasibility import within
 
-    tl, sl, mass = arrays["torque_limit"], arrays["speed_limit"], arrays["mass"]
-    proven = (~within(bounds[0], tl) | ~within(bounds[1], sl)) & stable
-    fits = within(peaks[0], tl) & within(peaks[1], sl) & stable & converged
-    near = within(peaks[0], tl * (1 + ESTIMATE_SLACK)) & within(
-        peaks[1], sl * (1 + ESTIMATE_SLACK)
+    estimate = dict(zip(SIGNALS, figures, strict=True))
+    scale = [f / (1.0 + BOUND_SLACK) for f in (factors[0], factors[0], factors[1], factors[1])]
+    bound = {k: b * f for k, b, f in zip(SIGNALS, bounds, scale, strict=True)}
+    verdict = judge(
+        table,
+        arrays["stall_torque"],
+        arrays["no_load_speed"],
+        estimate,
+        bound,
+        stable=stable,
+        converged=converged,
+        slack=ESTIMATE_SLACK,
     )
-    near = near & stable & converged
+    proven = verdict.proven_infeasible
+    mass = arrays["mass"]
     if mass_limit is not None:
-        heavy = ~within(mass, mass_limit)
-        proven = proven | heavy
+        proven = proven | ~within(mass, mass_limit)
     return Screen(
         costs=costs,
-        peak_torque=peaks[0],
-        peak_speed=peaks[1],
+        peak_torque=figures[0],
+        peak_speed=figures[1],
         torque_bound=bounds[0],
         speed_bound=bounds[1],
-        torque_limit=tl,
-        speed_limit=sl,
+        torque_limit=verdict.torque_limit,
+        speed_limit=arrays["no_load_speed"],
         mass=mass,
         proven_infeasible=np.asarray(proven),
-        estimated_feasible=np.asarray(fits) & ~np.asarray(proven),
-        borderline=np.asarray(near) & ~np.asarray(fits) & ~np.asarray(proven),
+        estimated_feasible=verdict.estimated_feasible & ~proven,
+        borderline=verdict.borderline & ~proven,
         converged=converged,
         stable=stable,
         seconds=seconds,
         extra=extra or {},
+        rms_torque=figures[2],
+        rms_speed=figures[3],
+        rms_torque_bound=bounds[2],
+        rms_speed_bound=bounds[3],
+        failing=verdict.failing,
+        proving=verdict.proving,
     )
 
 
@@ -490,22 +502,24 @@ def screen_qdd(
     span = window_length(options, window)
     k_g = arm.gravity_stiffness
     count = len(drives)
-    heat, friction, ptq, psp, btq, bsp = (np.empty(count) for _ in range(6))
+    heat, friction = np.empty(count), np.empty(count)
+    figures, bounds = np.empty((4, count)), np.empty((4, count))
     converged = np.empty(count, dtype=bool)
     for part in _chunks(count):
         sub = {key: v[part] for key, v in arrays.items()}
         resp = qdd_responses(sub, arm, position, omega)
         periodic = harmonic_balance(resp, ref_h, k_g, samples)
-        heat[part], friction[part], ptq[part], psp[part] = _losses(periodic, sub, span)
-        btq[part] = peak_bound(resp["motor_torque"], reference.amplitude, k_g)
-        bsp[part] = peak_bound(resp["motor_speed"], reference.amplitude, k_g)
+        heat[part], friction[part], figures[:, part] = _losses(periodic, sub, span)
+        bounds[:, part] = period_bounds(resp, ref_h, samples, reference.amplitude, k_g)
         converged[part] = periodic.converged
     costs = np.column_stack([arrays["ratio"] ** 2 * arrays["inertia"], friction, heat])
     return _finish(
         costs,
-        (ptq, psp),
-        (btq, bsp),
+        tuple(figures),
+        tuple(bounds),
+        window_factors(window_length(options, "steady"), 1.0 / reference.frequency_hz),
         arrays,
+        drive_table(drives),
         converged,
         qdd_stable(arrays, arm, position),
         mass_limit,
@@ -606,7 +620,8 @@ def screen_sea(
     span = window_length(options, window)
     k_g = arm.gravity_stiffness
     count = len(arrays["ratio"])
-    out = {name: np.empty(count) for name in ("e1", "e2", "heat", "fric", "pt", "ps", "bt", "bs")}
+    out = {name: np.empty(count) for name in ("e1", "e2", "heat", "fric")}
+    figures, bounds = np.empty((4, count)), np.empty((4, count))
     converged = np.empty(count, dtype=bool)
     for part in _chunks(count):
         sub = {key: v[part] for key, v in arrays.items()}
@@ -617,17 +632,17 @@ def screen_sea(
         out["e2"][part] = np.sqrt(mean_square(a * free_h, swing_samples))
         motion = sea_responses(sub, arm, position, omega, "motion")
         periodic = harmonic_balance(motion, ref_h, k_g, samples)
-        losses = _losses(periodic, sub, span)
-        out["heat"][part], out["fric"][part], out["pt"][part], out["ps"][part] = losses
-        out["bt"][part] = peak_bound(motion["motor_torque"], reference.amplitude, k_g)
-        out["bs"][part] = peak_bound(motion["motor_speed"], reference.amplitude, k_g)
+        out["heat"][part], out["fric"][part], figures[:, part] = _losses(periodic, sub, span)
+        bounds[:, part] = period_bounds(motion, ref_h, samples, reference.amplitude, k_g)
         converged[part] = periodic.converged
     costs = np.column_stack([out["e1"], out["e2"], out["fric"], out["heat"]])
     return _finish(
         costs,
-        (out["pt"], out["ps"]),
-        (out["bt"], out["bs"]),
+        tuple(figures),
+        tuple(bounds),
+        window_factors(window_length(options, "steady"), 1.0 / reference.frequency_hz),
         arrays,
+        drive_table(drives, n_springs),
         converged,
         sea_stable(arrays, arm, position),
         mass_limit,
@@ -718,7 +733,13 @@ def shortlist(
 
 
 def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[str, Any]:
-    """What the screen did, for a selection's JSON (counts and time; no screened cost)."""
+    """What the screen did, for a selection's JSON (counts and time; no screened cost).
+
+    ``proven_by`` and ``estimated_failing``: per check of the feasibility report, how
+    many candidates its bound proves infeasible, and how many its estimate fails (only
+    the checks that flag any; a candidate can fail several)."""
+    from jointlab.design.screen_limits import counts
+
     return {
         "screen_top": int(top),
         "screened": len(screen),
@@ -729,4 +750,6 @@ def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[st
         "not_converged": int((~screen.converged).sum()),
         "unstable": int((~screen.stable).sum()),
         "screen_seconds": float(screen.seconds),
+        "proven_by": counts(screen.proving),
+        "estimated_failing": counts(screen.failing),
     }

@@ -50,6 +50,8 @@ def screen_quality(
         ``winner_screen_rank`` (1-based; None: not estimated feasible, or no winner),
         ``in_top`` {K: bool}, ``spearman`` (totals),
         ``spearman_costs`` (per cost), ``winner_proven_infeasible`` (must be False).
+        No candidates (no pairs, or a SEA without springs): ``candidates`` 0 and no
+        winner, nothing simulated.
     """
     from scipy.stats import spearmanr
 
@@ -58,6 +60,17 @@ def screen_quality(
     if kind not in ("qdd", "sea"):
         raise ParameterError("kind", kind, "must be 'qdd' or 'sea'")
     pairs = list(pairs)
+    costs = sel.QDD_COSTS if kind == "qdd" else sel.SEA_COSTS
+    if not pairs or (kind == "sea" and not springs):  # e.g. every pair proven infeasible
+        return {
+            "candidates": 0,
+            "has_winner": False,
+            "winner_screen_rank": None,
+            "in_top": {int(k): False for k in tops},
+            "spearman": None,
+            "spearman_costs": [None] * len(costs),
+            "winner_proven_infeasible": False,
+        }
     setup = sel._setup(
         select.get("arm"), select.get("reference"), select.get("position"), select.get("options")
     )
@@ -100,7 +113,7 @@ def screen_quality(
     ok = np.isfinite(closed) & np.isfinite(total[rows])
     rho = float(spearmanr(total[rows][ok], closed[ok]).statistic) if ok.sum() > 2 else None
     per_cost = []
-    for j, (name, _, _) in enumerate(sel.QDD_COSTS if kind == "qdd" else sel.SEA_COSTS):
+    for j, (name, _, _) in enumerate(costs):
         x, y = found.costs[rows, j], table[name].to_numpy(dtype=float)
         fine = np.isfinite(x) & np.isfinite(y)
         value = spearmanr(x[fine], y[fine]).statistic if fine.sum() > 2 else None
