@@ -3,6 +3,7 @@ and screened selections against brute force."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -320,3 +321,186 @@ def test_a_brute_force_over_the_limit_is_refused_before_it_starts(capsys):
     assert main(["select", "sea", "--catalog", "maxon", "--json"]) == 2
     err = capsys.readouterr().err
     assert "1,984,719 closed-loop simulations" in err and "--screen-top K" in err
+
+
+# ---------------------------------------------------------------------------------
+# the real limits (screen_limits.py): the report's own checks on the screened figures
+
+
+def test_rms_bound_is_below_the_rms_of_every_gravity_motion():
+    """rms_bound holds whatever the motion: Y = a R + b G with G the harmonics of
+    k cos q for random periodic q, random complex a, b; and it is tight (equal) when
+    b = 0 and the signal is a pure offset plus fundamental."""
+    from jointlab.design.screen_limits import rms_bound
+
+    rng = np.random.default_rng(7)
+    n, samples, k = 200, 32, 1.5
+    t = np.arange(samples) / samples
+    ref_h = np.fft.rfft(0.3 + 1.2 * np.sin(2 * np.pi * t))
+    h = samples // 2 + 1
+    a = rng.normal(size=(n, 2)) + 1j * rng.normal(size=(n, 2))
+    b = (rng.normal(size=(n, h)) + 1j * rng.normal(size=(n, h))) * rng.uniform(0, 2, (n, 1))
+    q = np.fft.irfft(rng.normal(size=(n, 5)) * 3 + 0j, n=samples, axis=1) * samples / 4
+    g = np.fft.rfft(k * np.cos(q), axis=1)
+    y = b * g
+    y[:, :2] += a * ref_h[:2]
+    rms = np.sqrt(screen.mean_square(y, samples))
+    bound = rms_bound((a, b), ref_h, samples, k)
+    assert (bound > 0).sum() > 20  # the test bites: many bounds are not trivially 0
+    assert (bound <= rms * (1 + 1e-12)).all()
+    exact = rms_bound((a, np.zeros_like(b)), ref_h, samples, k)
+    y0 = np.zeros_like(y)
+    y0[:, :2] = a * ref_h[:2]
+    np.testing.assert_allclose(exact, np.sqrt(screen.mean_square(y0, samples)), rtol=1e-12)
+
+
+def test_window_factors():
+    from jointlab.design.screen_limits import window_factors
+
+    assert window_factors(4.5, 0.5) == (1.0, 1.0)  # nine whole periods
+    peak, rms = window_factors(4.5, 2.0)  # two periods and a quarter
+    assert peak == 1.0 and rms == pytest.approx(math.sqrt(4.0 / 4.5))
+    assert window_factors(4.5, 5.0) == (0.0, 0.0)  # not one whole period: nothing proven
+
+
+def test_the_screen_reads_the_reports_limits():
+    """The screen's torque limit is the torque check's (intermittent where given, else
+    stall), and a continuous rating that is not given or Inf is skipped as there."""
+    from jointlab.design.screen_limits import drive_table, judge
+
+    cat = jl.thesis_catalog().from_table("4.1")
+    motor, gear = cat.motors[0], cat.gearheads[0]
+    rated = [
+        dataclasses.replace(motor, nominal_current=i, max_intermittent_torque=t)
+        for i, t in ((None, None), (math.inf, None), (0.5, 0.8 * motor.stall_torque))
+    ]
+    drives = [jl.QuasiDirectDrive(m, gear).rigid for m in rated]
+    table = drive_table(drives)
+    stall = np.array([m.stall_torque for m in rated])
+    speed = np.array([m.no_load_speed for m in rated])
+    big = 0.9 * stall  # within stall, beyond the intermittent torque of the last
+    rms = np.full(3, 0.5 * motor.torque_constant * 1.2)  # RMS current 1.2 × 0.5 A
+    figures = {
+        "peak_torque": big,
+        "peak_speed": 0 * speed,
+        "rms_torque": rms,
+        "rms_speed": 0 * speed,
+    }
+    yes = np.ones(3, bool)
+    verdict = judge(table, stall, speed, figures, figures, stable=yes, converged=yes, slack=0.05)
+    np.testing.assert_allclose(verdict.torque_limit, [stall[0], stall[1], 0.8 * stall[2]])
+    assert verdict.failing["torque"].tolist() == [False, False, True]
+    assert verdict.failing["continuous_torque"].tolist() == [False, False, True]
+    assert verdict.estimated_feasible.tolist() == [True, True, False]
+    assert verdict.proven_infeasible.tolist() == [False, False, True]
+
+
+def _maxon_sample(count: int, seed: int = 16):
+    from jointlab.components.mgdb import load_mgdb
+
+    cat = load_mgdb("maxon").catalog
+    pairs = sorted(cat.pairs(), key=lambda p: (p[0].id, p[1].id))
+    rng = np.random.default_rng(seed)
+    return cat, [pairs[i] for i in sorted(rng.choice(len(pairs), count, replace=False))]
+
+
+MAXON_TASKS = {
+    "thesis": jl.Sinusoid(),  # π/2 sin 4πt: nothing in Maxon passes the continuous ratings
+    "gentle": jl.Sinusoid(0.5, 0.5),  # 0.5 sin πt: a mix of feasible and infeasible
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", sorted(MAXON_TASKS))
+def test_maxon_qdd_sample_proofs_hold_and_estimates_agree(task):
+    """300 random compatible Maxon pairs (seed 16) as QDDs, screened and simulated with
+    every check of the report: nothing proven infeasible is feasible in the closed loop,
+    each RMS bound is below the closed loop's RMS, and the estimate's verdict agrees
+    with the closed loop's on at least 95 % (measured: 100 % on both tasks)."""
+    from jointlab.design.screen_limits import BOUND_SLACK, window_factors
+    from jointlab.sim.feasibility import batch_feasible
+
+    _, pairs = _maxon_sample(300)
+    setup = _setup_default()
+    setup["reference"] = MAXON_TASKS[task]
+    found = screen.screen_qdd(pairs, **setup)
+    cases = [
+        jl.Case(
+            setup["arm"],
+            (jl.Joint(jl.QuasiDirectDrive(m, g), jl.JointController(setup["position"])),),
+            setup["reference"],
+        )
+        for m, g in pairs
+    ]
+    batch = jl.simulate(cases, setup["options"])
+    checks = batch.checks()
+    feasible = batch_feasible(checks, batch.ok)
+    assert not (found.proven_infeasible & feasible).any()
+    # the RMS bounds over the window, as the proof uses them, within the stated slack
+    # (the thesis task's transient puts the closed loop up to 0.14 % below its bound)
+    window = screen.window_length(setup["options"], "steady")
+    rms = window_factors(window, 1 / setup["reference"].frequency_hz)[1]
+    ok = batch.ok
+    for bound, closed in (
+        (found.rms_torque_bound, batch.rms_torque()[:, 0]),
+        (found.rms_speed_bound, batch.rms_speed()[:, 0]),
+    ):
+        assert (bound[ok] * rms <= closed[ok] * (1 + BOUND_SLACK)).all()
+        if task == "thesis":  # inertia dominates: the bound bites (gravity makes it loose)
+            assert np.median(bound[ok] * rms / closed[ok]) > 0.5
+    agreement = (found.estimated_feasible == feasible).mean()
+    assert agreement >= 0.95
+    by_name = {c.name: c for c in checks}
+    for name, fails in found.failing.items():  # per check, the same verdict on most
+        closed = by_name[name].ran[:, 0] & ~by_name[name].passed[:, 0]
+        assert (fails == closed).mean() >= 0.95, name
+    if task == "thesis":
+        assert not feasible.any() and found.proven_infeasible.all()
+    else:
+        assert 0.05 < feasible.mean() < 0.5 and found.proven_infeasible.any()
+
+
+@pytest.mark.slow
+def test_maxon_sea_sample_proofs_hold_and_estimates_agree():
+    """30 random Maxon pairs × the 11 thesis springs as SEAs on the gentle task: no
+    proven-infeasible candidate is feasible in the three closed-loop tests, the
+    estimate agrees on at least 95 % (measured 100 %)."""
+    cat, pairs = _maxon_sample(30)
+    springs = list(cat.springs)
+    setup = _setup_default()
+    setup["reference"] = MAXON_TASKS["gentle"]
+    found = screen.screen_sea(pairs, springs, alpha=SELECTION_TORQUE_ALPHA, **setup)
+    brute = select_sea((), (), springs, pairs=pairs, reference=setup["reference"])
+    index = {
+        (m.id, g.id, s.id): i for i, ((m, g), s) in enumerate(itertools.product(pairs, springs))
+    }
+    keys = zip(
+        brute.table["motor_id"], brute.table["gearhead_id"], brute.table["spring_id"], strict=True
+    )
+    rows = np.array([index[k] for k in keys])
+    feasible = brute.table["feasible"].to_numpy(bool)
+    assert feasible.any() and found.proven_infeasible[rows].any()
+    assert not feasible[found.proven_infeasible[rows]].any()
+    assert (found.estimated_feasible[rows] == feasible).mean() >= 0.95
+
+
+@pytest.mark.slow
+def test_screened_maxon_selection_puts_the_estimated_feasible_first():
+    """On 300 Maxon pairs and the gentle task, the screened selection (K = 8) verifies
+    the estimated-feasible candidates first and chooses brute force's winner."""
+    _, pairs = _maxon_sample(300)
+    motors = list(dict.fromkeys(m for m, _ in pairs))
+    gears = list(dict.fromkeys(g for _, g in pairs))
+    kw = {
+        "reference": MAXON_TASKS["gentle"],
+        "compatible": frozenset((m.id, g.id) for m, g in pairs),
+    }
+    brute = select_qdd(motors, gears, **kw)
+    screened = select_qdd(motors, gears, screen_top=8, **kw)
+    assert screened.chosen is not None
+    for key in ("motor_id", "gearhead_id", "total", "E1", "E2", "E3"):
+        assert screened.chosen[key] == brute.chosen[key]
+    s = screened.screening
+    assert s["verified"] < 300 and s["estimated_feasible"] >= 8
+    assert screened.table["feasible"].sum() >= 8  # the K estimated feasible verified so
+    assert s["proven_by"]["continuous_torque"] > 0  # a real limit proves infeasibility

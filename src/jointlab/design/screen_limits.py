@@ -303,13 +303,16 @@ def judge(
         The selection's physics; default ``Physics()``, the selections' own.
     """
     physics = physics or Physics()
-    limits = (drives, stall_torque, no_load_speed)
-    keys = ("peak_torque", "peak_speed", "rms_torque", "rms_speed")
     fits = stable & converged
 
     def checks(values: dict[str, np.ndarray], ok: np.ndarray, scale: float = 1.0):
-        scaled = [values[k] / scale for k in keys]
-        return run_checks(ScreenedBatch(*limits, *scaled, ok, physics))
+        batch = ScreenedBatch(
+            drives, stall_torque, no_load_speed,
+            values["peak_torque"] / scale, values["peak_speed"] / scale,
+            values["rms_torque"] / scale, values["rms_speed"] / scale,
+            ok, physics,
+        )  # fmt: skip
+        return run_checks(batch)
 
     est = checks(estimate, fits)
     failing = _fails(est)
