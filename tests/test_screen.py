@@ -504,3 +504,30 @@ def test_screened_maxon_selection_puts_the_estimated_feasible_first():
     assert s["verified"] < 300 and s["estimated_feasible"] >= 8
     assert screened.table["feasible"].sum() >= 8  # the K estimated feasible verified so
     assert s["proven_by"]["continuous_torque"] > 0  # a real limit proves infeasibility
+
+
+def test_window_mean_square_over_part_periods():
+    """The mean square over a window of 2.37 periods, against quadrature of the signal
+    (its Nyquist term read as a cosine); over whole periods it is Parseval's."""
+    from scipy.integrate import quad
+
+    from jointlab.design.screen_limits import window_mean_square
+
+    rng = np.random.default_rng(5)
+    samples, f = 16, 0.5
+    x = rng.normal(size=(3, samples))
+    h = np.fft.rfft(x, axis=1)
+    start, stop = 0.5, 0.5 + 2.37 / f
+    got = window_mean_square(h, samples, f, start, stop)
+    for row, value in zip(h, got, strict=True):
+
+        def y2(t, row=row):
+            k = np.arange(len(row))
+            weight = np.where((k == 0) | (k == samples // 2), 1.0, 2.0)
+            return float((weight * row * np.exp(2j * np.pi * f * k * t)).real.sum() / samples) ** 2
+
+        want = quad(y2, start, stop, limit=400, epsabs=1e-13)[0] / (stop - start)
+        assert value == pytest.approx(want, rel=1e-9)
+    h[:, -1] = 0.0  # band-limited below Nyquist: the samples' mean is the signal's
+    whole = window_mean_square(h, samples, f, 0.25, 0.25 + 3 / f)
+    np.testing.assert_allclose(whole, screen.mean_square(h, samples), rtol=1e-12)

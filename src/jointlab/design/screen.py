@@ -48,7 +48,12 @@ import numpy as np
 from jointlab.components.actuators import Drive
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
-from jointlab.design.screen_limits import drive_table, period_bounds, window_factors
+from jointlab.design.screen_limits import (
+    drive_table,
+    period_bounds,
+    window_factors,
+    window_mean_square,
+)
 from jointlab.design.screen_limits import peak_bound as peak_bound  # re-exported (docs/api)
 from jointlab.errors import ParameterError
 from jointlab.models.arm import Arm
@@ -406,17 +411,31 @@ SIGNALS = ("peak_torque", "peak_speed", "rms_torque", "rms_speed")
 """What the screen holds against the report's checks, per candidate."""
 
 
-def _losses(periodic: Periodic, arrays, window_s: float):
-    """Heat and friction over the window, and the motor's peaks and RMS values."""
-    square_torque = (periodic.signals["motor_torque"] ** 2).mean(axis=1)
-    square_speed = (periodic.signals["motor_speed"] ** 2).mean(axis=1)
-    heat = arrays["copper"] * square_torque * window_s
-    friction = arrays["damping"] * square_speed * window_s
+def window_span(options: SimOptions, window: Window) -> tuple[float, float]:
+    """Start and end of the cost window on the output grid. [s]"""
+    start = 0.0 if window == "full" else options.steady_index * options.output_step
+    return start, start + window_length(options, window)
+
+
+def _losses(periodic: Periodic, arrays, options: SimOptions, window: Window, frequency_hz):
+    """Heat and friction over the cost window, and the motor's peaks and RMS values over
+    the checks' (steady) window, from the periodic state's mean squares over each
+    (:func:`~jointlab.design.screen_limits.window_mean_square`: the window need not hold
+    whole periods)."""
+    samples = periodic.signals["q"].shape[1]
+
+    def square(name: str, which: Window) -> np.ndarray:
+        span = window_span(options, which)
+        return window_mean_square(periodic.harmonics[name], samples, frequency_hz, *span)
+
+    length = window_length(options, window)
+    heat = arrays["copper"] * square("motor_torque", window) * length
+    friction = arrays["damping"] * square("motor_speed", window) * length
     figures = (
         periodic.peak("motor_torque"),
         periodic.peak("motor_speed"),
-        np.sqrt(square_torque),
-        np.sqrt(square_speed),
+        np.sqrt(square("motor_torque", "steady")),
+        np.sqrt(square("motor_speed", "steady")),
     )
     return heat, friction, figures
 
@@ -499,7 +518,6 @@ def screen_qdd(
     samples = period_samples(reference.amplitude)
     t, omega = _grid(reference.frequency_hz, samples)
     ref_h = np.fft.rfft(reference.value(t))
-    span = window_length(options, window)
     k_g = arm.gravity_stiffness
     count = len(drives)
     heat, friction = np.empty(count), np.empty(count)
@@ -509,7 +527,8 @@ def screen_qdd(
         sub = {key: v[part] for key, v in arrays.items()}
         resp = qdd_responses(sub, arm, position, omega)
         periodic = harmonic_balance(resp, ref_h, k_g, samples)
-        heat[part], friction[part], figures[:, part] = _losses(periodic, sub, span)
+        losses = _losses(periodic, sub, options, window, reference.frequency_hz)
+        heat[part], friction[part], figures[:, part] = losses
         bounds[:, part] = period_bounds(resp, ref_h, samples, reference.amplitude, k_g)
         converged[part] = periodic.converged
     costs = np.column_stack([arrays["ratio"] ** 2 * arrays["inertia"], friction, heat])
@@ -617,7 +636,6 @@ def screen_sea(
     period, swing = free_link_motion(arm, angle, swing_samples)
     _, omega_free = _grid(1.0 / period, swing_samples)
     free_h = np.fft.rfft(swing)
-    span = window_length(options, window)
     k_g = arm.gravity_stiffness
     count = len(arrays["ratio"])
     out = {name: np.empty(count) for name in ("e1", "e2", "heat", "fric")}
@@ -632,7 +650,8 @@ def screen_sea(
         out["e2"][part] = np.sqrt(mean_square(a * free_h, swing_samples))
         motion = sea_responses(sub, arm, position, omega, "motion")
         periodic = harmonic_balance(motion, ref_h, k_g, samples)
-        out["heat"][part], out["fric"][part], figures[:, part] = _losses(periodic, sub, span)
+        losses = _losses(periodic, sub, options, window, reference.frequency_hz)
+        out["heat"][part], out["fric"][part], figures[:, part] = losses
         bounds[:, part] = period_bounds(motion, ref_h, samples, reference.amplitude, k_g)
         converged[part] = periodic.converged
     costs = np.column_stack([out["e1"], out["e2"], out["fric"], out["heat"]])

@@ -141,6 +141,48 @@ def rms_bound(
     return np.sqrt(mean**2 + first**2 / 2)
 
 
+def window_mean_square(
+    harmonics: np.ndarray, samples: int, frequency_hz: float, start: float, stop: float
+) -> np.ndarray:
+    """Mean of y² over [start, stop] of the periodic signal with these rfft harmonics.
+
+    The window need not hold a whole number of periods.  y² has harmonics up to twice
+    y's, so it is sampled on a grid 4× finer (exact), and its harmonics Z_h integrate in
+    closed form: ∫ y² dt = Z₀ (t₁ − t₀) + 2 Re Σ_h Z_h (e^{jhωt₁} − e^{jhωt₀}) / (jhω).
+
+    Parameters
+    ----------
+    harmonics : ndarray
+        rfft of y over one period on `samples` points, shape (candidates, columns).
+    samples : int
+        Samples per period of `harmonics`.
+    frequency_hz : float
+        1 / period. [Hz]
+    start, stop : float
+        The window, in the time of the periodic state (t = 0 at the reference's). [s]
+
+    Returns
+    -------
+    ndarray
+        Mean square per candidate, in the signal's unit squared.
+    """
+    fine = 4 * samples
+    h = harmonics * (fine / samples)
+    if harmonics.shape[1] == samples // 2 + 1:  # the Nyquist term: cos, one of ±
+        h[:, -1] *= 0.5
+    y = np.fft.irfft(h, n=fine, axis=1)
+    z = np.fft.rfft(y**2, axis=1) / fine
+    span = stop - start
+    if span <= 0:
+        return z[:, 0].real
+    w = 2 * math.pi * frequency_hz * np.arange(1, z.shape[1])
+    kernel = (np.exp(1j * w * stop) - np.exp(1j * w * start)) / (1j * w)
+    weight = np.full(len(w), 2.0)
+    weight[-1] = 1.0  # the Nyquist term of the fine grid counts once
+    integral = z[:, 0].real * span + (z[:, 1:] * (weight * kernel)).real.sum(axis=1)
+    return integral / span
+
+
 def window_factors(window_s: float, period_s: float) -> tuple[float, float]:
     """What a periodic steady state's period bounds say about the steady window. [-]
 
