@@ -49,6 +49,7 @@ from jointlab.components.actuators import Drive
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
 from jointlab.design.screen_limits import (
+    SIGNAL_KEYS,
     drive_table,
     period_bounds,
     window_factors,
@@ -407,7 +408,7 @@ def _chunks(total: int):
         yield slice(start, min(start + SCREEN_CHUNK, total))
 
 
-SIGNALS = ("peak_torque", "peak_speed", "rms_torque", "rms_speed")
+SIGNALS = SIGNAL_KEYS
 """What the screen holds against the report's checks, per candidate."""
 
 
@@ -428,14 +429,19 @@ def _losses(periodic: Periodic, arrays, options: SimOptions, window: Window, fre
         span = window_span(options, which)
         return window_mean_square(periodic.harmonics[name], samples, frequency_hz, *span)
 
+    torque, speed = square("motor_torque", "steady"), square("motor_speed", "steady")
     length = window_length(options, window)
-    heat = arrays["copper"] * square("motor_torque", window) * length
-    friction = arrays["damping"] * square("motor_speed", window) * length
+    if window != "steady":
+        torque_w, speed_w = square("motor_torque", window), square("motor_speed", window)
+    else:
+        torque_w, speed_w = torque, speed
+    heat = arrays["copper"] * torque_w * length
+    friction = arrays["damping"] * speed_w * length
     figures = (
         periodic.peak("motor_torque"),
         periodic.peak("motor_speed"),
-        np.sqrt(square("motor_torque", "steady")),
-        np.sqrt(square("motor_speed", "steady")),
+        np.sqrt(torque),
+        np.sqrt(speed),
     )
     return heat, friction, figures
 

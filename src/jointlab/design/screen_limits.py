@@ -273,6 +273,13 @@ class ScreenedBatch:
         return 1.0
 
 
+JUDGE_CHUNK = 65536
+"""Candidates held against the checks at once (each check builds string arrays of its
+messages: memory ∝ chunk)."""
+SIGNAL_KEYS = ("peak_torque", "peak_speed", "rms_torque", "rms_speed")
+"""The figures held against the checks (:class:`ScreenedBatch`'s, in its order)."""
+
+
 def run_checks(batch: ScreenedBatch) -> dict[str, CheckArrays]:
     """Every check of :data:`~jointlab.sim.feasibility.CHECKS` but the mass check (the
     screen's own), by name, over the screened batch."""
@@ -346,31 +353,51 @@ def judge(
     """
     physics = physics or Physics()
     fits = stable & converged
+    everyone = np.arange(len(stable))
 
-    def checks(values: dict[str, np.ndarray], ok: np.ndarray, scale: float = 1.0):
-        batch = ScreenedBatch(
-            drives, stall_torque, no_load_speed,
-            values["peak_torque"] / scale, values["peak_speed"] / scale,
-            values["rms_torque"] / scale, values["rms_speed"] / scale,
-            ok, physics,
-        )  # fmt: skip
-        return run_checks(batch)
+    def fails(rows: np.ndarray, values, ok, scale: float = 1.0, limit=None):
+        """_fails of the checks over `rows`, in chunks (their messages are string
+        arrays: memory ∝ chunk)."""
+        out: dict[str, np.ndarray] = {}
+        for start in range(0, len(rows), JUDGE_CHUNK):
+            part = rows[start : start + JUDGE_CHUNK]
+            peak_t, peak_w, rms_t, rms_w = (values[key][part] / scale for key in SIGNAL_KEYS)
+            batch = ScreenedBatch(
+                _rows(drives, part), stall_torque[part], no_load_speed[part],
+                peak_t, peak_w, rms_t, rms_w, ok[part], physics,
+            )  # fmt: skip
+            checks = run_checks(batch)
+            if limit is not None:
+                limit[part] = checks["torque"].limit[:, 0]
+            for name, where in _fails(checks).items():
+                out.setdefault(name, np.zeros(len(rows), dtype=bool))[
+                    start : start + len(part)
+                ] = where
+        return out
 
-    est = checks(estimate, fits)
-    failing = _fails(est)
-    proving = _fails(checks(bound, stable))
+    torque_limit = np.full(len(stable), np.nan)
+    failing = fails(everyone, estimate, fits, limit=torque_limit)
+    proving = fails(everyone, bound, stable)
     feasible = fits & ~np.any(list(failing.values()), axis=0)
-    close = fits & ~np.any(list(_fails(checks(estimate, fits, 1.0 + slack)).values()), axis=0)
     proven = stable & np.any(list(proving.values()), axis=0)
-    torque_limit = est["torque"].limit[:, 0]
+    maybe = np.flatnonzero(fits & ~feasible & ~proven)  # only these can be borderline
+    close = np.zeros(len(stable), dtype=bool)
+    if len(maybe):
+        near = fails(maybe, estimate, fits, 1.0 + slack)
+        close[maybe] = ~np.any(list(near.values()), axis=0)
     return LimitVerdict(
         estimated_feasible=feasible & ~proven,
-        borderline=close & ~feasible & ~proven,
+        borderline=close,
         proven_infeasible=proven,
         failing=failing,
         proving=proving,
         torque_limit=torque_limit,
     )
+
+
+def _rows(table: DriveTable, rows: np.ndarray) -> DriveTable:
+    """The table's `rows`."""
+    return DriveTable(**{f.name: getattr(table, f.name)[rows] for f in fields(DriveTable)})
 
 
 def counts(per_check: dict[str, np.ndarray]) -> dict[str, int]:
