@@ -387,12 +387,21 @@ def test_the_screen_reads_the_reports_limits():
         "rms_speed": 0 * speed,
     }
     yes = np.ones(3, bool)
-    verdict = judge(table, stall, speed, figures, figures, stable=yes, converged=yes, slack=0.05)
+    zero = {k: 0 * v for k, v in figures.items()}  # bounds that prove nothing
+    verdict = judge(table, stall, speed, figures, zero, stable=yes, converged=yes, slack=0.05)
     np.testing.assert_allclose(verdict.torque_limit, [stall[0], stall[1], 0.8 * stall[2]])
     assert verdict.failing["torque"].tolist() == [False, False, True]
     assert verdict.failing["continuous_torque"].tolist() == [False, False, True]
     assert verdict.estimated_feasible.tolist() == [True, True, False]
-    assert verdict.proven_infeasible.tolist() == [False, False, True]
+    assert not verdict.proven_infeasible.any() and not verdict.borderline.any()
+    proof = judge(table, stall, speed, figures, figures, stable=yes, converged=yes, slack=0.05)
+    assert proof.proven_infeasible.tolist() == [False, False, True]
+    assert proof.proving["continuous_torque"].tolist() == [False, False, True]
+    assert not proof.failing["torque"].any()  # the estimate is not read where proven
+    unstable = judge(
+        table, stall, speed, figures, figures, stable=~yes, converged=yes, slack=0.05
+    )  # no periodic steady state: neither estimated feasible nor proven infeasible
+    assert not unstable.proven_infeasible.any() and not unstable.estimated_feasible.any()
 
 
 def _maxon_sample(count: int, seed: int = 16):
@@ -451,9 +460,10 @@ def test_maxon_qdd_sample_proofs_hold_and_estimates_agree(task):
     agreement = (found.estimated_feasible == feasible).mean()
     assert agreement >= 0.95
     by_name = {c.name: c for c in checks}
+    read = ~found.proven_infeasible  # where the screen reads its estimate
     for name, fails in found.failing.items():  # per check, the same verdict on most
         closed = by_name[name].ran[:, 0] & ~by_name[name].passed[:, 0]
-        assert (fails == closed).mean() >= 0.95, name
+        assert not read.any() or (fails[read] == closed[read]).mean() >= 0.95, name
     if task == "thesis":
         assert not feasible.any() and found.proven_infeasible.all()
     else:

@@ -381,7 +381,8 @@ class Screen:
     rms_speed_bound: np.ndarray | None = None
     """Provable lower bound on the RMS motor speed over a period. [rad/s]"""
     failing: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
-    """Per check of the report: where it fails on the screen's estimates."""
+    """Per check of the report: where it fails on the screen's estimates, among the
+    candidates no check proves infeasible (False for those)."""
     proving: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     """Per check of the report: where it fails on the screen's lower bounds."""
 
@@ -761,8 +762,8 @@ def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[st
     """What the screen did, for a selection's JSON (counts and time; no screened cost).
 
     ``proven_by`` and ``estimated_failing``: per check of the feasibility report, how
-    many candidates its bound proves infeasible, and how many its estimate fails (only
-    the checks that flag any; a candidate can fail several)."""
+    many candidates its bound proves infeasible, and how many of the others its estimate
+    fails (only the checks that flag any; a candidate can fail several)."""
     from jointlab.design.screen_limits import counts
 
     return {

@@ -146,7 +146,8 @@ def window_mean_square(
 ) -> np.ndarray:
     """Mean of y² over [start, stop] of the periodic signal with these rfft harmonics.
 
-    The window need not hold a whole number of periods.  y² has harmonics up to twice
+    The window need not hold a whole number of periods (if it does, this is the
+    period's mean square, Parseval's on the samples).  Otherwise y² has harmonics up to twice
     y's, so it is sampled on a grid 4× finer (exact), and its harmonics Z_h integrate in
     closed form: ∫ y² dt = Z₀ (t₁ − t₀) + 2 Re Σ_h Z_h (e^{jhωt₁} − e^{jhωt₀}) / (jhω).
 
@@ -166,13 +167,22 @@ def window_mean_square(
     ndarray
         Mean square per candidate, in the signal's unit squared.
     """
+    span = stop - start
+    periods = span * frequency_hz
+    if round(periods) >= 1 and abs(periods - round(periods)) <= 1e-9 * periods:
+        # whole periods: the period's mean square, by Parseval on its samples
+        power = np.abs(harmonics) ** 2
+        weight = np.full(harmonics.shape[1], 2.0)
+        weight[0] = 1.0
+        if harmonics.shape[1] == samples // 2 + 1:
+            weight[-1] = 1.0
+        return power @ weight / samples**2
     fine = 4 * samples
     h = harmonics * (fine / samples)
     if harmonics.shape[1] == samples // 2 + 1:  # the Nyquist term: cos, one of ±
         h[:, -1] *= 0.5
     y = np.fft.irfft(h, n=fine, axis=1)
     z = np.fft.rfft(y**2, axis=1) / fine
-    span = stop - start
     if span <= 0:
         return z[:, 0].real
     w = 2 * math.pi * frequency_hz * np.arange(1, z.shape[1])
@@ -307,7 +317,8 @@ class LimitVerdict:
         Every check passes on the estimates; on the estimates less
         :data:`~jointlab.design.screen.ESTIMATE_SLACK`; a check fails on the bounds.
     failing, proving : dict of str to ndarray of bool
-        Per check: where it fails on the estimate, and where it fails on the bound.
+        Per check: where it fails on the estimate (read only where no check proves the
+        candidate infeasible: False elsewhere), and where it fails on the bound.
     torque_limit : ndarray
         The torque check's limit (intermittent torque where given, else stall). [N·m]
     """
@@ -353,7 +364,6 @@ def judge(
     """
     physics = physics or Physics()
     fits = stable & converged
-    everyone = np.arange(len(stable))
 
     def fails(rows: np.ndarray, values, ok, scale: float = 1.0, limit=None):
         """_fails of the checks over `rows`, in chunks (their messages are string
@@ -375,13 +385,18 @@ def judge(
                 ] = where
         return out
 
-    torque_limit = np.full(len(stable), np.nan)
-    failing = fails(everyone, estimate, fits, limit=torque_limit)
-    proving = fails(everyone, bound, stable)
-    feasible = fits & ~np.any(list(failing.values()), axis=0)
+    count = len(stable)
+    torque_limit = np.full(count, np.nan)
+    proving = fails(np.arange(count), bound, stable, limit=torque_limit)
     proven = stable & np.any(list(proving.values()), axis=0)
+    # the estimate is read only where it can matter: not proven infeasible
+    open_rows = np.flatnonzero(~proven)
+    failing = {name: np.zeros(count, dtype=bool) for name in proving}
+    for name, where in fails(open_rows, estimate, fits).items():
+        failing[name][open_rows] = where
+    feasible = fits & ~proven & ~np.any(list(failing.values()), axis=0)
     maybe = np.flatnonzero(fits & ~feasible & ~proven)  # only these can be borderline
-    close = np.zeros(len(stable), dtype=bool)
+    close = np.zeros(count, dtype=bool)
     if len(maybe):
         near = fails(maybe, estimate, fits, 1.0 + slack)
         close[maybe] = ~np.any(list(near.values()), axis=0)
