@@ -13,23 +13,33 @@ real catalogue (60,143 compatible Maxon pairs; × 11 springs × 3 tests for the 
      harmonics; G is found by fixed-point iteration on a grid of
      :data:`SCREEN_SAMPLES` points per period.  Every signal the costs need (motor
      torque, motor speed, torque error) is another such pair (a, b).  The losses follow
-     as periodic means × the window's length: heat ∫(τ_m / K_t)² R dt, friction
-     ∫(B_m + B_g) ω_m² dt; E1 of the QDD, n²(J_m + J_g), is exact;
-   * **provable infeasibility bounds** (:func:`peak_bound`): in a periodic steady state
+     as mean squares over the window × its length
+     (:func:`~jointlab.design.screen_limits.window_mean_square`): heat ∫(τ_m / K_t)² R dt,
+     friction ∫(B_m + B_g) ω_m² dt; E1 of the QDD, n²(J_m + J_g), is exact;
+   * the **feasibility report's own checks** (:mod:`jointlab.design.screen_limits`, which
+     runs :data:`jointlab.sim.feasibility.CHECKS` on the screened figures): peak torque
+     (intermittent, else stall), continuous torque (RMS ≤ k_t I_nom), gearbox continuous
+     and peak torque (RMS and peak n τ_m), no-load, intermittent and continuous (RMS)
+     speed, winding; a limit not given or Inf is skipped as there.  *Estimated
+     feasible*: every check passes on the screened peaks and RMS values;
+   * **provable infeasibility bounds** (:func:`peak_bound`,
+     :func:`~jointlab.design.screen_limits.rms_bound`): in a periodic steady state
      the fundamental harmonic of any signal y obeys |y₁| ≤ (4/π) max|y|, and the gravity
      moment's fundamental |G₁| ≤ (4/π) k since |k cos q| ≤ k.  So
      max|y| ≥ (π/4) max(0, |a_y| A − |b_y| (4/π) k) for a sinusoidal reference of
-     amplitude A, whatever the motion.  A candidate whose bound on the motor torque
-     exceeds its torque limit, or whose bound on the motor speed exceeds its no-load
-     speed, fails the feasibility check of the closed loop; it is never verified;
+     amplitude A, whatever the motion; and the RMS over a period is at least that of
+     its mean and fundamental.  Scaled to the steady window
+     (:func:`~jointlab.design.screen_limits.window_factors`) and less
+     :data:`~jointlab.design.screen_limits.BOUND_SLACK`, a bound that fails one of the
+     report's checks proves the candidate infeasible; it is never verified;
 
 2. **verify**: simulate the :data:`SCREEN_TOP` best candidates by screened total among
-   those the screen estimates feasible, the borderline ones (estimated within
-   :data:`ESTIMATE_SLACK` of a limit) that beat the K-th of them, and the
-   :data:`NORMALISERS` best by each cost alone (so that each cost's minimum, the
-   normaliser of Sec. 4.1.1, is a closed-loop figure), in the full closed loop.  Every
-   reported number comes from that simulation; the screen only decides which candidates
-   are simulated.
+   those the screen estimates feasible on every check, the borderline ones (passing
+   every check with the estimates less :data:`ESTIMATE_SLACK`) that beat the K-th of
+   them, and the :data:`NORMALISERS` best by each cost alone (so that each cost's
+   minimum, the normaliser of Sec. 4.1.1, is a closed-loop figure), in the full closed
+   loop.  Every reported number comes from that simulation; the screen only decides
+   which candidates are simulated.
 
 The leg's per-joint selection (:mod:`jointlab.design.leg_selection`) is the same
 mechanism with K = 1 per joint: :func:`rank_screen` ranks its screen table and
@@ -75,8 +85,9 @@ A = π/2; larger amplitudes get more (:func:`period_samples`)."""
 PEAK_OVERSAMPLING = 4
 """Peaks are read on a grid this many times finer (the harmonics interpolate exactly)."""
 ESTIMATE_SLACK = 0.05
-"""Relative margin within which a screened peak counts as feasible for the ordering of the
-shortlist (the proof of infeasibility is :func:`peak_bound`, not this estimate)."""
+"""Relative margin within which the screened figures (peaks, RMS values) count as
+borderline for the shortlist: every check passes on them divided by 1 + this (the proof
+of infeasibility is the bounds', not this estimate's)."""
 SCREEN_CHUNK = 4096
 """Candidates screened at once (memory ∝ chunk × samples)."""
 _ITERATIONS = 60
@@ -739,7 +750,8 @@ def shortlist(
 ) -> np.ndarray:
     """Indices (ascending) of the candidates the closed loop verifies.
 
-    The `top` best screened totals among the candidates estimated feasible; the
+    The `top` best screened totals among the candidates estimated feasible on every
+    check of the feasibility report (:mod:`~jointlab.design.screen_limits`); the
     borderline ones (at most `top`) whose total is no worse than the last of those; and
     the `normalisers` best by each cost alone, over every candidate (each cost's
     minimum is the normaliser of Sec. 4.1.1, and brute force takes it over all).

@@ -18,9 +18,9 @@ physics).
 Three readings of one candidate:
 
 * **estimate**: the harmonic balance's peaks (:meth:`Periodic.peak
-  <jointlab.design.screen.Periodic.peak>`) and RMS values (the mean square over a
-  period, :func:`jointlab.design.screen.mean_square` by Parseval).  *Estimated
-  feasible*: every check passes;
+  <jointlab.design.screen.Periodic.peak>`) and RMS values (the mean square over the
+  checks' steady window, :func:`window_mean_square`).  *Estimated feasible*: every
+  check passes (read only where nothing is proven);
 * **borderline**: every check passes with the estimates divided by
   1 + :data:`~jointlab.design.screen.ESTIMATE_SLACK`;
 * **bound** (proof): lower bounds on the peaks (:func:`peak_bound`)
