@@ -13,23 +13,33 @@ real catalogue (60,143 compatible Maxon pairs; × 11 springs × 3 tests for the 
      harmonics; G is found by fixed-point iteration on a grid of
      :data:`SCREEN_SAMPLES` points per period.  Every signal the costs need (motor
      torque, motor speed, torque error) is another such pair (a, b).  The losses follow
-     as periodic means × the window's length: heat ∫(τ_m / K_t)² R dt, friction
-     ∫(B_m + B_g) ω_m² dt; E1 of the QDD, n²(J_m + J_g), is exact;
-   * **provable infeasibility bounds** (:func:`peak_bound`): in a periodic steady state
+     as mean squares over the window × its length
+     (:func:`~jointlab.design.screen_limits.window_mean_square`): heat ∫(τ_m / K_t)² R dt,
+     friction ∫(B_m + B_g) ω_m² dt; E1 of the QDD, n²(J_m + J_g), is exact;
+   * the **feasibility report's own checks** (:mod:`jointlab.design.screen_limits`, which
+     runs :data:`jointlab.sim.feasibility.CHECKS` on the screened figures): peak torque
+     (intermittent, else stall), continuous torque (RMS ≤ k_t I_nom), gearbox continuous
+     and peak torque (RMS and peak n τ_m), no-load, intermittent and continuous (RMS)
+     speed, winding; a limit not given or Inf is skipped as there.  *Estimated
+     feasible*: every check passes on the screened peaks and RMS values;
+   * **provable infeasibility bounds** (:func:`peak_bound`,
+     :func:`~jointlab.design.screen_limits.rms_bound`): in a periodic steady state
      the fundamental harmonic of any signal y obeys |y₁| ≤ (4/π) max|y|, and the gravity
      moment's fundamental |G₁| ≤ (4/π) k since |k cos q| ≤ k.  So
      max|y| ≥ (π/4) max(0, |a_y| A − |b_y| (4/π) k) for a sinusoidal reference of
-     amplitude A, whatever the motion.  A candidate whose bound on the motor torque
-     exceeds its torque limit, or whose bound on the motor speed exceeds its no-load
-     speed, fails the feasibility check of the closed loop; it is never verified;
+     amplitude A, whatever the motion; and the RMS over a period is at least that of
+     its mean and fundamental.  Scaled to the steady window
+     (:func:`~jointlab.design.screen_limits.window_factors`) and less
+     :data:`~jointlab.design.screen_limits.BOUND_SLACK`, a bound that fails one of the
+     report's checks proves the candidate infeasible; it is never verified;
 
 2. **verify**: simulate the :data:`SCREEN_TOP` best candidates by screened total among
-   those the screen estimates feasible, the borderline ones (estimated within
-   :data:`ESTIMATE_SLACK` of a limit) that beat the K-th of them, and the
-   :data:`NORMALISERS` best by each cost alone (so that each cost's minimum, the
-   normaliser of Sec. 4.1.1, is a closed-loop figure), in the full closed loop.  Every
-   reported number comes from that simulation; the screen only decides which candidates
-   are simulated.
+   those the screen estimates feasible on every check, the borderline ones (passing
+   every check with the estimates less :data:`ESTIMATE_SLACK`) that beat the K-th of
+   them, and the :data:`NORMALISERS` best by each cost alone (so that each cost's
+   minimum, the normaliser of Sec. 4.1.1, is a closed-loop figure), in the full closed
+   loop.  Every reported number comes from that simulation; the screen only decides
+   which candidates are simulated.
 
 The leg's per-joint selection (:mod:`jointlab.design.leg_selection`) is the same
 mechanism with K = 1 per joint: :func:`rank_screen` ranks its screen table and
@@ -48,6 +58,14 @@ import numpy as np
 from jointlab.components.actuators import Drive
 from jointlab.components.parts import Gearhead, Motor, Spring
 from jointlab.constants import Normalisation, Window
+from jointlab.design.screen_limits import (
+    SIGNAL_KEYS,
+    drive_table,
+    period_bounds,
+    window_factors,
+    window_mean_square,
+)
+from jointlab.design.screen_limits import peak_bound as peak_bound  # re-exported (docs/api)
 from jointlab.errors import ParameterError
 from jointlab.models.arm import Arm
 from jointlab.models.control import PositionPD, torque_gains
@@ -67,8 +85,9 @@ A = π/2; larger amplitudes get more (:func:`period_samples`)."""
 PEAK_OVERSAMPLING = 4
 """Peaks are read on a grid this many times finer (the harmonics interpolate exactly)."""
 ESTIMATE_SLACK = 0.05
-"""Relative margin within which a screened peak counts as feasible for the ordering of the
-shortlist (the proof of infeasibility is :func:`peak_bound`, not this estimate)."""
+"""Relative margin within which the screened figures (peaks, RMS values) count as
+borderline for the shortlist: every check passes on them divided by 1 + this (the proof
+of infeasibility is the bounds', not this estimate's)."""
 SCREEN_CHUNK = 4096
 """Candidates screened at once (memory ∝ chunk × samples)."""
 _ITERATIONS = 60
@@ -183,33 +202,6 @@ def harmonic_balance(
             harmonics[name] = _forced(a, reference_h, h) + b * grav
             signals[name] = np.fft.irfft(harmonics[name], n=samples, axis=1)
     return Periodic(signals, done, harmonics)
-
-
-def peak_bound(
-    response: tuple[np.ndarray, np.ndarray], amplitude: float, gravity_stiffness: float
-) -> np.ndarray:
-    """Provable lower bound on max|y| of a periodic steady state (module docstring).
-
-    Parameters
-    ----------
-    response : (a, b)
-        The signal's response to the reference and to the gravity moment; column 1 is
-        the fundamental.
-    amplitude : float
-        Amplitude A of the sinusoidal reference. [rad]
-    gravity_stiffness : float
-        k of the gravity moment. [N·m/rad]
-
-    Returns
-    -------
-    ndarray
-        ``(π/4) max(0, |a₁| A − |b₁| (4/π) k)`` per candidate, in the signal's unit.
-    """
-    a, b = response
-    fundamental = np.abs(a[:, 1]) * abs(amplitude) - np.abs(b[:, 1]) * (4 / math.pi) * abs(
-        gravity_stiffness
-    )
-    return (math.pi / 4) * np.maximum(fundamental, 0.0)
 
 
 REFERENCE_HARMONICS = 2
@@ -357,16 +349,17 @@ class Screen:
     torque_bound, speed_bound : ndarray
         Provable lower bounds on those peaks (:func:`peak_bound`). [N·m, rad/s]
     torque_limit, speed_limit, mass : ndarray
-        What the bounds are held against, the limits of the feasibility report's torque
-        and speed checks: the stall torque and the no-load speed; and the actuator
-        mass. [N·m, rad/s, kg]
+        The limits of the feasibility report's torque and speed checks (the intermittent
+        torque where the catalogue gives one, else the stall torque; the no-load speed),
+        and the actuator mass. [N·m, rad/s, kg]
     proven_infeasible : ndarray of bool
-        A bound exceeds its limit (or the mass exceeds `mass_limit`).
+        A bound fails one of the feasibility report's checks
+        (:mod:`jointlab.design.screen_limits`), or the mass exceeds `mass_limit`.
     estimated_feasible : ndarray of bool
-        The screened peaks are within the limits.
+        The screened peaks and RMS values pass every check of the report.
     borderline : ndarray of bool
-        Not estimated feasible, but within :data:`ESTIMATE_SLACK` of the limits (and not
-        proven infeasible).
+        Not estimated feasible, but passing every check with the estimates less
+        :data:`ESTIMATE_SLACK` (and not proven infeasible).
     converged : ndarray of bool
         The harmonic balance converged (else the candidate's estimate is kept, marked).
     stable : ndarray of bool
@@ -389,18 +382,23 @@ class Screen:
     stable: np.ndarray
     seconds: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict, repr=False)
+    rms_torque: np.ndarray | None = None
+    """Screened RMS motor torque over a period of the motion test. [N·m]"""
+    rms_speed: np.ndarray | None = None
+    """Screened RMS motor speed over a period of the motion test. [rad/s]"""
+    rms_torque_bound: np.ndarray | None = None
+    """Provable lower bound on the RMS motor torque over a period
+    (:func:`~jointlab.design.screen_limits.rms_bound`). [N·m]"""
+    rms_speed_bound: np.ndarray | None = None
+    """Provable lower bound on the RMS motor speed over a period. [rad/s]"""
+    failing: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    """Per check of the report: where it fails on the screen's estimates, among the
+    candidates no check proves infeasible (False for those)."""
+    proving: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    """Per check of the report: where it fails on the screen's lower bounds."""
 
     def __len__(self) -> int:
         return len(self.costs)
-
-
-def _torque_limit(motor: Motor) -> float:
-    """The limit of :func:`jointlab.sim.feasibility.torque_check`: the stall torque.
-
-    The screen's bounds and estimates are held against the feasibility report's own
-    limits; a change there (e.g. an intermittent-torque rule) must be mirrored here.
-    """
-    return motor.stall_torque
 
 
 def _drive_arrays(drives: Sequence[Drive]) -> dict[str, np.ndarray]:
@@ -411,8 +409,8 @@ def _drive_arrays(drives: Sequence[Drive]) -> dict[str, np.ndarray]:
         "copper": np.array(
             [d.motor.winding_resistance / d.motor.torque_constant**2 for d in drives]
         ),
-        "torque_limit": np.array([_torque_limit(d.motor) for d in drives]),
-        "speed_limit": np.array([d.motor.no_load_speed for d in drives]),
+        "stall_torque": np.array([d.motor.stall_torque for d in drives]),
+        "no_load_speed": np.array([d.motor.no_load_speed for d in drives]),
         "mass": np.array([d.mass for d in drives]),
     }
 
@@ -422,45 +420,96 @@ def _chunks(total: int):
         yield slice(start, min(start + SCREEN_CHUNK, total))
 
 
-def _losses(periodic: Periodic, arrays, window_s: float):
-    torque = periodic.signals["motor_torque"]
-    speed = periodic.signals["motor_speed"]
-    heat = arrays["copper"] * (torque**2).mean(axis=1) * window_s
-    friction = arrays["damping"] * (speed**2).mean(axis=1) * window_s
-    return heat, friction, periodic.peak("motor_torque"), periodic.peak("motor_speed")
+SIGNALS = SIGNAL_KEYS
+"""What the screen holds against the report's checks, per candidate."""
+
+
+def window_span(options: SimOptions, window: Window) -> tuple[float, float]:
+    """Start and end of the cost window on the output grid. [s]"""
+    start = 0.0 if window == "full" else options.steady_index * options.output_step
+    return start, start + window_length(options, window)
+
+
+def _losses(periodic: Periodic, arrays, options: SimOptions, window: Window, frequency_hz):
+    """Heat and friction over the cost window, and the motor's peaks and RMS values over
+    the checks' (steady) window, from the periodic state's mean squares over each
+    (:func:`~jointlab.design.screen_limits.window_mean_square`: the window need not hold
+    whole periods)."""
+    samples = periodic.signals["q"].shape[1]
+
+    def square(name: str, which: Window) -> np.ndarray:
+        span = window_span(options, which)
+        return window_mean_square(periodic.harmonics[name], samples, frequency_hz, *span)
+
+    torque, speed = square("motor_torque", "steady"), square("motor_speed", "steady")
+    length = window_length(options, window)
+    if window != "steady":
+        torque_w, speed_w = square("motor_torque", window), square("motor_speed", window)
+    else:
+        torque_w, speed_w = torque, speed
+    heat = arrays["copper"] * torque_w * length
+    friction = arrays["damping"] * speed_w * length
+    figures = (
+        periodic.peak("motor_torque"),
+        periodic.peak("motor_speed"),
+        np.sqrt(torque),
+        np.sqrt(speed),
+    )
+    return heat, friction, figures
 
 
 def _finish(
-    costs, peaks, bounds, arrays, converged, stable, mass_limit, seconds, extra=None
-) -> Screen:
+    costs, figures, bounds, factors, arrays, table, converged, stable, mass_limit, seconds,
+    extra=None,
+) -> Screen:  # fmt: skip
+    """Hold the figures and bounds against the report's checks (screen_limits.judge).
+
+    `bounds` are over one period; over the window they are scaled by `factors`
+    (:func:`~jointlab.design.screen_limits.window_factors`: peak, rms) and divided by
+    1 + :data:`~jointlab.design.screen_limits.BOUND_SLACK` before they prove anything.
+    """
+    from jointlab.design.screen_limits import BOUND_SLACK, judge
     from jointlab.sim.feasibility import within
 
-    tl, sl, mass = arrays["torque_limit"], arrays["speed_limit"], arrays["mass"]
-    proven = (~within(bounds[0], tl) | ~within(bounds[1], sl)) & stable
-    fits = within(peaks[0], tl) & within(peaks[1], sl) & stable & converged
-    near = within(peaks[0], tl * (1 + ESTIMATE_SLACK)) & within(
-        peaks[1], sl * (1 + ESTIMATE_SLACK)
+    estimate = dict(zip(SIGNALS, figures, strict=True))
+    scale = [f / (1.0 + BOUND_SLACK) for f in (factors[0], factors[0], factors[1], factors[1])]
+    bound = {k: b * f for k, b, f in zip(SIGNALS, bounds, scale, strict=True)}
+    verdict = judge(
+        table,
+        arrays["stall_torque"],
+        arrays["no_load_speed"],
+        estimate,
+        bound,
+        stable=stable,
+        converged=converged,
+        slack=ESTIMATE_SLACK,
     )
-    near = near & stable & converged
+    proven = verdict.proven_infeasible
+    mass = arrays["mass"]
     if mass_limit is not None:
-        heavy = ~within(mass, mass_limit)
-        proven = proven | heavy
+        proven = proven | ~within(mass, mass_limit)
     return Screen(
         costs=costs,
-        peak_torque=peaks[0],
-        peak_speed=peaks[1],
+        peak_torque=figures[0],
+        peak_speed=figures[1],
         torque_bound=bounds[0],
         speed_bound=bounds[1],
-        torque_limit=tl,
-        speed_limit=sl,
+        torque_limit=verdict.torque_limit,
+        speed_limit=arrays["no_load_speed"],
         mass=mass,
         proven_infeasible=np.asarray(proven),
-        estimated_feasible=np.asarray(fits) & ~np.asarray(proven),
-        borderline=np.asarray(near) & ~np.asarray(fits) & ~np.asarray(proven),
+        estimated_feasible=verdict.estimated_feasible & ~proven,
+        borderline=verdict.borderline & ~proven,
         converged=converged,
         stable=stable,
         seconds=seconds,
         extra=extra or {},
+        rms_torque=figures[2],
+        rms_speed=figures[3],
+        rms_torque_bound=bounds[2],
+        rms_speed_bound=bounds[3],
+        failing=verdict.failing,
+        proving=verdict.proving,
     )
 
 
@@ -487,25 +536,27 @@ def screen_qdd(
     samples = period_samples(reference.amplitude)
     t, omega = _grid(reference.frequency_hz, samples)
     ref_h = np.fft.rfft(reference.value(t))
-    span = window_length(options, window)
     k_g = arm.gravity_stiffness
     count = len(drives)
-    heat, friction, ptq, psp, btq, bsp = (np.empty(count) for _ in range(6))
+    heat, friction = np.empty(count), np.empty(count)
+    figures, bounds = np.empty((4, count)), np.empty((4, count))
     converged = np.empty(count, dtype=bool)
     for part in _chunks(count):
         sub = {key: v[part] for key, v in arrays.items()}
         resp = qdd_responses(sub, arm, position, omega)
         periodic = harmonic_balance(resp, ref_h, k_g, samples)
-        heat[part], friction[part], ptq[part], psp[part] = _losses(periodic, sub, span)
-        btq[part] = peak_bound(resp["motor_torque"], reference.amplitude, k_g)
-        bsp[part] = peak_bound(resp["motor_speed"], reference.amplitude, k_g)
+        losses = _losses(periodic, sub, options, window, reference.frequency_hz)
+        heat[part], friction[part], figures[:, part] = losses
+        bounds[:, part] = period_bounds(resp, ref_h, samples, reference.amplitude, k_g)
         converged[part] = periodic.converged
     costs = np.column_stack([arrays["ratio"] ** 2 * arrays["inertia"], friction, heat])
     return _finish(
         costs,
-        (ptq, psp),
-        (btq, bsp),
+        tuple(figures),
+        tuple(bounds),
+        window_factors(window_length(options, "steady"), 1.0 / reference.frequency_hz),
         arrays,
+        drive_table(drives),
         converged,
         qdd_stable(arrays, arm, position),
         mass_limit,
@@ -603,10 +654,10 @@ def screen_sea(
     period, swing = free_link_motion(arm, angle, swing_samples)
     _, omega_free = _grid(1.0 / period, swing_samples)
     free_h = np.fft.rfft(swing)
-    span = window_length(options, window)
     k_g = arm.gravity_stiffness
     count = len(arrays["ratio"])
-    out = {name: np.empty(count) for name in ("e1", "e2", "heat", "fric", "pt", "ps", "bt", "bs")}
+    out = {name: np.empty(count) for name in ("e1", "e2", "heat", "fric")}
+    figures, bounds = np.empty((4, count)), np.empty((4, count))
     converged = np.empty(count, dtype=bool)
     for part in _chunks(count):
         sub = {key: v[part] for key, v in arrays.items()}
@@ -617,17 +668,18 @@ def screen_sea(
         out["e2"][part] = np.sqrt(mean_square(a * free_h, swing_samples))
         motion = sea_responses(sub, arm, position, omega, "motion")
         periodic = harmonic_balance(motion, ref_h, k_g, samples)
-        losses = _losses(periodic, sub, span)
-        out["heat"][part], out["fric"][part], out["pt"][part], out["ps"][part] = losses
-        out["bt"][part] = peak_bound(motion["motor_torque"], reference.amplitude, k_g)
-        out["bs"][part] = peak_bound(motion["motor_speed"], reference.amplitude, k_g)
+        losses = _losses(periodic, sub, options, window, reference.frequency_hz)
+        out["heat"][part], out["fric"][part], figures[:, part] = losses
+        bounds[:, part] = period_bounds(motion, ref_h, samples, reference.amplitude, k_g)
         converged[part] = periodic.converged
     costs = np.column_stack([out["e1"], out["e2"], out["fric"], out["heat"]])
     return _finish(
         costs,
-        (out["pt"], out["ps"]),
-        (out["bt"], out["bs"]),
+        tuple(figures),
+        tuple(bounds),
+        window_factors(window_length(options, "steady"), 1.0 / reference.frequency_hz),
         arrays,
+        drive_table(drives, n_springs),
         converged,
         sea_stable(arrays, arm, position),
         mass_limit,
@@ -698,7 +750,8 @@ def shortlist(
 ) -> np.ndarray:
     """Indices (ascending) of the candidates the closed loop verifies.
 
-    The `top` best screened totals among the candidates estimated feasible; the
+    The `top` best screened totals among the candidates estimated feasible on every
+    check of the feasibility report (:mod:`~jointlab.design.screen_limits`); the
     borderline ones (at most `top`) whose total is no worse than the last of those; and
     the `normalisers` best by each cost alone, over every candidate (each cost's
     minimum is the normaliser of Sec. 4.1.1, and brute force takes it over all).
@@ -718,7 +771,13 @@ def shortlist(
 
 
 def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[str, Any]:
-    """What the screen did, for a selection's JSON (counts and time; no screened cost)."""
+    """What the screen did, for a selection's JSON (counts and time; no screened cost).
+
+    ``proven_by`` and ``estimated_failing``: per check of the feasibility report, how
+    many candidates its bound proves infeasible, and how many of the others its estimate
+    fails (only the checks that flag any; a candidate can fail several)."""
+    from jointlab.design.screen_limits import counts
+
     return {
         "screen_top": int(top),
         "screened": len(screen),
@@ -729,4 +788,6 @@ def screening_summary(screen: Screen, verified: np.ndarray, top: int) -> dict[st
         "not_converged": int((~screen.converged).sum()),
         "unstable": int((~screen.stable).sum()),
         "screen_seconds": float(screen.seconds),
+        "proven_by": counts(screen.proving),
+        "estimated_failing": counts(screen.failing),
     }
