@@ -513,8 +513,15 @@ def _maxon_sea_inputs(quick: bool):
     return catalog, pairs, time.perf_counter() - start
 
 
+QUALITY_TASK = jl.Sinusoid(0.5, 0.5)
+"""The motion of the screen-quality subsets, 0.5 sin πt: on the thesis's motion no Maxon SEA
+meets the continuous ratings, so a brute-force winner (what recall measures) needs a
+gentler task; this one leaves a mix of feasible and infeasible candidates."""
+
+
 def maxon_sea_quality(catalog, pairs, subsets: int, size: int, seed: int = 0) -> dict:
-    """Screen against brute force on random subsets of the Maxon pairs (× every spring).
+    """Screen against brute force on random subsets of the Maxon pairs (× every spring),
+    on :data:`QUALITY_TASK`.
 
     Subsets are drawn from the pairs that are not proven infeasible with every spring
     (those the screen excludes by proof are no test of its ranking).
@@ -523,7 +530,8 @@ def maxon_sea_quality(catalog, pairs, subsets: int, size: int, seed: int = 0) ->
     from jointlab.design.screen_quality import screen_quality
     from jointlab.design.selection import _setup
 
-    arm, reference, position, options = _setup(None, None, None, None)
+    arm, _, position, options = _setup(None, None, None, None)
+    reference = QUALITY_TASK
     found = scr.screen_sea(
         pairs,
         catalog.springs,
@@ -542,10 +550,11 @@ def maxon_sea_quality(catalog, pairs, subsets: int, size: int, seed: int = 0) ->
     for _ in range(subsets):
         picks = rng.choice(open_pairs, size=min(size, len(open_pairs)), replace=False)
         chosen = [pairs[i] for i in sorted(picks)]
-        runs.append(screen_quality("sea", chosen, catalog.springs, tops=tops))
+        runs.append(screen_quality("sea", chosen, catalog.springs, tops=tops, reference=reference))
     won = [r for r in runs if r["has_winner"]]
     rhos = [r["spearman"] for r in runs if r["spearman"] is not None]
     return {
+        "task": f"{reference.amplitude:g} sin(2π·{reference.frequency_hz:g} t) [rad]",
         "subsets": subsets,
         "pairs_per_subset": size,
         "candidates_per_subset": size * len(catalog.springs),
