@@ -268,7 +268,7 @@ def test_compiled_equals_numpy_on_chirps(kind, sweep, test):
 @pytest.mark.parametrize("method", ["rk4", "etdab4"])
 def test_compiled_chirp_in_the_error_derivative_form_and_a_mixed_batch(method):
     """The SEA's error form reads dr/dt (chirp_rate); a batch mixes the sweeps.  ETDAB4
-    under a chirp starts with ETDRK4 steps, which stay on numpy (the same run)."""
+    under a chirp starts with ETDRK4 steps, which the kernel takes too."""
     sea = jl.thesis_case("sea")
     joint = sea.joints[0]
     torque = replace(joint.controller.torque, derivative="error")
@@ -277,7 +277,7 @@ def test_compiled_chirp_in_the_error_derivative_form_and_a_mixed_batch(method):
     cases = [replace(sea, reference=c) for c in CHIRPS.values()]
     options = jl.SimOptions(method=method, demand="torque", locked_link=True, **SHORT)
     reason = kernel.coverage(ClosedLoop(pack(cases), "torque", True), method, record=False)
-    assert (reason is None) == (method == "rk4")
+    assert reason is None
     _compare_energies(
         jl.simulate(cases, replace(options, backend="numba")),
         jl.simulate(cases, replace(options, backend="numpy")),
@@ -407,6 +407,70 @@ def test_compiled_equals_numpy_on_tasks(kind):
     _assert_same_series(ours, theirs)
     _assert_same(ours, theirs)
     assert ours.heat().min() > 0
-    # ETDAB4 under a task starts with ETDRK4 steps: numpy only, and the same run
-    reason = kernel.coverage(ClosedLoop(pack(cases)), "etdab4", record=True)
-    assert reason is not None and "ETDRK4" in reason
+    # ETDAB4 under a task starts with ETDRK4 steps, covered too (the tests below)
+    assert kernel.coverage(ClosedLoop(pack(cases)), "etdab4", record=True) is None
+
+
+# --- ETDAB4 under an input of time: the ETDRK4 start ------------------------------------
+
+
+def _etdab4_pair(cases, **options):
+    """The same ETDAB4 run on both backends, recorded; checks the kernel covers it and
+    that the reference is an input of time (no generator states: ExponentialAdams then
+    starts with ETDRK4)."""
+    o = jl.SimOptions(method="etdab4", record=True, **options)
+    system = ClosedLoop(pack(cases), o.demand, o.locked_link)
+    assert kernel.coverage(system, "etdab4", record=True) is None
+    assert system.params.reference.n_states == 0
+    return jl.simulate(cases, replace(o, backend="numba")), jl.simulate(
+        cases, replace(o, backend="numpy")
+    )
+
+
+@needs_numba
+@pytest.mark.parametrize("kind", ["qdd", "sea", "redundant"])
+@pytest.mark.parametrize("test", ["torque", "position"])
+def test_compiled_etdab4_under_a_chirp_starts_with_etdrk4_like_numpy(kind, test):
+    """ETDAB4 under a chirp: the kernel takes ExponentialAdams's ETDRK4 start (its
+    starter's matrices) while the history fills; series and energies to 1e-10."""
+    scenario = dict(demand="torque", locked_link=True) if test == "torque" else {}
+    cases = [replace(jl.thesis_case(kind), reference=c) for c in CHIRPS.values()]
+    ours, theirs = _etdab4_pair(cases, duration=0.6, steady_from=0.1, **scenario)
+    _assert_same_series(ours, theirs)
+    _compare_energies(ours, theirs)
+    assert ours.heat().min() > 0
+    np.testing.assert_allclose(ours.peak_torque, theirs.peak_torque, rtol=1e-10)
+
+
+@needs_numba
+@pytest.mark.parametrize("kind", ["qdd", "sea", "redundant"])
+def test_compiled_etdab4_on_tasks_equals_numpy(kind):
+    """ETDAB4 under sampled tasks (periodic and held beyond their end; one shared): the
+    same series and energies as numpy, to 1e-10."""
+    periodic, held = _tasks()
+    cases = [replace(jl.thesis_case(kind), reference=r) for r in (periodic, held, periodic)]
+    ours, theirs = _etdab4_pair(cases, duration=1.5, steady_from=0.2)
+    _assert_same_series(ours, theirs)
+    _assert_same(ours, theirs)
+    assert ours.heat().min() > 0
+    np.testing.assert_allclose(ours.peak_speed, theirs.peak_speed, rtol=1e-10)
+
+
+@needs_numba
+def test_compiled_etdab4_start_is_what_makes_it_agree(monkeypatch):
+    """Without the ETDRK4 start (a kernel run as under a generated reference) the task's
+    energies are off by far more than 1e-10: the test above does see the start."""
+    periodic, _ = _tasks()
+    case = replace(jl.thesis_case("sea"), reference=periodic)
+    options = jl.SimOptions(duration=0.5, steady_from=0.1, method="etdab4")
+    theirs = jl.simulate([case], replace(options, backend="numpy"))
+    run = kernel.run_group
+
+    def without_start(system, x0, nsub, stepper, options, record=None):
+        stepper.starter = None
+        return run(system, x0, nsub, stepper, options, record)
+
+    monkeypatch.setattr(kernel, "run_group", without_start)
+    ours = jl.simulate([case], replace(options, backend="numba"))
+    with pytest.raises(AssertionError):
+        _assert_same(ours, theirs)

@@ -26,13 +26,15 @@ results to rounding):
   SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
 * the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
   :class:`jointlab.sim.integrate.ExponentialAdams` itself; under a chirp or a task
-  ETDAB4 starts with ETDRK4 steps, so it stays on numpy there);
+  ETDAB4 starts with ETDRK4 steps while its history fills, and the kernel takes them
+  with the matrices of the stepper's own :class:`~jointlab.sim.integrate.ExponentialRK4`
+  starter, at the same stage times);
 * streamed metrics and recorded time series (``SimOptions(record=True)``: the kernel
   writes every sample's signals, :data:`SIGNALS`, into the collector's series block).
 
 Not covered, so run on numpy: the leg and other robots, torque-sensor
 noise and load disturbances, locked joints, the voltage-envelope and thermal checks
-(they read every sample's signals), ETDAB4 under a time-based reference, and ETDRK4.
+(they read every sample's signals), and ETDRK4 as the integrator of a whole run.
 
 numba is optional (``pip install jointlab[fast]``); without it everything runs on numpy.
 """
@@ -130,6 +132,11 @@ def available() -> bool:
 def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | None:
     """Why the compiled path does not cover a group, or None where it does.
 
+    Covered: the 1-DOF arm under a Sinusoid, a Chirp or a Task, integrated by RK4 or
+    ETDAB4 (under a Chirp or a Task with its ETDRK4 start, as on numpy), without
+    torque-sensor noise, load disturbances, locked joints, or the voltage-envelope and
+    thermal checks.
+
     Parameters
     ----------
     system : ClosedLoop
@@ -149,8 +156,6 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
         return "only the 1-DOF arm is compiled"
     if type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS, _TaskArrays):
         return "only Sinusoid, Chirp and Task references are compiled"
-    if method == "etdab4" and p.reference.n_states == 0:
-        return "ETDAB4 under a time-based reference starts with ETDRK4 steps: numpy only"
     if p.torque_noise is not None or p.load is not None:
         return "torque-sensor noise and load disturbances are numpy only"
     if system._locked is not None:
@@ -325,7 +330,9 @@ def run_group(
         Substeps per output sample.
     stepper : ClassicalRK4 or ExponentialAdams
         The numpy stepper of the group, already set up: its step h, and for ETDAB4 its
-        matrices, nonlinear rows and order, are what the compiled loop uses.
+        matrices, nonlinear rows and order, and under an input of time its ETDRK4
+        starter's matrices (``half``, ``full``) and Jacobian, are what the compiled loop
+        uses.
     options : SimOptions
         Timing.
     record : (block, columns, rows), optional
@@ -369,11 +376,19 @@ def run_group(
         mats = np.zeros((stepper.order, x0.shape[0], system.n_dynamic, width))
         for k, m in enumerate(stepper.matrices):
             mats[k, :, :, : m.shape[2]] = m
+        # under an input of time ExponentialAdams starts with ETDRK4 steps: the matrices
+        # of its starter (ExponentialRK4); none (empty) under a generated reference
+        start = stepper.starter
+        empty = np.zeros((x0.shape[0], 0, 0))
         extra = (
             mats,
             np.asarray(stepper.rows, dtype=np.int64),
             np.ascontiguousarray(stepper.linear_rows),
             stepper.order,
+            empty if start is None else np.ascontiguousarray(start.half),
+            empty if start is None else np.ascontiguousarray(start.full),
+            empty if start is None else np.ascontiguousarray(start.linear),
+            start is not None,
         )
     run = kernels[name]
     batch = x0.shape[0]
@@ -390,7 +405,14 @@ def run_group(
 
     def one(part):
         x, table = common[0][part], common[1][part]
-        more = extra and (extra[0][:, part], extra[1], extra[2][part], extra[3])
+        more = extra and (
+            extra[0][:, part],
+            extra[1],
+            extra[2][part],
+            extra[3],
+            *(m[part] for m in extra[4:7]),
+            extra[7],
+        )
         m = len(part)
         out = (
             np.zeros((m, n_acc)),  # steady
@@ -403,8 +425,8 @@ def run_group(
         recorded = (block, rows[part] if rows.shape[0] else rows, cols)
         # scratch rows of one candidate: the state, the field and the stages
         scratch: tuple = (np.empty((6, n)),)
-        if extra:
-            scratch = (np.empty((4, n)), np.empty((extra[3], len(extra[1]))))
+        if extra:  # x, f, y, g; the ETDRK4 start's stages a, b, c, their field, N's
+            scratch = (np.empty((13, n)), np.empty((extra[3], len(extra[1]))))
         run(x, table, *common[2:], *more, *out, *recorded, *scratch)
         return out
 

@@ -310,6 +310,68 @@ def dead_samples(
         )
 
 
+@njit(cache=True, _nrt=False)
+def remainder(t, s, ds, out, lin, n_dyn, row, st, locked, lay, joff, moff, tape):
+    """N = f − L s on the dynamic rows at the stage (t, s), into `out` (ds: scratch for
+    the field), as jointlab.sim.integrate.ExponentialRK4._remainder forms it."""
+    rate(t, s, ds, row, st, locked, lay, joff, moff, tape)
+    for a in range(n_dyn):
+        lx = 0.0
+        for c in range(n_dyn):
+            lx += lin[a, c] * s[c]
+        out[a] = ds[a] - lx
+
+
+@njit(cache=True, _nrt=False)
+def half_stage(m, u, v, w, scale, out, n_dyn):
+    """out = [E½ Q][u; scale·v − w] on the dynamic rows (an ETDRK4 stage)."""
+    for a in range(n_dyn):
+        acc = 0.0
+        for c in range(n_dyn):
+            acc += m[a, c] * u[c]
+        for c in range(n_dyn):
+            acc += m[a, n_dyn + c] * (scale * v[c] - w[c])
+        out[a] = acc
+
+
+@njit(cache=True, _nrt=False)
+def etdrk4_start(
+    ts, h, x, f, y, work, half, full, lin, n_dyn, row, st, locked, lay, joff, moff, tape
+):
+    """One ETDRK4 step's dynamic states from (ts, x), f the field there, into y[:n_dyn]:
+    the stages of jointlab.sim.integrate.ExponentialRK4.step (its matrices `half`, `full`
+    and Jacobian `lin`), at ts + h/2, ts + h/2 and ts + h.  The accumulators of the
+    stages are x's; the caller integrates them on the end points, as ExponentialAdams."""
+    n = x.shape[0]
+    a, b, c, ds = work[4], work[5], work[6], work[7]
+    nu, na, nb, nc, zero = work[8], work[9], work[10], work[11], work[12]
+    for k in range(n_dyn):
+        lx = 0.0
+        for j in range(n_dyn):
+            lx += lin[k, j] * x[j]
+        nu[k] = f[k] - lx
+        zero[k] = 0.0
+    for k in range(n_dyn, n):
+        a[k] = b[k] = c[k] = x[k]
+    half_stage(half, x, nu, zero, 1.0, a, n_dyn)  # a = [E½ Q][x; N(x)]
+    remainder(ts + 0.5 * h, a, ds, na, lin, n_dyn, row, st, locked, lay, joff, moff, tape)
+    half_stage(half, x, na, zero, 1.0, b, n_dyn)  # b = [E½ Q][x; N(a)]
+    remainder(ts + 0.5 * h, b, ds, nb, lin, n_dyn, row, st, locked, lay, joff, moff, tape)
+    half_stage(half, a, nb, nu, 2.0, c, n_dyn)  # c = [E½ Q][a; 2N(b) − N(x)]
+    remainder(ts + h, c, ds, nc, lin, n_dyn, row, st, locked, lay, joff, moff, tape)
+    for k in range(n_dyn):  # x⁺ = [E f1 2f2 f3][x; N(x); N(a) + N(b); N(c)]
+        acc = 0.0
+        for j in range(n_dyn):
+            acc += full[k, j] * x[j]
+        for j in range(n_dyn):
+            acc += full[k, n_dyn + j] * nu[j]
+        for j in range(n_dyn):
+            acc += full[k, 2 * n_dyn + j] * (na[j] + nb[j])
+        for j in range(n_dyn):
+            acc += full[k, 3 * n_dyn + j] * nc[j]
+        y[k] = acc
+
+
 @njit(nogil=True, cache=True, _nrt=False)
 def run_rk4(
     x0,
@@ -449,6 +511,10 @@ def run_etdab4(
     rows,
     lin_rows,
     order,
+    start_half,
+    start_full,
+    start_lin,
+    starts,
     steady,
     final,
     final_state,
@@ -504,15 +570,36 @@ def run_etdab4(
                         lx += lin_rows[i, a, c] * x[c]
                     hist[0, a] = f[rows[a]] - lx
                 filled = min(filled + 1, order)
-                m = mats[filled - 1, i]
-                for a in range(n_dyn):  # x⁺ = [E hβ0 …][x; N_n; …]
-                    acc = 0.0
-                    for c in range(n_dyn):
-                        acc += m[a, c] * x[c]
-                    for o in range(filled):
-                        for b in range(r):
-                            acc += m[a, n_dyn + o * r + b] * hist[o, b]
-                    y[a] = acc
+                if starts and filled < order:  # an input of time: ETDRK4 while it fills
+                    etdrk4_start(
+                        ts,
+                        h,
+                        x,
+                        f,
+                        y,
+                        work,
+                        start_half[i],
+                        start_full[i],
+                        start_lin[i],
+                        n_dyn,
+                        row,
+                        st,
+                        locked,
+                        lay,
+                        joff,
+                        moff,
+                        tape,
+                    )
+                else:
+                    m = mats[filled - 1, i]
+                    for a in range(n_dyn):  # x⁺ = [E hβ0 …][x; N_n; …]
+                        acc = 0.0
+                        for c in range(n_dyn):
+                            acc += m[a, c] * x[c]
+                        for o in range(filled):
+                            for b in range(r):
+                                acc += m[a, n_dyn + o * r + b] * hist[o, b]
+                        y[a] = acc
                 for c in range(n_dyn, n):
                     y[c] = x[c]
                 sig = rate(ts + h, y, g, row, st, locked, lay, joff, moff, tape)
