@@ -78,9 +78,8 @@ class SimOptions:
         Where the closed loop runs (see :data:`jointlab.constants.Backend`): "numba" is
         the compiled kernel (:mod:`jointlab.sim.kernel`, ``pip install jointlab[fast]``),
         "auto" the compiled one where installed.  A group the kernel does not cover
-        (:func:`jointlab.sim.kernel.coverage`: the leg, disturbances, ETDRK4, ETDAB4
-        under a time-based reference, …) runs on numpy; both give the same numbers,
-        recorded series included, to rounding.
+        (:func:`jointlab.sim.kernel.coverage`: the leg, disturbances, ETDRK4, …) runs
+        on numpy; both give the same numbers, recorded series included, to rounding.
     """
 
     duration: float = 5.0
