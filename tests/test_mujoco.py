@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 
 from jointlab.cli import export as export_cli
+from jointlab.errors import ParameterError
 from jointlab.interop.closed_loop import MujocoRunError, cross_check
 from jointlab.interop.mjcf import ROTOR_BODY_INERTIA, MjcfExportError, mjcf_joints, to_mjcf
 from jointlab.models.arm import Arm
 from jointlab.models.chain import PlanarChain
 from jointlab.models.physics import Physics
-from jointlab.models.references import Sinusoid
+from jointlab.models.references import Chirp, Sinusoid
 from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.thesis.designs import thesis_actuator, thesis_case
 from jointlab.thesis.leg import leg_case, thesis_leg
@@ -307,3 +308,84 @@ def test_appendix_without_mujoco_is_a_note(monkeypatch):
     monkeypatch.setattr(appendix.importlib.util, "find_spec", lambda name: None)
     table = appendix.mujoco_appendix(quick=True).tables["appendix_mujoco_cross_check"]
     assert "mujoco is not installed" in table.loc[0, "status"]
+
+
+# --- the compiled controller -------------------------------------------------------------
+
+SHORT = SimOptions(duration=0.2, steady_from=0.1)
+"""A short run: enough MuJoCo stages (a few thousand) to compare the two controllers."""
+
+COMPILED_CASES = {
+    **{kind: lambda kind=kind: thesis_case(kind) for kind in KINDS},
+    # the error-derivative SEA loop without a split: the full field (q̈ from M and bias)
+    "sea error form": lambda: thesis_case("sea", derivative="error"),
+    # a time-based reference (no generator states) and saturation
+    "qdd chirp saturated": lambda: thesis_case(
+        "qdd", saturate=True, reference=Chirp(amplitude=1.0, f0=0.5, f1=4.0, sweep_time=0.2)
+    ),
+}
+
+
+def _compiled_field_calls(monkeypatch) -> list[int]:
+    """Count the compiled field's calls (one entry per call)."""
+    from jointlab.sim import kernel
+
+    calls: list[int] = []
+    call = kernel.Field.__call__
+
+    def counted(self, t, x, dx=None):
+        calls.append(1)
+        return call(self, t, x, dx)
+
+    monkeypatch.setattr(kernel.Field, "__call__", counted)
+    return calls
+
+
+@pytest.mark.parametrize("name", sorted(COMPILED_CASES))
+def test_compiled_controller_gives_the_numpy_controllers_run(name, monkeypatch):
+    """The MuJoCo run with the compiled field (kernel.field) as the controller is the run
+    with ClosedLoop.evaluate: the same link angles and energies, bit for bit."""
+    pytest.importorskip("numba")
+    from jointlab.interop.closed_loop import simulate_mujoco
+
+    case = COMPILED_CASES[name]()
+    calls = _compiled_field_calls(monkeypatch)
+    numpy_run = simulate_mujoco(case, replace(SHORT, backend="numpy"))
+    assert not calls  # the numpy controller
+    compiled = simulate_mujoco(case, replace(SHORT, backend="numba"))
+    nsub = round(SHORT.output_step / compiled.timestep)
+    assert len(calls) == 4 * nsub * (SHORT.n_samples - 1)  # every RK4 stage
+    np.testing.assert_array_equal(compiled.q, numpy_run.q)
+    assert np.ptp(compiled.q) > 0.01  # the arm moves
+    for field in ("heat_full", "heat_steady", "friction_full", "friction_steady"):
+        a, b = getattr(compiled, field), getattr(numpy_run, field)
+        assert (b > 0).all(), field
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=0, err_msg=field)
+
+
+def test_compiled_field_equals_evaluate_and_refuses_the_leg():
+    pytest.importorskip("numba")
+    from jointlab.sim import kernel
+    from jointlab.sim.system import ClosedLoop, pack
+
+    rng = np.random.default_rng(3)
+    for kind in KINDS:
+        law = ClosedLoop(pack([thesis_case(kind)]), "position", locked_link=True)
+        field = kernel.field(law)
+        x = rng.normal(size=(1, law.n_state))
+        dx, signals = field(0.3, x[0])
+        ref_dx, ref = law.evaluate(0.3, x, signals=True)
+        np.testing.assert_allclose(dx, ref_dx[0], rtol=1e-12, atol=1e-12)
+        for k in range(law.n_motors):
+            torque = signals[kernel.signal_index("motor_torque", k)]
+            assert torque == pytest.approx(ref["motor_torque"][0, k], rel=1e-12)
+        assert signals[kernel.signal_index("demand")] == pytest.approx(ref["demand"][0, 0])
+    with pytest.raises(ParameterError, match="is not a signal of the compiled field"):
+        kernel.signal_index("motor_torque", 2)
+    with pytest.raises(ParameterError, match="x must be float64 of shape"):
+        field(0.0, np.zeros(law.n_state + 1))
+    leg = ClosedLoop(pack([leg_case("dd")]), "position", locked_link=True)
+    with pytest.raises(ParameterError, match="system is not covered.*only the 1-DOF arm"):
+        kernel.field(leg)
+    with pytest.raises(ParameterError, match="candidate must be in 0…0"):
+        kernel.field(ClosedLoop(pack([thesis_case("dd")]), "position"), candidate=1)

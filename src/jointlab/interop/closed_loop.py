@@ -8,7 +8,11 @@ MuJoCo's state written into jointlab's state vector — and reads its signals
 ``motor_torque`` and ``demand``.  It is evaluated with ``locked_link=True``, which skips
 jointlab's own M(q) and bias (the laws read only q, q̇, θ, θ̇, the filter and the
 reference); only the error-derivative SEA loop without a split needs q̈, and there the
-full evaluation runs.
+full evaluation runs.  Where the compiled backend covers the law
+(:func:`jointlab.sim.kernel.coverage`: the 1-DOF arm), the runner calls the compiled
+field of the same model functions instead (:func:`jointlab.sim.kernel.field`), the same
+numbers without numpy's dispatch on a batch of one; ``SimOptions(backend="numpy")``
+keeps ``evaluate``.
 
 The controller is evaluated at every RK4 stage (``mjcb_control``, which MuJoCo calls
 inside each stage's forward pass, with ``data.time`` at the stage), so the control is
@@ -39,6 +43,7 @@ from jointlab.errors import JointlabError
 from jointlab.interop.mjcf import mjcf_joints, to_mjcf
 from jointlab.models.case import Case
 from jointlab.models.references import Sinusoid
+from jointlab.sim import kernel
 from jointlab.sim.integrate import fastest_pole, linearise, substeps
 from jointlab.sim.simulate import SimOptions, simulate
 from jointlab.sim.system import ClosedLoop, StateName, pack
@@ -113,14 +118,15 @@ def _check(case: Case, options: SimOptions) -> None:
         )
 
 
-def _generator(case: Case, t: float, n_joints: int) -> np.ndarray:
-    """The sinusoid's exosystem states (A sin ωt, A ω cos ωt) per joint at time t."""
+def _generator(case: Case, t: float, n_joints: int) -> list[float]:
+    """The sinusoid's exosystem states (A sin ωt, A ω cos ωt) per joint at time t, in
+    state order (none for another reference)."""
     ref = case.reference
     if not isinstance(ref, Sinusoid):
-        return np.zeros(0)
+        return []
     s = float(ref.value(t)) - ref.offset
     c = float(ref.derivative(t))
-    return np.array([s] * n_joints + [c] * n_joints)
+    return [s] * n_joints + [c] * n_joints
 
 
 def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str], list[str]]:
@@ -168,6 +174,42 @@ def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str],
     return ET.tostring(root, encoding="unicode"), split, heat, friction
 
 
+def _controller(law: ClosedLoop, backend: str, n_motors: int):
+    """The controller's law for a batch of one: ``(t, x) -> (motor torques, demand)``,
+    x of shape (1, n_state). [N·m]
+
+    The compiled field (:func:`jointlab.sim.kernel.field`) where `backend` resolves to
+    the compiled backend and :func:`jointlab.sim.kernel.coverage` covers `law`, else
+    :meth:`ClosedLoop.evaluate`; the same numbers either way (to rounding).
+
+    Parameters
+    ----------
+    law : ClosedLoop
+        The controller's closed loop (batch of one).
+    backend : str
+        ``SimOptions.backend``.
+    n_motors : int
+        Motors of the case.
+    """
+    if kernel.resolve(backend) == kernel.COMPILED and kernel.coverage(law, "rk4") is None:
+        compiled = kernel.field(law)
+        dx = np.zeros(law.n_state)
+        torques = [kernel.signal_index("motor_torque", k) for k in range(n_motors)]
+        demand = kernel.signal_index("demand", 0)
+
+        def fast(t: float, x: np.ndarray) -> tuple[list[float], float]:
+            _, sig = compiled(t, x[0], dx)
+            return [sig[k] for k in torques], sig[demand]
+
+        return fast
+
+    def numpy(t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        _, sig = law.evaluate(t, x, signals=True)
+        return sig["motor_torque"][0], sig["demand"][0]
+
+    return numpy
+
+
 def mujoco_timestep(case: Case, options: SimOptions, factor: float = STABILITY_FACTOR) -> float:
     """RK4 step for MuJoCo: output step / 2^k with h ≤ factor / ``|λ|max`` (jointlab's rule)
     and h ≤ output step / :data:`SUBSTEPS_MIN`.
@@ -202,7 +244,9 @@ def simulate_mujoco(
     case : Case
         An arm or leg case without disturbances; position, torque or zero demand.
     options : SimOptions, optional
-        Duration, steady window, output step, initial angle; jointlab's defaults.
+        Duration, steady window, output step, initial angle; jointlab's defaults.  Its
+        ``backend`` picks the controller's evaluation (the compiled field where covered,
+        or :meth:`ClosedLoop.evaluate`; the same run either way).
     timestep : float, optional
         MuJoCo's step; it must divide the output step.  Default :func:`mujoco_timestep`.
         [s]
@@ -268,26 +312,63 @@ def simulate_mujoco(
     mujoco.mj_forward(model, data)
     x = np.zeros((1, law.n_state))
     failure: list[BaseException] = []
+    evaluate = _controller(law, options.backend, len(drives))
+
+    # MuJoCo's state into jointlab's, one scalar at a time (a batch of one joint or
+    # three: numpy's dispatch on such small arrays costs more than the copy)
+    xs = x[0]
+
+    def cols(name: StateName) -> list[int]:
+        return list(range(s[name].start, s[name].stop))
+
+    from_qpos = list(zip(cols(StateName.Q), link_q.tolist(), strict=True))
+    from_qvel = list(zip(cols(StateName.V), link_v.tolist(), strict=True))
+    theta = omega = []
+    if len(rotors):
+        ratios = rotor_ratio.tolist()
+        theta = list(zip(cols(StateName.THETA), rotor_q.tolist(), ratios, strict=True))
+        omega = list(zip(cols(StateName.OMEGA), rotor_v.tolist(), ratios, strict=True))
+    from_act = list(zip(cols(StateName.SPLIT), split_act.tolist(), strict=True))
+    generator = cols(StateName.GENERATOR)
+    per_motor = list(
+        zip(
+            motors.tolist(),
+            heat_ids.tolist(),
+            friction_ids.tolist(),
+            kt.tolist(),
+            resistance.tolist(),
+            damping.tolist(),
+            strict=True,
+        )
+    )
 
     def control(m: Any, d: Any) -> None:
         try:
             t = float(d.time)
-            x[0, s[StateName.Q]] = d.qpos[link_q]
-            x[0, s[StateName.V]] = d.qvel[link_v]
-            if len(rotors):
-                x[0, s[StateName.THETA]] = rotor_ratio * d.qpos[rotor_q]
-                x[0, s[StateName.OMEGA]] = rotor_ratio * d.qvel[rotor_v]
-            if len(split_act):
-                x[0, s[StateName.SPLIT]] = d.act[split_act]
-            x[0, s[StateName.GENERATOR]] = _generator(case, t, nj)
-            _, sig = law.evaluate(t, x, signals=True)
-            torque = sig["motor_torque"][0]
-            d.ctrl[motors] = torque
+            qpos, qvel = d.qpos, d.qvel
+            for c, a in from_qpos:
+                xs[c] = qpos[a]
+            for c, a in from_qvel:
+                xs[c] = qvel[a]
+            for c, a, n in theta:
+                xs[c] = n * qpos[a]
+            for c, a, n in omega:
+                xs[c] = n * qvel[a]
+            if from_act:
+                act = d.act
+                for c, a in from_act:
+                    xs[c] = act[a]
+            if generator:
+                for c, value in zip(generator, _generator(case, t, nj), strict=True):
+                    xs[c] = value
+            torque, demand = evaluate(t, x)
+            ctrl, speed = d.ctrl, d.actuator_velocity
+            for k, (motor, heat, friction, kt_k, r_k, b_k) in enumerate(per_motor):
+                ctrl[motor] = torque[k]
+                ctrl[heat] = copper_loss_power(torque[k], kt_k, r_k)
+                ctrl[friction] = viscous_loss_power(b_k, speed[motor])
             if len(split_ids):
-                d.ctrl[split_ids] = sig["demand"][0]
-            speed = d.actuator_velocity[motors]
-            d.ctrl[heat_ids] = copper_loss_power(torque, kt, resistance)
-            d.ctrl[friction_ids] = viscous_loss_power(damping, speed)
+                ctrl[split_ids] = demand
         except BaseException as error:  # surfaced after mj_step returns
             failure.append(error)
 

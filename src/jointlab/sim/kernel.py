@@ -51,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from jointlab.errors import ParameterError
 from jointlab.models import arm as _arm
 from jointlab.models import physics as _physics
 from jointlab.models import references as _references
@@ -430,4 +431,123 @@ def resolve(backend: str) -> str:
     return backend
 
 
-__all__ = ["COMPILED", "available", "coverage", "resolve", "run_group"]
+class Field:
+    """One candidate's closed-loop field on the compiled path, called from Python.
+
+    The compiled ``rate`` of :mod:`jointlab.sim.kernel_numba` (through its
+    ``field_rate``), the very function the compiled integrators step, on one packed
+    parameter row (:func:`_pack`, :func:`_layout`, :func:`_tape`): the same rates and
+    signals as :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.evaluate>` on
+    that candidate (to rounding), without its numpy dispatch on a batch of one.  A
+    foreign integrator (MuJoCo's RK4, :func:`jointlab.interop.closed_loop.
+    simulate_mujoco`) calls it at each stage.
+
+    Parameters
+    ----------
+    system : ClosedLoop
+        A closed loop that :func:`coverage` covers (its integrator is irrelevant here).
+    candidate : int
+        Which row of its batch.
+
+    Raises
+    ------
+    jointlab.errors.ParameterError
+        Where :func:`coverage` does not cover `system` (the message says why) or
+        `candidate` is outside its batch.
+    """
+
+    def __init__(self, system: ClosedLoop, candidate: int = 0):
+        if reason := coverage(system, "rk4"):
+            raise ParameterError("system", reason, "is not covered by the compiled path")
+        if not 0 <= candidate < system.params.batch:
+            batch = system.params.batch
+            raise ParameterError("candidate", candidate, f"must be in 0…{batch - 1}")
+        _build()
+        self._rate = sys.modules["jointlab.sim.kernel_numba"].field_rate
+        self._row = np.ascontiguousarray(_pack(system)[candidate])
+        self._lay, self._joff, self._moff = _layout(system)
+        self._tape = _tape(system)
+        self._structure = tuple(system.structure)  # plain ints, bools and floats
+        self._locked = bool(system.locked_link)
+        self.n_state = system.n_state
+        """Length of the state vector x."""
+        self.n_motors = system.n_motors
+        """Motors of the candidate (1, or 2 for QDD+SEA)."""
+
+    def __call__(self, t: float, x: np.ndarray, dx: np.ndarray | None = None) -> tuple:
+        """The field at (t, x).
+
+        Parameters
+        ----------
+        t : float
+            Time; read by time-based references (a chirp, a task). [s]
+        x : ndarray
+            The candidate's state, shape (n_state,), in the closed loop's layout
+            (``system.slices``); a sinusoid's reference comes from its generator states.
+        dx : ndarray, optional
+            Where the rates go, float64 of shape (n_state,); a new array by default.
+
+        Raises
+        ------
+        jointlab.errors.ParameterError
+            Where `x` or `dx` is not of shape (n_state,).
+
+        Returns
+        -------
+        dx : ndarray
+            dx/dt, shape (n_state,).
+        signals : tuple of float
+            The signals of :data:`SIGNALS`, in that order (:func:`signal_index`).
+        """
+        x = np.ascontiguousarray(x, dtype=float)
+        if dx is None:
+            dx = np.zeros(self.n_state)
+        for name, value in (("x", x), ("dx", dx)):  # the compiled loop reads unchecked
+            if value.shape != (self.n_state,) or value.dtype != np.float64:
+                shape = f"float64 of shape ({self.n_state},)"
+                raise ParameterError(name, f"{value.dtype} {value.shape}", f"must be {shape}")
+        sig = self._rate(
+            float(t),
+            x,
+            dx,
+            self._row,
+            *self._structure,
+            self._locked,
+            self._lay,
+            self._joff,
+            self._moff,
+            *self._tape,
+        )
+        return dx, sig
+
+
+def field(system: ClosedLoop, candidate: int = 0) -> Field:
+    """The compiled field of one candidate of `system` (:class:`Field`)."""
+    return Field(system, candidate)
+
+
+def signal_index(name: str, column: int = 0) -> int:
+    """Where signal `name`'s `column` is in :data:`SIGNALS` (the field's signals).
+
+    Raises
+    ------
+    jointlab.errors.ParameterError
+        Where the compiled field does not return that signal.
+    """
+    try:
+        return SIGNALS.index((name, column))
+    except ValueError:
+        problem = "is not a signal of the compiled field (SIGNALS)"
+        raise ParameterError("name, column", (name, column), problem) from None
+
+
+__all__ = [
+    "COMPILED",
+    "Field",
+    "available",
+    "coverage",
+    "field",
+    "resolve",
+    "run_group",
+    "signal_index",
+]

@@ -571,3 +571,33 @@ def run_etdab4(
 
 
 KERNELS = {"rk4": run_rk4, "etdab4": run_etdab4}
+
+Structure = _model.Structure
+
+
+@njit(cache=True, _nrt=False)
+def field_rate(
+    t,
+    x,
+    dx,
+    row,
+    demand,
+    rigid,
+    elastic,
+    split,
+    coulomb,
+    coulomb_speed,
+    error_form,
+    locked,
+    lay,
+    joff,
+    moff,
+    breaks,
+    mid,
+    coefficients,
+):
+    """:func:`rate` called from Python (jointlab.sim.kernel.Field): the structure's
+    fields and the tape's arrays come one by one, plain values that numba's dispatcher
+    types in a fraction of the time a named tuple takes."""
+    st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
+    return rate(t, x, dx, row, st, locked, lay, joff, moff, (breaks, mid, coefficients))
