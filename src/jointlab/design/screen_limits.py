@@ -108,8 +108,8 @@ def rms_bound(
     harmonic h), so it is at least y₀² + c₁²/2: a periodic signal's RMS is never below
     that of a subset of its harmonics.  Each of y₀ and c₁ is bounded from below as in
     :func:`peak_bound`: Y_h = a_h R_h + b_h G_h, and the gravity
-    moment k cos q has |G₀| ≤ k (its mean) and fundamental amplitude ≤ (4/π) k (it is
-    bounded by k), whatever the motion.  So
+    moment k cos q has ``|G₀| ≤ k`` (its mean) and fundamental amplitude ≤ (4/π) k (it
+    is bounded by k), whatever the motion.  So::
 
         |y₀| ≥ max(0, |a₀ r₀| − |b₀| k),   c₁ ≥ max(0, |a₁| r₁ − |b₁| (4/π) k),
 
