@@ -65,6 +65,7 @@ from jointlab.design.screen_limits import (
     window_factors,
     window_mean_square,
 )
+from jointlab.design.screen_limits import mean_square as mean_square  # re-exported
 from jointlab.design.screen_limits import peak_bound as peak_bound  # re-exported (docs/api)
 from jointlab.errors import ParameterError
 from jointlab.models.arm import Arm
@@ -317,19 +318,6 @@ def sea_stable(drive: dict[str, np.ndarray], arm: Arm, position: PositionPD) -> 
         ]
     )
     return torque & hurwitz(quartic)
-
-
-def mean_square(harmonics: np.ndarray, samples: int) -> np.ndarray:
-    """Mean of x² over a period from its first rfft harmonics (Parseval), per row.
-
-    Harmonics beyond those given are zero; the Nyquist one, if given, counts once.
-    """
-    power = np.abs(harmonics) ** 2
-    weight = np.full(harmonics.shape[1], 2.0)
-    weight[0] = 1.0
-    if harmonics.shape[1] == samples // 2 + 1:
-        weight[-1] = 1.0
-    return power @ weight / samples**2
 
 
 # ---------------------------------------------------------------------------------

@@ -141,6 +141,19 @@ def rms_bound(
     return np.sqrt(mean**2 + first**2 / 2)
 
 
+def mean_square(harmonics: np.ndarray, samples: int) -> np.ndarray:
+    """Mean of x² over a period from its first rfft harmonics (Parseval), per row.
+
+    Harmonics beyond those given are zero; the Nyquist one, if given, counts once.
+    """
+    power = np.abs(harmonics) ** 2
+    weight = np.full(harmonics.shape[1], 2.0)
+    weight[0] = 1.0
+    if harmonics.shape[1] == samples // 2 + 1:
+        weight[-1] = 1.0
+    return power @ weight / samples**2
+
+
 def window_mean_square(
     harmonics: np.ndarray, samples: int, frequency_hz: float, start: float, stop: float
 ) -> np.ndarray:
@@ -170,13 +183,7 @@ def window_mean_square(
     span = stop - start
     periods = span * frequency_hz
     if round(periods) >= 1 and abs(periods - round(periods)) <= 1e-9 * periods:
-        # whole periods: the period's mean square, by Parseval on its samples
-        power = np.abs(harmonics) ** 2
-        weight = np.full(harmonics.shape[1], 2.0)
-        weight[0] = 1.0
-        if harmonics.shape[1] == samples // 2 + 1:
-            weight[-1] = 1.0
-        return power @ weight / samples**2
+        return mean_square(harmonics, samples)  # whole periods: Parseval on one period
     fine = 4 * samples
     h = harmonics * (fine / samples)
     if harmonics.shape[1] == samples // 2 + 1:  # the Nyquist term: cos, one of ±
