@@ -14,10 +14,13 @@ import pytest
 
 from jointlab.errors import OutputPathError
 from jointlab.files import (
+    BUILD_PREFIX,
     REPORT_MARKER,
     atomic_write_text,
     check_report_folder,
+    make_build_folder,
     publish_report_folder,
+    remove_build_folder,
 )
 from jointlab.plotting import save_figure
 
@@ -178,3 +181,33 @@ def test_a_hostile_marker_never_deletes_outside_the_folder(tmp_path, monkeypatch
     publish_report_folder(built, check_report_folder(out))
     assert (out / "t.csv").read_text() == "new"
     assert outside.read_text() == "keep me"
+
+
+def test_only_a_build_folder_is_removed(tmp_path):
+    mine = tmp_path / "notes"
+    mine.mkdir()
+    (mine / "keep.txt").write_text("keep me")
+    link = tmp_path / f"{BUILD_PREFIX}link"
+    link.symlink_to(mine)
+    for folder in (mine, link):
+        with pytest.raises(ValueError, match="not a jointlab build folder"):
+            remove_build_folder(folder)
+    assert (mine / "keep.txt").read_text() == "keep me"
+    built = make_build_folder(tmp_path / "r")
+    assert built.parent == tmp_path and built.name.startswith(BUILD_PREFIX)
+    (built / "t.csv").write_text("x")
+    remove_build_folder(built)
+    assert not built.exists()
+
+
+def test_publishing_refuses_a_symlinked_report_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    report = tmp_path / "report"
+    report.mkdir()
+    (report / REPORT_MARKER).write_text("jointlab report\n")
+    link = tmp_path / "link"
+    link.symlink_to(report)
+    built = make_build_folder(link)
+    with pytest.raises(OutputPathError, match="not a symlink"):
+        publish_report_folder(built, link)
+    assert link.is_symlink() and (report / REPORT_MARKER).is_file()

@@ -115,16 +115,7 @@ def check_report_folder(out: Path | str, *, argument: str = "--out") -> Path:
     if str(out).strip() == "":
         raise OutputPathError(argument, str(out), "is empty")
     resolved = Path(out).expanduser().resolve()
-    forbidden = {
-        Path("/"): "is the root folder",
-        Path.home().resolve(): "is the home folder",
-    }
-    if resolved in forbidden:
-        raise OutputPathError(argument, str(out), forbidden[resolved])
-    if _contains(resolved, Path.cwd().resolve()):
-        raise OutputPathError(argument, str(out), "is the current folder or contains it")
-    if _contains(resolved, Path(tempfile.gettempdir()).resolve()):
-        raise OutputPathError(argument, str(out), "contains the temporary folder")
+    _check_location(resolved, str(out), argument)
     if resolved.exists() and not resolved.is_dir():
         raise OutputPathError(argument, str(out), "is a file, not a folder")
     if not resolved.parent.is_dir():
@@ -141,6 +132,21 @@ def check_report_folder(out: Path | str, *, argument: str = "--out") -> Path:
                 "choose another folder",
             )
     return resolved
+
+
+def _check_location(resolved: Path, given: str, argument: str) -> None:
+    """Refuse a report folder at ``/``, the home folder, the current folder or one above
+    it, or one that contains the temporary folder (`resolved`: the resolved path)."""
+    forbidden = {
+        Path("/"): "is the root folder",
+        Path.home().resolve(): "is the home folder",
+    }
+    if resolved in forbidden:
+        raise OutputPathError(argument, given, forbidden[resolved])
+    if _contains(resolved, Path.cwd().resolve()):
+        raise OutputPathError(argument, given, "is the current folder or contains it")
+    if _contains(resolved, Path(tempfile.gettempdir()).resolve()):
+        raise OutputPathError(argument, given, "contains the temporary folder")
 
 
 def _manifest(folder: Path) -> set[str] | None:
@@ -173,10 +179,15 @@ def _foreign_file(folder: Path) -> str | None:
 def publish_report_folder(built: Path, out: Path) -> None:
     """Move a complete report from the temporary folder `built` into place at `out`.
 
-    `out` must have passed :func:`check_report_folder`; it is checked again, so that a
-    file added meanwhile is not lost.  The marker, listing every file, is written last
-    into `built`.  An old report is moved aside and only its listed files are removed.
+    `out` must have passed :func:`check_report_folder` (a resolved path); it is checked
+    again here, where it is replaced: not a symlink, not a protected location, and no
+    file added meanwhile, so nothing of the user's is lost.  The marker, listing every
+    file, is written last into `built`.  An old report is moved aside and only its listed
+    files are removed.
     """
+    if out.is_symlink() or out != out.resolve():
+        raise OutputPathError("--out", str(out), "must be the resolved folder, not a symlink")
+    _check_location(out, str(out), "--out")
     names = sorted(p.name for p in built.iterdir() if p.name != REPORT_MARKER)
     (built / REPORT_MARKER).write_text("\n".join(["jointlab report", *names]) + "\n", "utf-8")
     if not out.exists():
@@ -215,8 +226,23 @@ def remove_report_folder(folder: Path) -> None:
     folder.rmdir()  # fails, and keeps the folder, if anything else is in it
 
 
+BUILD_PREFIX = ".jointlab-build."
+"""Name prefix of the temporary folders a report is built in (:func:`make_build_folder`)."""
+
+
+def make_build_folder(out: Path) -> Path:
+    """A new, private temporary folder beside the report folder `out` to build it in."""
+    return Path(tempfile.mkdtemp(prefix=f"{BUILD_PREFIX}{out.name}.", dir=out.parent))
+
+
 def remove_build_folder(folder: Path) -> None:
-    """Delete a temporary build folder that jointlab made with mkdtemp (on failure)."""
+    """Delete a build folder that :func:`make_build_folder` made (on failure).
+
+    Refuses anything else: a path that is a symlink, not a folder, or not named with
+    :data:`BUILD_PREFIX`.
+    """
+    if folder.is_symlink() or not folder.is_dir() or not folder.name.startswith(BUILD_PREFIX):
+        raise ValueError(f"not a jointlab build folder, not removed: {folder}")
     shutil.rmtree(folder, ignore_errors=True)
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import html
 import json
-import tempfile
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
@@ -21,7 +20,12 @@ from typing import Any
 import pandas as pd
 
 from jointlab.design.joint import DesignResult
-from jointlab.files import check_report_folder, publish_report_folder, remove_build_folder
+from jointlab.files import (
+    check_report_folder,
+    make_build_folder,
+    publish_report_folder,
+    remove_build_folder,
+)
 from jointlab.report.html import _img, page, wide
 from jointlab.tables import json_ready
 
@@ -357,7 +361,7 @@ def write_design_report(result: DesignResult, out: Path | str) -> Path:
     payload = json.dumps(json_ready(result.to_dict()), indent=2, allow_nan=False)
     tables = _tables(result)
     figures = _figures(result)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = make_build_folder(out)
     try:
         (tmp / "design.json").write_text(payload + "\n", "utf-8")
         for name, frame in tables.items():

@@ -7,7 +7,6 @@ thesis comparisons.  It is built in a temporary folder and moved into place at t
 
 from __future__ import annotations
 
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -16,6 +15,7 @@ from typing import Any
 from jointlab.files import (
     REPORT_MARKER,
     check_report_folder,
+    make_build_folder,
     publish_report_folder,
     remove_build_folder,
 )
@@ -57,7 +57,7 @@ def reproduce(
     if not chosen:
         valid = sorted({e.chapter for e in EXPERIMENTS} | {e.key for e in EXPERIMENTS})
         raise ValueError(f"--only matches no experiment; valid: {', '.join(valid)}")
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = make_build_folder(out)
     try:
         sections, comparison, timings = [], [], {}
         for i, exp in enumerate(chosen, start=1):
