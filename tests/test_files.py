@@ -14,7 +14,7 @@ import pytest
 
 from jointlab.errors import OutputPathError
 from jointlab.files import (
-    BUILD_PREFIX,
+    BUILD_SUFFIX,
     REPORT_MARKER,
     atomic_write_text,
     check_report_folder,
@@ -187,14 +187,15 @@ def test_only_a_build_folder_is_removed(tmp_path):
     mine = tmp_path / "notes"
     mine.mkdir()
     (mine / "keep.txt").write_text("keep me")
-    link = tmp_path / f"{BUILD_PREFIX}link"
+    link = tmp_path / f".link{BUILD_SUFFIX}"
     link.symlink_to(mine)
     for folder in (mine, link):
         with pytest.raises(ValueError, match="not a jointlab build folder"):
             remove_build_folder(folder)
     assert (mine / "keep.txt").read_text() == "keep me"
     built = make_build_folder(tmp_path / "r")
-    assert built.parent == tmp_path and built.name.startswith(BUILD_PREFIX)
+    assert built.parent == tmp_path and built.name.startswith(".r.")
+    assert built.name.endswith(BUILD_SUFFIX)
     (built / "t.csv").write_text("x")
     remove_build_folder(built)
     assert not built.exists()

@@ -226,22 +226,28 @@ def remove_report_folder(folder: Path) -> None:
     folder.rmdir()  # fails, and keeps the folder, if anything else is in it
 
 
-BUILD_PREFIX = ".jointlab-build."
-"""Name prefix of the temporary folders a report is built in (:func:`make_build_folder`)."""
+BUILD_SUFFIX = ".jointlab-build"
+"""Name suffix of the temporary folders a report is built in (:func:`make_build_folder`)."""
 
 
 def make_build_folder(out: Path) -> Path:
-    """A new, private temporary folder beside the report folder `out` to build it in."""
-    return Path(tempfile.mkdtemp(prefix=f"{BUILD_PREFIX}{out.name}.", dir=out.parent))
+    """A new, private temporary folder beside the report folder `out` to build it in:
+    ``.{out.name}.XXXXXXXX.jointlab-build``."""
+    return Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=BUILD_SUFFIX, dir=out.parent))
 
 
 def remove_build_folder(folder: Path) -> None:
     """Delete a build folder that :func:`make_build_folder` made (on failure).
 
-    Refuses anything else: a path that is a symlink, not a folder, or not named with
-    :data:`BUILD_PREFIX`.
+    Refuses anything else: a path that is a symlink, not a folder, or not named as
+    :func:`make_build_folder` names its folders.
     """
-    if folder.is_symlink() or not folder.is_dir() or not folder.name.startswith(BUILD_PREFIX):
+    name = folder.name
+    if (
+        folder.is_symlink()
+        or not folder.is_dir()
+        or not (name.startswith(".") and name.endswith(BUILD_SUFFIX))
+    ):
         raise ValueError(f"not a jointlab build folder, not removed: {folder}")
     shutil.rmtree(folder, ignore_errors=True)
 
