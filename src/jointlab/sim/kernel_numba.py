@@ -84,31 +84,31 @@ reflected_inertia = _model.reflected_inertia
 n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def drive(row, start):
     return DriveTerms(row[start], row[start + 1], row[start + 2], row[start + 3], row[start + 4])
 
 
 @njit(cache=True, _nrt=False)
-def reference(t, x, row, st, gen, tape):
-    """The reference r and its rate dr/dt at time t (a chirp's rate only where the SEA's
-    error-derivative form reads it, as on the numpy path).  ``tape``: every task's
-    pieces, (breaks, midpoints, coefficients) laid end to end (jointlab.sim.kernel)."""
-    kind = row[REFERENCE]
-    if kind == SINUSOID:  # from its generator states
-        return sinusoid_signal(row[OFFSET], x[gen]), x[gen + 1]
-    if kind == TASK:  # this candidate's pieces of the tape
-        breaks, mid, coefficients = tape
-        a, b, n = int(row[TASK_PIECE]), int(row[TASK_BREAK]), int(row[TASK_PIECES])
-        return piece_value_rate(
-            t,
-            breaks[b : b + n + 1],
-            mid[a : a + n],
-            coefficients[:, a : a + n],
-            row[TASK_DURATION],
-            row[TASK_PERIODIC] != 0.0,
-        )
-    sweep = int(kind)
+def task_reference(t, row, tape):
+    """A sampled task's r and dr/dt at time t: this candidate's pieces of the tape."""
+    breaks, mid, coefficients = tape
+    a, b, n = int(row[TASK_PIECE]), int(row[TASK_BREAK]), int(row[TASK_PIECES])
+    return piece_value_rate(
+        t,
+        breaks[b : b + n + 1],
+        mid[a : a + n],
+        coefficients[:, a : a + n],
+        row[TASK_DURATION],
+        row[TASK_PERIODIC] != 0.0,
+    )
+
+
+@njit(cache=True, _nrt=False)
+def chirp_reference(t, row, st):
+    """A chirp's r and dr/dt at time t (its rate only where the SEA's error-derivative
+    form reads it, as on the numpy path)."""
+    sweep = int(row[REFERENCE])
     a, f0, f1, big_t = row[AMPLITUDE], row[F0], row[F1], row[SWEEP_TIME]
     value = chirp_signal(t, a, f0, f1, big_t, sweep)
     rate = 0.0
@@ -117,7 +117,23 @@ def reference(t, x, row, st, gen, tape):
     return value, rate
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
+def reference(t, x, row, st, gen, tape):
+    """The reference r and its rate dr/dt at time t.  ``tape``: every task's pieces,
+    (breaks, midpoints, coefficients) laid end to end (jointlab.sim.kernel).
+
+    The task's and the chirp's branches are functions of their own: inlined here, their
+    array slices and calls made every call of the field several times dearer, taken or
+    not (measured: 23 ns against 1.7 ns per call on a sinusoid)."""
+    kind = row[REFERENCE]
+    if kind == SINUSOID:  # from its generator states
+        return sinusoid_signal(row[OFFSET], x[gen]), x[gen + 1]
+    if kind == TASK:
+        return task_reference(t, row, tape)
+    return chirp_reference(t, row, st)
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
     """The closed loop's field at (t, x) for one candidate (parameters `row`), into dx;
     returns its signals, in the order of :data:`jointlab.sim.kernel.SIGNALS` (motor 0's
@@ -200,7 +216,7 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
     )
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def keep(rec, row, k, sig, cols):
     """Record sample k of the signals `sig` into row `row` of the series block `rec`
     (column cols[s] for signal s of :data:`jointlab.sim.kernel.SIGNALS`, −1: not kept)."""
@@ -209,7 +225,7 @@ def keep(rec, row, k, sig, cols):
             rec[row, k, cols[s]] = sig[s]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def take(
     i,
     k,
@@ -248,7 +264,7 @@ def take(
             peak_w[i, 1] = max(peak_w[i, 1], abs(sig[3]))
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def escaped(x, n_dyn):
     for c in range(n_dyn):
         if not abs(x[c]) <= DIVERGENCE_LIMIT:
@@ -310,7 +326,7 @@ def dead_samples(
         )
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def remainder(t, s, ds, out, lin, n_dyn, row, st, locked, lay, joff, moff, tape):
     """N = f − L s on the dynamic rows at the stage (t, s), into `out` (ds: scratch for
     the field), as jointlab.sim.integrate.ExponentialRK4._remainder forms it."""
@@ -322,7 +338,7 @@ def remainder(t, s, ds, out, lin, n_dyn, row, st, locked, lay, joff, moff, tape)
         out[a] = ds[a] - lx
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def half_stage(m, u, v, w, scale, out, n_dyn):
     """out = [E½ Q][u; scale·v − w] on the dynamic rows (an ETDRK4 stage)."""
     for a in range(n_dyn):
