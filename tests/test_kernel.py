@@ -474,3 +474,97 @@ def test_compiled_etdab4_start_is_what_makes_it_agree(monkeypatch):
     ours = jl.simulate([case], replace(options, backend="numba"))
     with pytest.raises(AssertionError):
         _assert_same(ours, theirs)
+
+
+@needs_numba
+@pytest.mark.parametrize("envelope", ["symmetric", "four-quadrant"])
+def test_compiled_physics_checks_equal_numpy(envelope):
+    """The voltage-envelope margin and the winding temperature (Physics(voltage_envelope,
+    thermal)), which read every sample, are taken in the compiled loop as the numpy
+    collector takes them: QDDs on Maxon parts and SEAs on the thesis parts, with a winding
+    model set, both integrators."""
+    from jointlab.components.mgdb import load_mgdb
+    from jointlab.thesis.designs import thesis_position_pd
+
+    catalog = load_mgdb("maxon").catalog
+    # the catalogues give the two-node thermal data only; a first-order winding model
+    # (R_th, τ_th) is set on each motor, different per motor
+    pairs = [
+        (
+            replace(
+                m,
+                thermal_resistance=1.5 + k,
+                thermal_time_constant=20.0 + 5 * k,
+                max_winding_temperature=125.0,
+            ),
+            g,
+        )
+        for k, (m, g) in enumerate(list(catalog.pairs())[::20000][:2])
+    ]
+    physics = jl.Physics(voltage_envelope=True, envelope=envelope, thermal=True)
+    controller = jl.JointController(thesis_position_pd())
+    qdd = [
+        jl.Case(
+            jl.Arm(), (jl.Joint(jl.QuasiDirectDrive(m, g), controller),), jl.Sinusoid(0.5, 0.5)
+        )
+        for m, g in pairs
+    ]
+    t46 = jl.thesis_catalog().from_table("4.6")  # the thesis's SEA parts (not stiff)
+    motor = replace(
+        t46.motors[0],
+        thermal_resistance=2.0,
+        thermal_time_constant=25.0,
+        max_winding_temperature=125.0,
+    )
+    sea = sea_cases([motor], t46.gearheads[:2], t46.springs[:1])
+    for cases in (qdd, sea):
+        cases = [replace(c, physics=physics) for c in cases]
+        for method in ("rk4", "etdab4"):
+            options = jl.SimOptions(method=method, **SHORT)
+            system = ClosedLoop(pack(cases), options.demand)
+            assert kernel.coverage(system, method, options.record) is None
+            ours = jl.simulate(cases, replace(options, backend="numba"))
+            theirs = jl.simulate(cases, replace(options, backend="numpy"))
+            _assert_same(ours, theirs)
+            assert ours.peak_temperature is not None and theirs.peak_temperature is not None
+            assert ours.envelope_margin is not None and theirs.envelope_margin is not None
+            assert np.all(
+                theirs.peak_temperature > physics.ambient_temperature
+            )  # heat flowed: a real comparison
+            np.testing.assert_allclose(ours.peak_temperature, theirs.peak_temperature, rtol=1e-9)
+            np.testing.assert_allclose(
+                ours.envelope_margin, theirs.envelope_margin, rtol=1e-9, atol=1e-9
+            )
+
+
+@needs_numba
+def test_compiled_disturbances_equal_numpy():
+    """Torque-sensor noise and load disturbances (jointlab.models.noise) in the compiled
+    field: SEAs with both, QDDs with a load, two seeds each; energies, the load
+    work, and the recorded measured torque and load equal numpy's (RK4: the exponential
+    integrators refuse fast inputs of time)."""
+    method = "rk4"
+    noise = jl.BandLimitedNoise(0.05, 40.0)
+    load = jl.BandLimitedNoise(0.2, 4.0)
+    sea, qdd = jl.thesis_case("sea"), jl.thesis_case("qdd")
+    batches = (  # one batch shares its signals (pack refuses a mix)
+        [
+            replace(sea, disturbances=jl.Disturbances(s, torque_noise=noise, load=load))
+            for s in (1, 2)
+        ],
+        [replace(qdd, disturbances=jl.Disturbances(s, load=load)) for s in (3, 4)],
+    )
+    for cases in batches:
+        options = jl.SimOptions(method=method, duration=0.6, steady_from=0.2, record=True)
+        system = ClosedLoop(pack(cases), options.demand)
+        assert kernel.coverage(system, method, options.record) is None
+        ours = jl.simulate(cases, replace(options, backend="numba"))
+        theirs = jl.simulate(cases, replace(options, backend="numpy"))
+        _assert_same(ours, theirs)
+        assert np.abs(theirs.integrals_full["load_work"][0]).max() > 0  # a real load
+        for name in ("load_torque", "measured_spring_torque", "motor_torque"):
+            if name in theirs.series:
+                np.testing.assert_allclose(
+                    ours.series[name], theirs.series[name], rtol=1e-9, atol=1e-12
+                )
+    assert "measured_spring_torque" in theirs.series or "load_torque" in theirs.series

@@ -129,8 +129,21 @@ class NoiseArrays:
 
     def value(self, t: float) -> np.ndarray:
         """Σ a sin(ω t + φ), shape (batch, n_joints)."""
-        return (self.amplitude * np.sin(self.omega * t + self.phase)).sum(axis=2)
+        return noise_terms(t, self.amplitude, self.omega, self.phase).sum(axis=2)
 
     def rate(self, t: float) -> np.ndarray:
         """Its exact time derivative Σ a ω cos(ω t + φ), shape (batch, n_joints)."""
-        return (self.amplitude * self.omega * np.cos(self.omega * t + self.phase)).sum(axis=2)
+        return noise_rate_terms(t, self.amplitude, self.omega, self.phase).sum(axis=2)
+
+
+def noise_terms(t, amplitude, omega, phase):
+    """The components a sin(ω t + φ) of a sum of sinusoids, elementwise (arrays or
+    scalars): :meth:`NoiseArrays.value` sums them over the last axis, the compiled kernel
+    (:mod:`jointlab.sim.kernel`) in a loop. [the signal's unit]"""
+    return amplitude * np.sin(omega * t + phase)
+
+
+def noise_rate_terms(t, amplitude, omega, phase):
+    """The components a ω cos(ω t + φ) of the sum's exact derivative, elementwise, shared
+    as :func:`noise_terms` is. [the signal's unit / s]"""
+    return amplitude * omega * np.cos(omega * t + phase)

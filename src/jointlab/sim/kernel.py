@@ -32,9 +32,17 @@ results to rounding):
 * streamed metrics and recorded time series (``SimOptions(record=True)``: the kernel
   writes every sample's signals, :data:`SIGNALS`, into the collector's series block).
 
-Not covered, so run on numpy: the leg and other robots, torque-sensor
-noise and load disturbances, locked joints, the voltage-envelope and thermal checks
-(they read every sample's signals), and ETDRK4 as the integrator of a whole run.
+* torque-sensor noise and load disturbances (:mod:`jointlab.models.noise`: each
+  candidate's sinusoids on the tape, summed from
+  :func:`~jointlab.models.noise.noise_terms` and
+  :func:`~jointlab.models.noise.noise_rate_terms`);
+* the voltage-envelope and thermal checks of :class:`jointlab.Physics`, which read
+  every sample: the loop takes them where it takes the sample
+  (:func:`~jointlab.models.physics.envelope_margin`,
+  :func:`~jointlab.models.physics.thermal_step`).
+
+Not covered, so run on numpy: the leg and other robots, locked joints, and ETDRK4 as
+the integrator of a whole run.
 
 numba is optional (``pip install jointlab[fast]``); without it everything runs on numpy.
 """
@@ -55,6 +63,7 @@ import numpy as np
 
 from jointlab.errors import ParameterError
 from jointlab.models import arm as _arm
+from jointlab.models import noise as _noise
 from jointlab.models import physics as _physics
 from jointlab.models import references as _references
 from jointlab.models import task as _task
@@ -80,7 +89,10 @@ RIGID, ELASTIC = 11, 18  # then ratio, inertia, damping, limit, coulomb, kt, res
 # on the tape (_tape): first piece, first break, pieces, duration, periodic
 (REFERENCE, AMPLITUDE, F0, F1, SWEEP_TIME) = range(25, 30)
 (TASK_PIECE, TASK_BREAK, TASK_PIECES, TASK_DURATION, TASK_PERIODIC) = range(30, 35)
-N_PARAMS = 35
+# the candidate's rows of the torque-sensor noise and of the load disturbance on the
+# tape (−1: none)
+(NOISE_ROW, LOAD_ROW) = range(35, 37)
+N_PARAMS = 37
 SINUSOID, TASK = -1.0, -2.0
 
 
@@ -97,6 +109,8 @@ SIGNALS = (
     ("joint_torque", 0),
     ("sea_demand", 0),
     ("spring_torque", 0),
+    ("measured_spring_torque", 0),
+    ("load_torque", 0),
 )
 """The signals the compiled field returns, in order: (name of the recorded series, its
 column), the names of :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.
@@ -134,9 +148,8 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
     """Why the compiled path does not cover a group, or None where it does.
 
     Covered: the 1-DOF arm under a Sinusoid, a Chirp or a Task, integrated by RK4 or
-    ETDAB4 (under a Chirp or a Task with its ETDRK4 start, as on numpy), without
-    torque-sensor noise, load disturbances, locked joints, or the voltage-envelope and
-    thermal checks.
+    ETDAB4 (under a Chirp or a Task with its ETDRK4 start, as on numpy), with or without
+    disturbances and the physics checks, without locked joints.
 
     Parameters
     ----------
@@ -157,12 +170,8 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
         return "only the 1-DOF arm is compiled"
     if type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS, _TaskArrays):
         return "only Sinusoid, Chirp and Task references are compiled"
-    if p.torque_noise is not None or p.load is not None:
-        return "torque-sensor noise and load disturbances are numpy only"
     if system._locked is not None:
         return "locked joints are numpy only"
-    if p.physics.voltage_envelope or p.physics.thermal:
-        return "the voltage-envelope and thermal checks read every sample: numpy only"
     return None
 
 
@@ -211,6 +220,9 @@ def _pack(system: ClosedLoop) -> np.ndarray:
             strict=True,
         ):
             put(col, value)
+    rows = np.arange(p.batch, dtype=float)  # each candidate's own row of the tape
+    put(NOISE_ROW, -1.0 if p.torque_noise is None else rows[:, None])
+    put(LOAD_ROW, -1.0 if p.load is None else rows[:, None])
     for start, terms, drive in (
         (RIGID, system.rigid, p.rigid),
         (ELASTIC, system.elastic, p.elastic),
@@ -227,19 +239,31 @@ def _pack(system: ClosedLoop) -> np.ndarray:
     return table
 
 
-def _tape(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every distinct task's pieces laid end to end, in the order :func:`_pack` numbers
-    them: (breaks, midpoints, coefficients (DEGREE + 1, pieces)) of its one joint; a
-    harmless piece where the reference is no task."""
-    reference: Any = system.params.reference
+def _tape(system: ClosedLoop) -> tuple[np.ndarray, ...]:
+    """What the candidates' parameter rows point into: every distinct task's pieces laid
+    end to end, in the order :func:`_pack` numbers them (breaks, midpoints, coefficients
+    (DEGREE + 1, pieces)) of its one joint, a harmless piece where the reference is no
+    task; then the torque-sensor noise and the load disturbance, each (amplitude, ω,
+    φ) × (batch, components) of :class:`jointlab.models.noise.NoiseArrays` (a harmless
+    row where absent)."""
+    p = system.params
+
+    def sinusoids(noise) -> np.ndarray:
+        if noise is None:
+            return np.zeros((3, 1, 1))
+        return np.ascontiguousarray(np.stack([noise.amplitude, noise.omega, noise.phase])[:, :, 0])
+
+    disturbances = sinusoids(p.torque_noise), sinusoids(p.load)
+    reference: Any = p.reference
     if type(reference) is not _TaskArrays:
-        return np.zeros(2), np.zeros(1), np.zeros((_task.DEGREE + 1, 1))
+        return np.zeros(2), np.zeros(1), np.zeros((_task.DEGREE + 1, 1)), *disturbances
     unique = list({id(t): t for t in reference.tasks}.values())
     pieces = [t._pieces for t in unique]
     return (
         np.ascontiguousarray(np.concatenate([p.breaks for p in pieces])),
         np.ascontiguousarray(np.concatenate([p.mid for p in pieces])),
         np.ascontiguousarray(np.concatenate([p.coefficients[:, :, 0] for p in pieces], axis=1)),
+        *disturbances,
     )
 
 
@@ -281,7 +305,7 @@ def _cache_dir() -> str:
     jointlab.models.task), under
     ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
     digest = hashlib.sha256()
-    for module in (_model, _physics, _arm, _references, _task, sys.modules[__name__]):
+    for module in (_model, _physics, _arm, _noise, _references, _task, sys.modules[__name__]):
         digest.update(Path(str(module.__file__)).read_bytes())
     digest.update(importlib.metadata.version("numba").encode())
     base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")
@@ -305,6 +329,35 @@ def _build() -> dict[str, Any]:
             finally:
                 config.CACHE_DIR = saved
     return sys.modules["jointlab.sim.kernel_numba"].KERNELS
+
+
+def _physics_data(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray]:
+    """The per-sample physics checks of a group (:class:`jointlab.Physics`): flags
+    [any on, voltage envelope, four-quadrant envelope, thermal] and each candidate's
+    motor data (batch, motors, 5: Kt, R, V, R_th, τ_th), motors in the collector's
+    order (the rigid drive's, then the SEA's)."""
+    p = system.params
+    physics = p.physics
+    on = physics.voltage_envelope or physics.thermal
+    flags = np.array(
+        [
+            on,
+            physics.voltage_envelope,
+            physics.envelope != "symmetric",
+            physics.thermal,
+        ],
+        dtype=np.int64,
+    )
+    data = np.zeros((p.batch, system.n_motors, 5))
+    if not on:
+        return flags, data
+    drives = [d for d in (p.rigid, p.elastic) if d is not None]
+    names = ("kt", "resistance", "voltage", "thermal_resistance", "thermal_time_constant")
+    for c, name in enumerate(names):
+        values = [getattr(d, name) for d in drives]
+        if all(v is not None for v in values):
+            data[:, :, c] = np.concatenate(values, axis=1)
+    return flags, data
 
 
 PIECE = 256
@@ -403,6 +456,7 @@ def run_group(
     parts = np.array_split(np.arange(batch), max(workers, -(-batch // PIECE)))
 
     n, n_acc, n_motors = x0.shape[1], x0.shape[1] - system.n_dynamic, system.n_motors
+    flags, data = _physics_data(system)
 
     def one(part):
         x, table = common[0][part], common[1][part]
@@ -424,12 +478,21 @@ def run_group(
             np.full(m, -1.0),  # died
         )
         recorded = (block, rows[part] if rows.shape[0] else rows, cols)
+        physics = (
+            flags,
+            np.array([float(options.output_step)]),
+            data[part],
+            np.full((m, n_motors), np.inf),  # envelope margin
+            np.zeros((m, n_motors)),  # thermal rise
+            np.zeros((m, n_motors)),  # its peak
+            np.zeros((m, n_motors)),  # heat power
+        )
         # scratch rows of one candidate: the state, the field and the stages
         scratch: tuple = (np.empty((6, n)),)
         if extra:  # x, f, y, g; the ETDRK4 start's stages a, b, c, their field, N's
             scratch = (np.empty((13, n)), np.empty((extra[3], len(extra[1]))))
-        run(x, table, *common[2:], *more, *out, *recorded, *scratch)
-        return out
+        run(x, table, *common[2:], *more, *out, *recorded, physics, *scratch)
+        return out + physics[3:]
 
     if len(parts) == 1:
         out = one(parts[0])
@@ -443,6 +506,7 @@ def run_group(
         pool.shutdown()
         out = tuple(np.concatenate(arrays) for arrays in zip(*pieces, strict=True))
     names = ("steady", "final", "final_state", "peak_torque", "peak_speed", "died")
+    names += ("envelope_margin", "thermal_rise", "peak_rise", "heat_power")
     return dict(zip(names, out, strict=True))
 
 

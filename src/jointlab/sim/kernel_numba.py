@@ -17,7 +17,8 @@ import numba
 from numba.extending import register_jitable
 
 from jointlab.models.arm import arm_bias, arm_mass
-from jointlab.models.physics import coulomb_friction_torque
+from jointlab.models.noise import noise_rate_terms, noise_terms
+from jointlab.models.physics import coulomb_friction_torque, envelope_margin, thermal_step
 from jointlab.models.references import (
     chirp_frequency,
     chirp_phase,
@@ -40,6 +41,8 @@ from jointlab.sim.kernel import (
     INERTIA,
     KD,
     KP,
+    LOAD_ROW,
+    NOISE_ROW,
     OFFSET,
     OMEGA,
     REFERENCE,
@@ -66,6 +69,8 @@ for fn in (
     _model.motor_rates,
     _model.reflected_inertia,
     coulomb_friction_torque,
+    envelope_margin,
+    thermal_step,
     arm_mass,
     arm_bias,
     sinusoid_signal,
@@ -75,6 +80,8 @@ for fn in (
     chirp_signal,
     chirp_rate,
     piece_value_rate,
+    noise_terms,
+    noise_rate_terms,
 ):
     register_jitable(fn)
 njit: Any = numba.njit  # its stubs do not list the _nrt option
@@ -92,7 +99,7 @@ def drive(row, start):
 @njit(cache=True, _nrt=False)
 def task_reference(t, row, tape):
     """A sampled task's r and dr/dt at time t: this candidate's pieces of the tape."""
-    breaks, mid, coefficients = tape
+    breaks, mid, coefficients = tape[0], tape[1], tape[2]
     a, b, n = int(row[TASK_PIECE]), int(row[TASK_BREAK]), int(row[TASK_PIECES])
     return piece_value_rate(
         t,
@@ -117,6 +124,19 @@ def chirp_reference(t, row, st):
     return value, rate
 
 
+@njit(cache=True, _nrt=False)
+def disturbance(t, sinusoids, i):
+    """Candidate i's sum of sinusoids at t and its exact rate
+    (jointlab.models.noise.noise_terms, noise_rate_terms): ``sinusoids`` (amplitude, ω,
+    φ) × (candidates, components) of the tape."""
+    value = rate = 0.0
+    for c in range(sinusoids.shape[2]):
+        a, w, p = sinusoids[0, i, c], sinusoids[1, i, c], sinusoids[2, i, c]
+        value += noise_terms(t, a, w, p)
+        rate += noise_rate_terms(t, a, w, p)
+    return value, rate
+
+
 @njit(cache=True, _nrt=False, inline="always")
 def reference(t, x, row, st, gen, tape):
     """The reference r and its rate dr/dt at time t.  ``tape``: every task's pieces,
@@ -137,7 +157,8 @@ def reference(t, x, row, st, gen, tape):
 def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
     """The closed loop's field at (t, x) for one candidate (parameters `row`), into dx;
     returns its signals, in the order of :data:`jointlab.sim.kernel.SIGNALS` (motor 0's
-    torque and speed, motor 1's, then q, q̇, q̈, r, τ*, the joint torque, τ*_s, τ_e)."""
+    torque and speed, motor 1's, then q, q̇, q̈, r, τ*, the joint torque, τ*_s, τ_e, the
+    measured τ_e and the load)."""
     q, v = x[lay[0]], x[lay[1]]
     theta = omega = low = 0.0
     if st.elastic:
@@ -148,7 +169,14 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
     ref, ref_rate = reference(t, x, row, st, gen, tape)
     gains = LoopTerms(row[KP], row[KD], row[BJ], row[K], row[TKP], row[TKD], row[CUT])
     rigid, elastic = drive(row, RIGID), drive(row, ELASTIC)
-    f = loop_forces(st, q, v, theta, omega, low, ref, 0.0, 0.0, 0.0, 0.0, gains, rigid, elastic)
+    noise = noise_rate = load = 0.0  # the torque-sensor noise, the load (tape rows)
+    if row[NOISE_ROW] >= 0.0:
+        noise, noise_rate = disturbance(t, tape[3], int(row[NOISE_ROW]))
+    if row[LOAD_ROW] >= 0.0:
+        load = disturbance(t, tape[4], int(row[LOAD_ROW]))[0]
+    f = loop_forces(
+        st, q, v, theta, omega, low, ref, 0.0, noise, noise_rate, load, gains, rigid, elastic
+    )
     accel = 0.0
     if not locked:  # the arm's M and bias (jointlab.models.arm), plus the rigid drive's n² J
         mass = arm_mass(row[INERTIA], q)
@@ -165,7 +193,8 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
         dx[lay[4]] = f.split_rate
     if gen >= 0:
         dx[gen], dx[gen + 1] = sinusoid_generator_rate(x[gen], x[gen + 1], row[OMEGA])
-    jr = joint_rates(ref - q, f.demand - r.joint_torque, r.sea_error, v, gains.joint_friction, 0.0)
+    friction = gains.joint_friction
+    jr = joint_rates(ref - q, f.demand - r.joint_torque, r.sea_error, v, friction, load)
     for k in range(n_joint_acc):
         if joff[k] >= 0:
             dx[joff[k]] = jr[k]
@@ -213,6 +242,8 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
         r.joint_torque,
         f.sea_demand,
         f.spring_torque,
+        f.measured,
+        load,
     )
 
 
@@ -223,6 +254,37 @@ def keep(rec, row, k, sig, cols):
     for s in range(len(sig)):
         if cols[s] >= 0:
             rec[row, k, cols[s]] = sig[s]
+
+
+@njit(cache=True, _nrt=False)
+def motor_physics(i, k, sig, steady_index, n_motors, physics):
+    """The collector's per-sample physics (jointlab.sim.simulate._Collector.sample) for
+    candidate i at sample k: the winding temperature rise stepped by
+    jointlab.models.physics.thermal_step from the sampled heat power, its peak, and
+    from the steady window on the smallest margin to the voltage envelope
+    (jointlab.models.physics.envelope_margin).  ``physics``: (flags [on, envelope,
+    four-quadrant, thermal], dt, motor data (batch, motors, 5: Kt, R, V, R_th, τ_th),
+    margin, rise, peak rise, heat power), the last four (batch, motors), in place."""
+    flags, dt, data, margin, rise, peak_rise, heat = physics
+    for m in range(n_motors):
+        torque, speed = sig[2 * m], sig[2 * m + 1]
+        kt, resistance = data[i, m, 0], data[i, m, 1]
+        if flags[3] != 0:
+            power = (torque / kt) ** 2 * resistance
+            if k > 0:
+                step = thermal_step(
+                    rise[i, m], heat[i, m], power, dt[0], data[i, m, 3], data[i, m, 4]
+                )
+                rise[i, m] = step
+                peak_rise[i, m] = max(peak_rise[i, m], step)
+            heat[i, m] = power
+        if flags[1] != 0 and k >= steady_index:
+            voltage = data[i, m, 2]
+            if flags[2] != 0:
+                got = envelope_margin(torque, speed, kt, resistance, voltage, "four-quadrant")
+            else:
+                got = envelope_margin(torque, speed, kt, resistance, voltage, "symmetric")
+            margin[i, m] = min(margin[i, m], got)
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -243,11 +305,15 @@ def take(
     rec,
     rec_rows,
     cols,
+    physics,
 ):
     """Sample k of candidate i (what jointlab.sim.simulate's collector keeps), and its
-    recorded signals in row rec_rows[i] of `rec` (where ``cols`` keeps any)."""
+    recorded signals in row rec_rows[i] of `rec` (where ``cols`` keeps any); with the
+    physics checks on, the winding temperature and the envelope margin (`physics`)."""
     if rec_rows.shape[0] > 0:
         keep(rec, rec_rows[i], k, sig, cols)
+    if physics[0][0] != 0:
+        motor_physics(i, k, sig, steady_index, n_motors, physics)
     if k == steady_index:
         for c in range(n_dyn, x.shape[0]):
             steady[i, c - n_dyn] = x[c]
@@ -298,6 +364,7 @@ def dead_samples(
     rec,
     rec_rows,
     cols,
+    physics,
 ):
     """Samples k, k + 1, … of candidate i, which diverged at sample k: as on the numpy
     path (jointlab.sim.simulate._run), its state is zero from then on and each sample
@@ -323,6 +390,7 @@ def dead_samples(
             rec,
             rec_rows,
             cols,
+            physics,
         )
 
 
@@ -414,6 +482,7 @@ def run_rk4(
     rec,
     rec_rows,
     cols,
+    physics,
     work,
 ):
     batch, n = x0.shape
@@ -440,6 +509,7 @@ def run_rk4(
             rec,
             rec_rows,
             cols,
+            physics,
         )
         for k in range(1, n_samples):
             tk = k * dt
@@ -484,6 +554,7 @@ def run_rk4(
                     rec,
                     rec_rows,
                     cols,
+                    physics,
                 )
                 break
             take(
@@ -503,6 +574,7 @@ def run_rk4(
                 rec,
                 rec_rows,
                 cols,
+                physics,
             )
 
 
@@ -540,6 +612,7 @@ def run_etdab4(
     rec,
     rec_rows,
     cols,
+    physics,
     work,
     hist,
 ):
@@ -572,6 +645,7 @@ def run_etdab4(
             rec,
             rec_rows,
             cols,
+            physics,
         )
         for k in range(1, n_samples):
             tk = k * dt
@@ -651,6 +725,7 @@ def run_etdab4(
                     rec,
                     rec_rows,
                     cols,
+                    physics,
                 )
                 break
             take(
@@ -670,6 +745,7 @@ def run_etdab4(
                 rec,
                 rec_rows,
                 cols,
+                physics,
             )
 
 
@@ -698,9 +774,12 @@ def field_rate(
     breaks,
     mid,
     coefficients,
+    noise,
+    load,
 ):
     """:func:`rate` called from Python (jointlab.sim.kernel.Field): the structure's
     fields and the tape's arrays come one by one, plain values that numba's dispatcher
     types in a fraction of the time a named tuple takes."""
     st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
-    return rate(t, x, dx, row, st, locked, lay, joff, moff, (breaks, mid, coefficients))
+    tape = (breaks, mid, coefficients, noise, load)
+    return rate(t, x, dx, row, st, locked, lay, joff, moff, tape)

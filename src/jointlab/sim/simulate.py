@@ -369,6 +369,13 @@ def _run(system, x, linear, nsub, method, options, collector, index, report=None
         collector.final_state[index] = out["final_state"]
         collector.peak_torque[index] = out["peak_torque"]
         collector.peak_speed[index] = out["peak_speed"]
+        if collector.envelope_margin is not None:
+            collector.envelope_margin[index] = out["envelope_margin"]
+        if collector.thermal_rise is not None:
+            collector.thermal_rise[index] = out["thermal_rise"]
+            collector.heat_power[index] = out["heat_power"]
+        if collector.peak_rise is not None:
+            collector.peak_rise[index] = out["peak_rise"]
         died = out["died"]
         for t in np.unique(died[died >= 0]):
             collector.diverged(index[died == t], float(t))
