@@ -505,8 +505,10 @@ def run_group(
             raise
         pool.shutdown()
         out = tuple(np.concatenate(arrays) for arrays in zip(*pieces, strict=True))
-    names = ("steady", "final", "final_state", "peak_torque", "peak_speed", "died")
-    names += ("envelope_margin", "thermal_rise", "peak_rise", "heat_power")
+    names = (
+        *("steady", "final", "final_state", "peak_torque", "peak_speed", "died"),
+        *("envelope_margin", "thermal_rise", "peak_rise", "heat_power"),
+    )
     return dict(zip(names, out, strict=True))
 
 
