@@ -27,8 +27,8 @@ from jointlab.models.arm import Arm
 from jointlab.models.case import Case, Joint, Reference
 from jointlab.models.control import JointController, PositionPD, TorqueLoop
 from jointlab.models.task import DutyCycle
-from jointlab.sim.feasibility import within
-from jointlab.sim.results import BatchResult, ranking_columns
+from jointlab.sim.feasibility import batch_violations, within
+from jointlab.sim.results import BatchResult
 from jointlab.sim.simulate import CHUNK_SIZE, SimOptions, simulate
 from jointlab.tables import json_ready, nullable
 from jointlab.thesis.designs import SELECTION_TORQUE_ALPHA, thesis_position_pd, thesis_reference
@@ -135,13 +135,10 @@ class SelectionResult:
     @property
     def passed_over(self) -> list[dict]:
         """Infeasible candidates ranked above the chosen one, with the limits they break."""
-        rows = self.table.to_dict("records")
-        out = []
-        for row in rows:
-            if self.chosen is not None and row["rank"] >= self.chosen["rank"]:
-                break
-            out.append(row)
-        return out
+        table = self.table
+        if self.chosen is not None:  # ranks run 1, 2, ... down the table
+            table = table[table["rank"] < self.chosen["rank"]]
+        return table.to_dict("records")
 
     def per_motor(self) -> pd.DataFrame:
         """The best candidate of each motor (Table 4.7), best total first."""
@@ -195,7 +192,7 @@ def _rank(kind, rows, costs, cost_names, weights, normalisation, cases, options,
     frame = nullable(frame)
     frame.insert(0, "rank", np.arange(1, len(frame) + 1))
     ok = frame[frame["feasible"]]
-    chosen = ok.to_dict("records")[0] if len(ok) else None
+    chosen = ok.iloc[:1].to_dict("records")[0] if len(ok) else None
     reason = ""
     if chosen is None:
         counts: dict[str, int] = {}
@@ -254,24 +251,80 @@ def _duty_runs(reference, options: SimOptions, duty: DutyCycle | None) -> list:
     ]
 
 
-def _duty_columns(batches, shares, index: int, window: Window) -> dict[str, Any]:
-    """:func:`ranking_columns` over a duty cycle: energies as the weighted sum, the RMS
+def ranking_arrays(batch: BatchResult, window: Window = "steady") -> dict[str, np.ndarray]:
+    """The real-limit and supply-energy columns of the ranking rows, for the whole batch
+    (the first motor's limits; supply energies over all motors).
+
+    The columns of :func:`jointlab.sim.results.ranking_columns`, one array each, row
+    ``i`` equal to its dict of case ``i``: ``rms_torque_Nm`` over the steady window (the
+    checks' window) and ``continuous_torque_Nm`` = k_t I_nom, NaN (JSON null) where the
+    catalogue gives no I_nom or says no limit; ``supply_J`` and ``supply_no_regen_J``
+    over `window`; ``supply_per_cycle_J`` (steady window) where the reference has a
+    period, else NaN. [N·m], [J], shape (batch,) each
+    """
+    keys = [id(case.reference) for case in batch.cases]
+    first: dict[int, int] = {}
+    for i, key in enumerate(keys):
+        first.setdefault(key, i)
+    periods = {key: batch[i].period for key, i in first.items()}  # one per reference
+    period = np.array([math.nan if periods[k] is None else periods[k] for k in keys], float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        per_cycle = batch.supply("steady").sum(axis=1) / (batch._duration("steady") / period)
+    rated = batch.continuous_torque[:, 0]
+    return {
+        "rms_torque_Nm": batch.rms_torque("steady")[:, 0],
+        "continuous_torque_Nm": np.where(np.isfinite(rated), rated, np.nan),
+        "supply_J": batch.supply(window).sum(axis=1),
+        "supply_no_regen_J": batch.supply_no_regen(window).sum(axis=1),
+        "supply_per_cycle_J": np.where(np.isfinite(per_cycle), per_cycle, np.nan),
+    }
+
+
+def _duty_columns(batches, shares, window: Window) -> dict[str, np.ndarray]:
+    """:func:`ranking_arrays` over a duty cycle: energies as the weighted sum, the RMS
     torque as the root of the weighted mean square (the shares read as fractions of
     time), no per-cycle supply when there are several tasks."""
-    cols = [ranking_columns(b, index, window) for b in batches]
+    cols = [ranking_arrays(b, window) for b in batches]
     if len(cols) == 1:
         return cols[0]
-    mix = dict(zip(("supply_J", "supply_no_regen_J"), (0.0, 0.0), strict=True))
+    mix = {key: np.zeros(len(batches[0])) for key in ("supply_J", "supply_no_regen_J")}
     for c, w in zip(cols, shares, strict=True):
         for key in mix:
-            mix[key] += w * c[key]
-    rms = math.sqrt(sum(w * c["rms_torque_Nm"] ** 2 for c, w in zip(cols, shares, strict=True)))
+            mix[key] = mix[key] + w * c[key]
+    square = sum(w * c["rms_torque_Nm"] ** 2 for c, w in zip(cols, shares, strict=True))
     return {
-        "rms_torque_Nm": rms,
+        "rms_torque_Nm": np.sqrt(square),
         "continuous_torque_Nm": cols[0]["continuous_torque_Nm"],
         **mix,
-        "supply_per_cycle_J": math.nan,
+        "supply_per_cycle_J": np.full(len(batches[0]), np.nan),
     }
+
+
+def _labelled(found: list[list[str]], suffix: str) -> list[list[str]]:
+    """Each case's violations with `suffix` (e.g. " (task walk.csv)") appended."""
+    if not suffix:
+        return found
+    return [[f"{v}{suffix}" for v in vs] if vs else vs for vs in found]
+
+
+def _merged(parts: Sequence[list[list[str]]]) -> list[list[str]]:
+    """Per case, its violations of every part in order, each message once."""
+    out = []
+    for lists in zip(*parts, strict=True):
+        found = list(itertools.chain.from_iterable(lists))
+        out.append(list(dict.fromkeys(found)) if len(found) > 1 else found)
+    return out
+
+
+def _violations(batch: BatchResult, mass_limit: float | None, suffix: str = "") -> list:
+    """Per case of `batch`, its report's violations (:func:`batch_violations`)."""
+    found = batch_violations(batch.checks(mass_limit), batch.status, batch.message)
+    return _labelled(found, suffix)
+
+
+def _check_values(batch: BatchResult, name: str, mass_limit: float | None) -> np.ndarray:
+    """The first subject's measured value of check `name` per case (e.g. the mass)."""
+    return next(c for c in batch.checks(mass_limit) if c.name == name).value[:, 0]
 
 
 def select_qdd(
@@ -362,33 +415,31 @@ def select_qdd(
     )
     peak_torque = np.max([b.peak_torque[:, 0] for b in batches], axis=0)
     peak_speed = np.max([b.peak_speed[:, 0] for b in batches], axis=0)
-    rows, feasible = [], []
-    for i, (a, (m, g)) in enumerate(zip(actuators, pairs, strict=True)):
-        violated = []
-        for b, (ref, _, _) in zip(batches, runs, strict=True):
-            found = b.feasibility(i, mass_limit).violations
-            label = getattr(ref, "source", None) if len(runs) > 1 else None
-            violated += [f"{v} (task {label})" if label else v for v in found]
-        violated = list(dict.fromkeys(violated))
-        feasible.append(not violated)
-        rows.append(
-            {
-                "motor_id": m.id,
-                "motor_name": m.name,
-                "gearhead_id": g.id,
-                "gearhead_name": g.name,
-                "gear_ratio": g.ratio,
-                "mass_kg": a.mass,
-                "peak_torque_Nm": peak_torque[i],
-                "stall_torque_Nm": m.stall_torque,
-                "peak_speed_rad_s": peak_speed[i],
-                "no_load_speed_rad_s": m.no_load_speed,
-                **_duty_columns(batches, shares, i, window),
-                "violated": violated,
-            }
-        )
+    labels = [getattr(ref, "source", None) if len(runs) > 1 else None for ref, _, _ in runs]
+    violated = _merged(
+        [
+            _violations(b, mass_limit, f" (task {label})" if label else "")
+            for b, label in zip(batches, labels, strict=True)
+        ]
+    )
+    feasible = np.array([not v for v in violated], dtype=bool)
+    first = batches[0]
+    rows = {
+        "motor_id": [m.id for m, _ in pairs],
+        "motor_name": [m.name for m, _ in pairs],
+        "gearhead_id": [g.id for _, g in pairs],
+        "gearhead_name": [g.name for _, g in pairs],
+        "gear_ratio": [g.ratio for _, g in pairs],
+        "mass_kg": _check_values(first, "mass", mass_limit),
+        "peak_torque_Nm": peak_torque,
+        "stall_torque_Nm": first.stall_torque[:, 0],
+        "peak_speed_rad_s": peak_speed,
+        "no_load_speed_rad_s": first.no_load_speed[:, 0],
+        **_duty_columns(batches, shares, window),
+        "violated": violated,
+    }
     result = _rank(
-        "qdd", rows, costs, QDD_COSTS, weights, normalisation, cases, options, np.array(feasible)
+        "qdd", rows, costs, QDD_COSTS, weights, normalisation, cases, options, feasible
     )
     return result if screening is None else replace(result, screening=screening)
 
@@ -550,40 +601,38 @@ def select_sea(
     motions = [t[2] for t in tests]
     peak_torque = np.max([b.peak_torque[:, 0] for b in motions], axis=0)
     peak_speed = np.max([b.peak_speed[:, 0] for b in motions], axis=0)
-    rows, feasible = [], []
-    seas = [SeriesElastic(m, g, k) for m, g, k in triples]
-    for i, sea in enumerate(seas):  # the order of the cases
-        violated = []
-        for (tracking, transparency, motion), (ref, _, _) in zip(tests, runs, strict=True):
-            label = f" (task {getattr(ref, 'source', '')})" if len(runs) > 1 else ""
-            for batch, test in ((tracking, "tracking"), (transparency, "transparency")):
-                if batch.status[i] != "ok":
-                    violated.append(f"diverged in the {test} test{label}: {batch.message[i]}")
-            violated += [f"{v}{label}" for v in motion.feasibility(i, mass_limit).violations]
-        violated = list(dict.fromkeys(violated))
-        feasible.append(not violated)
-        rows.append(
-            {
-                "motor_id": sea.motor.id,
-                "motor_name": sea.motor.name,
-                "gearhead_id": sea.gearhead.id,
-                "gearhead_name": sea.gearhead.name,
-                "spring_id": sea.series_spring.id,
-                "spring_name": sea.series_spring.name,
-                "gear_ratio": sea.gearhead.ratio,
-                "stiffness_Nm_rad": sea.series_spring.stiffness,
-                "mass_kg": sea.mass,
-                "peak_torque_Nm": peak_torque[i],
-                "stall_torque_Nm": sea.motor.stall_torque,
-                "peak_speed_rad_s": peak_speed[i],
-                "no_load_speed_rad_s": sea.motor.no_load_speed,
-                **_duty_columns(motions, shares, i, window),
-                "violated": violated,
-            }
-        )
+    parts = []
+    for (tracking, transparency, motion), (ref, _, _) in zip(tests, runs, strict=True):
+        label = f" (task {getattr(ref, 'source', '')})" if len(runs) > 1 else ""
+        for batch, test in ((tracking, "tracking"), (transparency, "transparency")):
+            part: list[list[str]] = [[] for _ in triples]
+            for i in np.flatnonzero(~batch.ok):
+                part[i] = [f"diverged in the {test} test{label}: {batch.message[i]}"]
+            parts.append(part)
+        parts.append(_violations(motion, mass_limit, label))
+    violated = _merged(parts)
+    feasible = np.array([not v for v in violated], dtype=bool)
+    first = motions[0]
+    rows = {  # the order of the cases
+        "motor_id": [m.id for m, _, _ in triples],
+        "motor_name": [m.name for m, _, _ in triples],
+        "gearhead_id": [g.id for _, g, _ in triples],
+        "gearhead_name": [g.name for _, g, _ in triples],
+        "spring_id": [k.id for _, _, k in triples],
+        "spring_name": [k.name for _, _, k in triples],
+        "gear_ratio": [g.ratio for _, g, _ in triples],
+        "stiffness_Nm_rad": [k.stiffness for _, _, k in triples],
+        "mass_kg": _check_values(first, "mass", mass_limit),
+        "peak_torque_Nm": peak_torque,
+        "stall_torque_Nm": first.stall_torque[:, 0],
+        "peak_speed_rad_s": peak_speed,
+        "no_load_speed_rad_s": first.no_load_speed[:, 0],
+        **_duty_columns(motions, shares, window),
+        "violated": violated,
+    }
     cases, options = first_cases, runs[0][1]
     result = _rank(
-        "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, np.array(feasible)
+        "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, feasible
     )
     return result if screening is None else replace(result, screening=screening)
 

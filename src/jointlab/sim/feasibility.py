@@ -183,17 +183,26 @@ class CheckArrays:
         value, limit = _num(self.value[index, column]), _num(self.limit[index, column])
         margin = _num(self.margin[index, column])
         ran, passed = bool(self.ran[index, column]), bool(self.passed[index, column])
-        if not ran:
-            message = str(self.reason[index, column])
-        elif not passed:
+        message = self.message(index, column)
+        return Check(self.name, subject, ran, passed, margin, self.unit, value, limit, message)
+
+    def message(self, index: int, column: int) -> str:
+        """The :attr:`Check.message` of case `index`, subject `column`: the reason
+        where the check did not run, the violation where it failed, else the
+        comparison.  The one definition :meth:`record` and :func:`batch_violations`
+        read."""
+        subject = self.subjects[column]
+        if not self.ran[index, column]:
+            return str(self.reason[index, column])
+        if not self.passed[index, column]:
             raw = (float(a[index, column]) for a in (self.value, self.limit, self.margin))
             value_f, limit_f, margin_f = (0.0 if np.isnan(x) else x for x in raw)
             message = self.violation(subject, value_f, limit_f, margin_f)
             if self.labels is not None:
                 message = message.replace("{limit}", str(self.labels[index, column]))
-        else:
-            message = f"{subject} {self.name}: {value:.6g} within {limit:.6g} {self.unit}"
-        return Check(self.name, subject, ran, passed, margin, self.unit, value, limit, message)
+            return message
+        value, limit = _num(self.value[index, column]), _num(self.limit[index, column])
+        return f"{subject} {self.name}: {value:.6g} within {limit:.6g} {self.unit}"
 
 
 def _num(value: float) -> float | None:
@@ -712,6 +721,37 @@ def batch_feasible(checks: Sequence[CheckArrays], ok: np.ndarray) -> np.ndarray:
     return out
 
 
+def diverged_violation(message: str) -> str:
+    """The one violation of a diverged run (:attr:`FeasibilityReport.violations`)."""
+    return f"diverged: {message}"
+
+
+def batch_violations(
+    checks: Sequence[CheckArrays], status: np.ndarray, message: np.ndarray
+) -> list[list[str]]:
+    """Per case, its :attr:`FeasibilityReport.violations`, without building the reports.
+
+    One pass per check over the batch finds the failed cells; only those are formatted
+    (:meth:`CheckArrays.message`, the report's own messages), in the report's order:
+    :data:`CHECKS` order, then subject order.  A diverged case has the one divergence.
+
+    Parameters
+    ----------
+    checks : sequence of CheckArrays
+        The batch's checks (:meth:`BatchResult.checks`).
+    status, message : ndarray
+        Per case, "ok" or "diverged", and why it diverged.
+    """
+    ok = np.asarray(status) == "ok"
+    out: list[list[str]] = [[] for _ in range(len(ok))]
+    for c in checks:
+        for i, m in zip(*np.nonzero(~c.passed & ok[:, None]), strict=True):
+            out[i].append(c.message(i, m))
+    for i in np.flatnonzero(~ok):
+        out[i].append(diverged_violation(str(message[i])))
+    return out
+
+
 @dataclass(frozen=True)
 class FeasibilityReport:
     """Every limit check of one simulated case (:meth:`BatchResult.feasibility`).
@@ -747,7 +787,7 @@ class FeasibilityReport:
     def violations(self) -> list[str]:
         """One message per failed check; only the divergence where the run diverged."""
         if self.status != "ok":
-            return [f"diverged: {self.status_message}"]
+            return [diverged_violation(self.status_message)]
         return [c.message for c in self.checks if not c.passed]
 
     @property
