@@ -438,9 +438,7 @@ def select_qdd(
         **_duty_columns(batches, shares, window),
         "violated": violated,
     }
-    result = _rank(
-        "qdd", rows, costs, QDD_COSTS, weights, normalisation, cases, options, feasible
-    )
+    result = _rank("qdd", rows, costs, QDD_COSTS, weights, normalisation, cases, options, feasible)
     return result if screening is None else replace(result, screening=screening)
 
 
@@ -631,9 +629,7 @@ def select_sea(
         "violated": violated,
     }
     cases, options = first_cases, runs[0][1]
-    result = _rank(
-        "sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, feasible
-    )
+    result = _rank("sea", rows, costs, SEA_COSTS, weights, normalisation, cases, options, feasible)
     return result if screening is None else replace(result, screening=screening)
 
 
