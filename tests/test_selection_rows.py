@@ -134,10 +134,13 @@ def test_batch_violations_are_the_reports(catalog, physics):
 
 def test_a_report_message_is_the_batched_message(catalog):
     batch = jl.simulate(_mixed_batch(catalog), SHORT)
+    kinds = set()
     for check in batch.checks(0.1):
-        for i in range(len(batch)):
-            for m in range(len(check.subjects)):
-                assert check.record(i, m).message == check.message(i, m)
+        index, column = np.indices(check.passed.shape).reshape(2, -1)
+        records = [check.record(i, m) for i, m in zip(index, column, strict=True)]
+        assert check.messages(index, column) == [r.message for r in records]
+        kinds |= {(r.ran, r.passed) for r in records}
+    assert kinds == {(False, True), (False, False), (True, True), (True, False)}
 
 
 def test_ranking_arrays_row_is_ranking_columns(catalog):

@@ -180,29 +180,50 @@ class CheckArrays:
     def record(self, index: int, column: int) -> Check:
         """The :class:`Check` of case `index`, subject `column`."""
         subject = self.subjects[column]
-        value, limit = _num(self.value[index, column]), _num(self.limit[index, column])
-        margin = _num(self.margin[index, column])
-        ran, passed = bool(self.ran[index, column]), bool(self.passed[index, column])
-        message = self.message(index, column)
+        cell = (index, column)
+        raw = [float(a[cell]) for a in (self.value, self.limit, self.margin)]
+        ran, passed = bool(self.ran[cell]), bool(self.passed[cell])
+        label = None if self.labels is None else self.labels[cell]
+        message = self._message(subject, ran, passed, *raw, label, self.reason[cell])
+        value, limit, margin = (_num(x) for x in raw)
         return Check(self.name, subject, ran, passed, margin, self.unit, value, limit, message)
 
-    def message(self, index: int, column: int) -> str:
-        """The :attr:`Check.message` of case `index`, subject `column`: the reason
-        where the check did not run, the violation where it failed, else the
-        comparison.  The one definition :meth:`record` and :func:`batch_violations`
-        read."""
-        subject = self.subjects[column]
-        if not self.ran[index, column]:
-            return str(self.reason[index, column])
-        if not self.passed[index, column]:
-            raw = (float(a[index, column]) for a in (self.value, self.limit, self.margin))
-            value_f, limit_f, margin_f = (0.0 if np.isnan(x) else x for x in raw)
-            message = self.violation(subject, value_f, limit_f, margin_f)
-            if self.labels is not None:
-                message = message.replace("{limit}", str(self.labels[index, column]))
-            return message
-        value, limit = _num(self.value[index, column]), _num(self.limit[index, column])
-        return f"{subject} {self.name}: {value:.6g} within {limit:.6g} {self.unit}"
+    def messages(self, index: np.ndarray, column: np.ndarray) -> list[str]:
+        """The :attr:`Check.message` of each cell (`index`, `column`), the cells
+        gathered from the arrays at once (:func:`batch_violations`); each one is the
+        message :meth:`record` gives it."""
+        cells = (np.asarray(index, dtype=np.intp), np.asarray(column, dtype=np.intp))
+        arrays = (self.ran, self.passed, self.value, self.limit, self.margin)
+        ran, passed, value, limit, margin = (a[cells].tolist() for a in arrays)
+        labels = [None] * len(ran) if self.labels is None else self.labels[cells].tolist()
+        reasons = self.reason[cells].tolist()
+        return [
+            self._message(self.subjects[m], *cell)
+            for m, *cell in zip(
+                cells[1].tolist(), ran, passed, value, limit, margin, labels, reasons, strict=True
+            )
+        ]
+
+    def _message(
+        self,
+        subject: str,
+        ran: bool,
+        passed: bool,
+        value: float,
+        limit: float,
+        margin: float,
+        label: Any,
+        reason: Any,
+    ) -> str:
+        """The one definition of a cell's message: the reason where the check did not
+        run, the violation where it failed, else the comparison."""
+        if not ran:
+            return str(reason)
+        if not passed:
+            v, lim, mar = (0.0 if math.isnan(x) else x for x in (value, limit, margin))
+            message = self.violation(subject, v, lim, mar)
+            return message if label is None else message.replace("{limit}", str(label))
+        return f"{subject} {self.name}: {_num(value):.6g} within {_num(limit):.6g} {self.unit}"
 
 
 def _num(value: float) -> float | None:
@@ -745,8 +766,9 @@ def batch_violations(
     ok = np.asarray(status) == "ok"
     out: list[list[str]] = [[] for _ in range(len(ok))]
     for c in checks:
-        for i, m in zip(*np.nonzero(~c.passed & ok[:, None]), strict=True):
-            out[i].append(c.message(i, m))
+        index, column = np.nonzero(~c.passed & ok[:, None])
+        for i, text in zip(index.tolist(), c.messages(index, column), strict=True):
+            out[i].append(text)
     for i in np.flatnonzero(~ok):
         out[i].append(diverged_violation(str(message[i])))
     return out
