@@ -155,3 +155,33 @@ def test_ranking_arrays_row_is_ranking_columns(catalog):
     periodic = ranking_arrays(batch)["supply_per_cycle_J"]
     assert np.isfinite(periodic[[0, -2, -1]]).all() and np.isnan(periodic[[1, 2]]).all()
     assert periodic[-2] != periodic[-1]  # one period per reference
+
+
+def test_drive_table_reads_each_drive(catalog):
+    """DriveTable.of reads each motor and gearhead once; every cell is still its own
+    drive's datum (DD without a gearhead, QDD, SEA, QDD+SEA, real Maxon parts)."""
+    from jointlab.sim.feasibility import DriveTable
+
+    cases = _mixed_batch(catalog)
+    for kinds in (("dd", "qdd"), ("sea",), ("redundant",)):
+        table_cases = [jl.thesis_case(k, catalog=catalog) for k in kinds]
+        table = DriveTable.of(table_cases * 2)
+        for i, case in enumerate(table_cases * 2):
+            for k, (_, d) in enumerate(case.motors):
+                assert table.kt[i, k] == d.motor.torque_constant
+                assert table.damping[i, k] == d.damping and table.ratio[i, k] == d.ratio
+                assert table.has_gearbox[i, k] == (d.gearhead is not None)
+    table = DriveTable.of(cases)
+    for i, case in enumerate(cases):
+        (_, d), m, g = case.motors[0], case.motors[0][1].motor, case.motors[0][1].gearhead
+        expected = {
+            "resistance": m.winding_resistance,
+            "nominal_current": m.nominal_current,
+            "intermittent_torque": m.max_intermittent_torque,
+            "continuous_speed": m.max_continuous_speed,
+            "rth2": m.thermal_resistance_housing_ambient,
+            "gear_intermittent_torque": g.max_intermittent_torque,
+        }
+        for name, value in expected.items():
+            assert _same(float(getattr(table, name)[i, 0]), value), (i, name)
+    assert np.isfinite(table.nominal_current[3:]).any()  # the Maxon parts give limits

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -349,39 +349,72 @@ class DriveTable:
 
     @classmethod
     def of(cls, cases: Sequence[Any]) -> DriveTable:
-        """The table of `cases` (their ``motors``, in motor order)."""
+        """The table of `cases` (their ``motors``, in motor order).
+
+        A catalogue's parts recur across its candidates, so each motor's and each
+        gearhead's data is read once; only damping and ratio are read per drive.
+        """
 
         def num(v: float | None) -> float:
             return math.nan if v is None else float(v)
 
-        rows = []
+        def motor_data(m) -> tuple[float, ...]:
+            return (
+                m.torque_constant,
+                m.winding_resistance,
+                num(m.nominal_current),
+                num(m.max_intermittent_torque),
+                num(m.max_intermittent_speed),
+                num(m.max_continuous_speed),
+                num(m.thermal_resistance_winding_housing),
+                num(m.thermal_resistance_housing_ambient),
+            )
+
+        def gear_data(g) -> tuple[float, ...]:
+            if g is None:
+                return (math.nan, math.nan, 0.0)
+            return (num(g.max_continuous_torque), num(g.max_intermittent_torque), 1.0)
+
+        motors: dict[int, tuple[float, ...]] = {}
+        gears: dict[int, tuple[float, ...]] = {}
+        own, motor_rows, gear_rows = [], [], []
         for case in cases:
-            row = []
+            own_row, motor_row, gear_row = [], [], []
             for _, d in case.motors:
                 m, g = d.motor, d.gearhead
-                row.append(
-                    (
-                        m.torque_constant,
-                        m.winding_resistance,
-                        d.damping,
-                        d.ratio,
-                        num(m.nominal_current),
-                        num(m.max_intermittent_torque),
-                        num(m.max_intermittent_speed),
-                        num(m.max_continuous_speed),
-                        math.nan if g is None else num(g.max_continuous_torque),
-                        math.nan if g is None else num(g.max_intermittent_torque),
-                        num(m.thermal_resistance_winding_housing),
-                        num(m.thermal_resistance_housing_ambient),
-                        float(g is not None),
-                    )
-                )
-            rows.append(row)
-        table = np.array(rows, dtype=float)
-        names = [f.name for f in fields(cls)]
-        columns = {n: table[:, :, k] for k, n in enumerate(names)}
-        columns["has_gearbox"] = columns["has_gearbox"] > 0.5
-        return cls(**columns)
+                if id(m) not in motors:
+                    motors[id(m)] = motor_data(m)
+                if id(g) not in gears:
+                    gears[id(g)] = gear_data(g)
+                own_row.append((d.damping, d.ratio))
+                motor_row.append(motors[id(m)])
+                gear_row.append(gears[id(g)])
+            own.append(own_row)
+            motor_rows.append(motor_row)
+            gear_rows.append(gear_row)
+
+        def columns(rows: list) -> list[np.ndarray]:
+            table = np.array(rows, dtype=float)
+            return [table[:, :, k] for k in range(table.shape[2])]
+
+        kt, resistance, i_nom, t_int, w_int, w_cont, rth1, rth2 = columns(motor_rows)
+        damping, ratio = columns(own)
+        gear_cont, gear_int, has_gear = columns(gear_rows)
+        return cls(
+            kt=kt,
+            resistance=resistance,
+            damping=damping,
+            ratio=ratio,
+            nominal_current=i_nom,
+            intermittent_torque=t_int,
+            intermittent_speed=w_int,
+            continuous_speed=w_cont,
+            gear_continuous_torque=gear_cont,
+            gear_intermittent_torque=gear_int,
+            rth1=rth1,
+            rth2=rth2,
+            has_gearbox=has_gear > 0.5,
+        )
 
     @property
     def continuous_torque(self) -> np.ndarray:
