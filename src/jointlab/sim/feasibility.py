@@ -16,7 +16,11 @@ Each check is computed once for a whole batch (:class:`CheckArrays`, vectorised)
 per case as a :class:`FeasibilityReport` of :class:`Check` records: name, subject (a motor
 or an actuator), whether it ran, whether it passed, its signed margin (positive = within
 the limit) with its unit, and a message (the violation, or why it was skipped).  Every
-limit is compared with the same relative slack, :data:`FEASIBILITY_TOLERANCE`.
+limit is compared with the same relative slack, :data:`FEASIBILITY_TOLERANCE`.  A
+selection over many candidates reads only the violations, for the whole batch at once
+(:func:`batch_violations`: one pass per check, only the failed cells formatted, with the
+messages a report gives).  The motor and gearbox data the checks read is a
+:class:`~jointlab.sim.drive_table.DriveTable`.
 
 Adding a check is one function ``(batch, limits) -> CheckArrays`` appended to
 :data:`CHECKS`.
@@ -36,6 +40,7 @@ from jointlab.models.physics import (
     rated_winding_temperature,
     steady_winding_temperature,
 )
+from jointlab.sim.drive_table import DriveTable as DriveTable
 
 if TYPE_CHECKING:
     from jointlab.sim.results import BatchResult
@@ -181,7 +186,7 @@ class CheckArrays:
         """The :class:`Check` of case `index`, subject `column`."""
         subject = self.subjects[column]
         cell = (index, column)
-        raw = [float(a[cell]) for a in (self.value, self.limit, self.margin)]
+        raw = float(self.value[cell]), float(self.limit[cell]), float(self.margin[cell])
         ran, passed = bool(self.ran[cell]), bool(self.passed[cell])
         label = None if self.labels is None else self.labels[cell]
         message = self._message(subject, ran, passed, *raw, label, self.reason[cell])
@@ -309,123 +314,6 @@ def speed_check(batch: BatchResult, limits: Limits) -> CheckArrays:
         reason="replaced by the voltage envelope (Physics.voltage_envelope)" if replaced else "",
         violation=_speed_violation,
     )
-
-
-@dataclass(frozen=True, eq=False)
-class DriveTable:
-    """The motor and gearbox data every check reads, shape (batch, n_motors) each.
-
-    Limits follow MGDB's convention: NaN = not given (None in the catalogue), ``inf`` =
-    no limit.  ``has_gearbox`` is False for a direct drive, whose gearbox fields are NaN.
-
-    Attributes
-    ----------
-    kt, resistance, damping, ratio : ndarray
-        k_t [N·m/A], R [Ω], B_m + B_g [N·m·s/rad], n [-].
-    nominal_current : ndarray
-        I_nom. [A]
-    intermittent_torque, intermittent_speed, continuous_speed : ndarray
-        Motor limits. [N·m], [rad/s], [rad/s]
-    gear_continuous_torque, gear_intermittent_torque : ndarray
-        Gearbox output torque limits. [N·m]
-    rth1, rth2 : ndarray
-        Winding–housing and housing–ambient thermal resistances. [K/W]
-    has_gearbox : ndarray of bool
-    """
-
-    kt: np.ndarray
-    resistance: np.ndarray
-    damping: np.ndarray
-    ratio: np.ndarray
-    nominal_current: np.ndarray
-    intermittent_torque: np.ndarray
-    intermittent_speed: np.ndarray
-    continuous_speed: np.ndarray
-    gear_continuous_torque: np.ndarray
-    gear_intermittent_torque: np.ndarray
-    rth1: np.ndarray
-    rth2: np.ndarray
-    has_gearbox: np.ndarray
-
-    @classmethod
-    def of(cls, cases: Sequence[Any]) -> DriveTable:
-        """The table of `cases` (their ``motors``, in motor order).
-
-        A catalogue's parts recur across its candidates, so each motor's and each
-        gearhead's data is read once; only damping and ratio are read per drive.
-        """
-
-        def num(v: float | None) -> float:
-            return math.nan if v is None else float(v)
-
-        def motor_data(m) -> tuple[float, ...]:
-            return (
-                m.torque_constant,
-                m.winding_resistance,
-                num(m.nominal_current),
-                num(m.max_intermittent_torque),
-                num(m.max_intermittent_speed),
-                num(m.max_continuous_speed),
-                num(m.thermal_resistance_winding_housing),
-                num(m.thermal_resistance_housing_ambient),
-            )
-
-        def gear_data(g) -> tuple[float, ...]:
-            if g is None:
-                return (math.nan, math.nan, 0.0)
-            return (num(g.max_continuous_torque), num(g.max_intermittent_torque), 1.0)
-
-        motors: dict[int, tuple[float, ...]] = {}
-        gears: dict[int, tuple[float, ...]] = {}
-        own, motor_rows, gear_rows = [], [], []
-        for case in cases:
-            own_row, motor_row, gear_row = [], [], []
-            for _, d in case.motors:
-                m, g = d.motor, d.gearhead
-                if id(m) not in motors:
-                    motors[id(m)] = motor_data(m)
-                if id(g) not in gears:
-                    gears[id(g)] = gear_data(g)
-                own_row.append((d.damping, d.ratio))
-                motor_row.append(motors[id(m)])
-                gear_row.append(gears[id(g)])
-            own.append(own_row)
-            motor_rows.append(motor_row)
-            gear_rows.append(gear_row)
-
-        def columns(rows: list) -> list[np.ndarray]:
-            table = np.array(rows, dtype=float)
-            return [table[:, :, k] for k in range(table.shape[2])]
-
-        kt, resistance, i_nom, t_int, w_int, w_cont, rth1, rth2 = columns(motor_rows)
-        damping, ratio = columns(own)
-        gear_cont, gear_int, has_gear = columns(gear_rows)
-        return cls(
-            kt=kt,
-            resistance=resistance,
-            damping=damping,
-            ratio=ratio,
-            nominal_current=i_nom,
-            intermittent_torque=t_int,
-            intermittent_speed=w_int,
-            continuous_speed=w_cont,
-            gear_continuous_torque=gear_cont,
-            gear_intermittent_torque=gear_int,
-            rth1=rth1,
-            rth2=rth2,
-            has_gearbox=has_gear > 0.5,
-        )
-
-    @property
-    def continuous_torque(self) -> np.ndarray:
-        """k_t I_nom; NaN where I_nom is not given, inf where it has no limit. [N·m]"""
-        return self.kt * self.nominal_current
-
-    @property
-    def thermal_resistance(self) -> np.ndarray:
-        """Winding to ambient R_th1 + R_th2 (R_th1 alone where R_th2 is not given:
-        MGDB's lumped value). [K/W]"""
-        return self.rth1 + np.where(np.isnan(self.rth2), 0.0, self.rth2)
 
 
 def _missing(limit: np.ndarray, field: str, part: str = "motor") -> tuple[np.ndarray, np.ndarray]:
@@ -802,7 +690,7 @@ def batch_violations(
         index, column = np.nonzero(~c.passed & ok[:, None])
         for i, text in zip(index.tolist(), c.messages(index, column), strict=True):
             out[i].append(text)
-    for i in np.flatnonzero(~ok):
+    for i in np.flatnonzero(~ok).tolist():
         out[i].append(diverged_violation(str(message[i])))
     return out
 
