@@ -16,7 +16,11 @@ Each check is computed once for a whole batch (:class:`CheckArrays`, vectorised)
 per case as a :class:`FeasibilityReport` of :class:`Check` records: name, subject (a motor
 or an actuator), whether it ran, whether it passed, its signed margin (positive = within
 the limit) with its unit, and a message (the violation, or why it was skipped).  Every
-limit is compared with the same relative slack, :data:`FEASIBILITY_TOLERANCE`.
+limit is compared with the same relative slack, :data:`FEASIBILITY_TOLERANCE`.  A
+selection over many candidates reads only the violations, for the whole batch at once
+(:func:`batch_violations`: one pass per check, only the failed cells formatted, with the
+messages a report gives).  The motor and gearbox data the checks read is a
+:class:`~jointlab.sim.drive_table.DriveTable`.
 
 Adding a check is one function ``(batch, limits) -> CheckArrays`` appended to
 :data:`CHECKS`.
@@ -26,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -36,6 +40,7 @@ from jointlab.models.physics import (
     rated_winding_temperature,
     steady_winding_temperature,
 )
+from jointlab.sim.drive_table import DriveTable as DriveTable
 
 if TYPE_CHECKING:
     from jointlab.sim.results import BatchResult
@@ -180,20 +185,50 @@ class CheckArrays:
     def record(self, index: int, column: int) -> Check:
         """The :class:`Check` of case `index`, subject `column`."""
         subject = self.subjects[column]
-        value, limit = _num(self.value[index, column]), _num(self.limit[index, column])
-        margin = _num(self.margin[index, column])
-        ran, passed = bool(self.ran[index, column]), bool(self.passed[index, column])
-        if not ran:
-            message = str(self.reason[index, column])
-        elif not passed:
-            raw = (float(a[index, column]) for a in (self.value, self.limit, self.margin))
-            value_f, limit_f, margin_f = (0.0 if np.isnan(x) else x for x in raw)
-            message = self.violation(subject, value_f, limit_f, margin_f)
-            if self.labels is not None:
-                message = message.replace("{limit}", str(self.labels[index, column]))
-        else:
-            message = f"{subject} {self.name}: {value:.6g} within {limit:.6g} {self.unit}"
+        cell = (index, column)
+        raw = float(self.value[cell]), float(self.limit[cell]), float(self.margin[cell])
+        ran, passed = bool(self.ran[cell]), bool(self.passed[cell])
+        label = None if self.labels is None else self.labels[cell]
+        message = self._message(subject, ran, passed, *raw, label, self.reason[cell])
+        value, limit, margin = (_num(x) for x in raw)
         return Check(self.name, subject, ran, passed, margin, self.unit, value, limit, message)
+
+    def messages(self, index: np.ndarray, column: np.ndarray) -> list[str]:
+        """The :attr:`Check.message` of each cell (`index`, `column`), the cells
+        gathered from the arrays at once (:func:`batch_violations`); each one is the
+        message :meth:`record` gives it."""
+        cells = (np.asarray(index, dtype=np.intp), np.asarray(column, dtype=np.intp))
+        arrays = (self.ran, self.passed, self.value, self.limit, self.margin)
+        ran, passed, value, limit, margin = (a[cells].tolist() for a in arrays)
+        labels = [None] * len(ran) if self.labels is None else self.labels[cells].tolist()
+        reasons = self.reason[cells].tolist()
+        return [
+            self._message(self.subjects[m], *cell)
+            for m, *cell in zip(
+                cells[1].tolist(), ran, passed, value, limit, margin, labels, reasons, strict=True
+            )
+        ]
+
+    def _message(
+        self,
+        subject: str,
+        ran: bool,
+        passed: bool,
+        value: float,
+        limit: float,
+        margin: float,
+        label: Any,
+        reason: Any,
+    ) -> str:
+        """The one definition of a cell's message: the reason where the check did not
+        run, the violation where it failed, else the comparison."""
+        if not ran:
+            return str(reason)
+        if not passed:
+            v, lim, mar = (0.0 if math.isnan(x) else x for x in (value, limit, margin))
+            message = self.violation(subject, v, lim, mar)
+            return message if label is None else message.replace("{limit}", str(label))
+        return f"{subject} {self.name}: {_num(value):.6g} within {_num(limit):.6g} {self.unit}"
 
 
 def _num(value: float) -> float | None:
@@ -279,90 +314,6 @@ def speed_check(batch: BatchResult, limits: Limits) -> CheckArrays:
         reason="replaced by the voltage envelope (Physics.voltage_envelope)" if replaced else "",
         violation=_speed_violation,
     )
-
-
-@dataclass(frozen=True, eq=False)
-class DriveTable:
-    """The motor and gearbox data every check reads, shape (batch, n_motors) each.
-
-    Limits follow MGDB's convention: NaN = not given (None in the catalogue), ``inf`` =
-    no limit.  ``has_gearbox`` is False for a direct drive, whose gearbox fields are NaN.
-
-    Attributes
-    ----------
-    kt, resistance, damping, ratio : ndarray
-        k_t [N·m/A], R [Ω], B_m + B_g [N·m·s/rad], n [-].
-    nominal_current : ndarray
-        I_nom. [A]
-    intermittent_torque, intermittent_speed, continuous_speed : ndarray
-        Motor limits. [N·m], [rad/s], [rad/s]
-    gear_continuous_torque, gear_intermittent_torque : ndarray
-        Gearbox output torque limits. [N·m]
-    rth1, rth2 : ndarray
-        Winding–housing and housing–ambient thermal resistances. [K/W]
-    has_gearbox : ndarray of bool
-    """
-
-    kt: np.ndarray
-    resistance: np.ndarray
-    damping: np.ndarray
-    ratio: np.ndarray
-    nominal_current: np.ndarray
-    intermittent_torque: np.ndarray
-    intermittent_speed: np.ndarray
-    continuous_speed: np.ndarray
-    gear_continuous_torque: np.ndarray
-    gear_intermittent_torque: np.ndarray
-    rth1: np.ndarray
-    rth2: np.ndarray
-    has_gearbox: np.ndarray
-
-    @classmethod
-    def of(cls, cases: Sequence[Any]) -> DriveTable:
-        """The table of `cases` (their ``motors``, in motor order)."""
-
-        def num(v: float | None) -> float:
-            return math.nan if v is None else float(v)
-
-        rows = []
-        for case in cases:
-            row = []
-            for _, d in case.motors:
-                m, g = d.motor, d.gearhead
-                row.append(
-                    (
-                        m.torque_constant,
-                        m.winding_resistance,
-                        d.damping,
-                        d.ratio,
-                        num(m.nominal_current),
-                        num(m.max_intermittent_torque),
-                        num(m.max_intermittent_speed),
-                        num(m.max_continuous_speed),
-                        math.nan if g is None else num(g.max_continuous_torque),
-                        math.nan if g is None else num(g.max_intermittent_torque),
-                        num(m.thermal_resistance_winding_housing),
-                        num(m.thermal_resistance_housing_ambient),
-                        float(g is not None),
-                    )
-                )
-            rows.append(row)
-        table = np.array(rows, dtype=float)
-        names = [f.name for f in fields(cls)]
-        columns = {n: table[:, :, k] for k, n in enumerate(names)}
-        columns["has_gearbox"] = columns["has_gearbox"] > 0.5
-        return cls(**columns)
-
-    @property
-    def continuous_torque(self) -> np.ndarray:
-        """k_t I_nom; NaN where I_nom is not given, inf where it has no limit. [N·m]"""
-        return self.kt * self.nominal_current
-
-    @property
-    def thermal_resistance(self) -> np.ndarray:
-        """Winding to ambient R_th1 + R_th2 (R_th1 alone where R_th2 is not given:
-        MGDB's lumped value). [K/W]"""
-        return self.rth1 + np.where(np.isnan(self.rth2), 0.0, self.rth2)
 
 
 def _missing(limit: np.ndarray, field: str, part: str = "motor") -> tuple[np.ndarray, np.ndarray]:
@@ -712,6 +663,38 @@ def batch_feasible(checks: Sequence[CheckArrays], ok: np.ndarray) -> np.ndarray:
     return out
 
 
+def diverged_violation(message: str) -> str:
+    """The one violation of a diverged run (:attr:`FeasibilityReport.violations`)."""
+    return f"diverged: {message}"
+
+
+def batch_violations(
+    checks: Sequence[CheckArrays], status: np.ndarray, message: np.ndarray
+) -> list[list[str]]:
+    """Per case, its :attr:`FeasibilityReport.violations`, without building the reports.
+
+    One pass per check over the batch finds the failed cells; only those are formatted
+    (:meth:`CheckArrays.message`, the report's own messages), in the report's order:
+    :data:`CHECKS` order, then subject order.  A diverged case has the one divergence.
+
+    Parameters
+    ----------
+    checks : sequence of CheckArrays
+        The batch's checks (:meth:`BatchResult.checks`).
+    status, message : ndarray
+        Per case, "ok" or "diverged", and why it diverged.
+    """
+    ok = np.asarray(status) == "ok"
+    out: list[list[str]] = [[] for _ in range(len(ok))]
+    for c in checks:
+        index, column = np.nonzero(~c.passed & ok[:, None])
+        for i, text in zip(index.tolist(), c.messages(index, column), strict=True):
+            out[i].append(text)
+    for i in np.flatnonzero(~ok).tolist():
+        out[i].append(diverged_violation(str(message[i])))
+    return out
+
+
 @dataclass(frozen=True)
 class FeasibilityReport:
     """Every limit check of one simulated case (:meth:`BatchResult.feasibility`).
@@ -747,7 +730,7 @@ class FeasibilityReport:
     def violations(self) -> list[str]:
         """One message per failed check; only the divergence where the run diverged."""
         if self.status != "ok":
-            return [f"diverged: {self.status_message}"]
+            return [diverged_violation(self.status_message)]
         return [c.message for c in self.checks if not c.passed]
 
     @property
