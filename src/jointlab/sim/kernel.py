@@ -490,7 +490,7 @@ def run_group(
         # scratch rows of one candidate: the state, the field and the stages
         scratch: tuple = (np.empty((6, n)),)
         if extra:  # x, f, y, g; the ETDRK4 start's stages a, b, c, their field, N's
-            scratch = (np.empty((13, n)), np.empty((extra[3], len(extra[1]))))
+            scratch = (np.empty((13, n)), np.empty(extra[3] * len(extra[1])))
         run(x, table, *common[2:], *more, *out, *recorded, physics, *scratch)
         return out + physics[3:]
 

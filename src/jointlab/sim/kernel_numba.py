@@ -623,9 +623,8 @@ def run_etdab4(
         row = table[i]
         for c in range(n):
             x[c] = x0[i, c]
-        for o in range(order):
-            for b in range(r):
-                hist[o, b] = 0.0
+        for b in range(order * r):
+            hist[b] = 0.0
         filled = 0
         sig = rate(0.0, x, f, row, st, locked, lay, joff, moff, tape)
         take(
@@ -651,14 +650,16 @@ def run_etdab4(
             tk = k * dt
             for j in range(nsub):
                 ts = tk - dt + j * h  # the step's start, as jointlab.sim.simulate times it
-                for o in range(order - 1, 0, -1):  # element by element: a slice copy
-                    for b in range(r):  # of overlapping rows allocates a temporary
-                        hist[o, b] = hist[o - 1, b]
+                # the history N_n, N_n−1, … flat (order × r), newest first: shifted by
+                # one step, element by element (a slice copy of overlapping memory
+                # allocates a temporary)
+                for b in range(order * r - 1, r - 1, -1):
+                    hist[b] = hist[b - r]
                 for a in range(r):  # N = f − L x on the nonlinear rows
                     lx = 0.0
                     for c in range(n_dyn):
                         lx += lin_rows[i, a, c] * x[c]
-                    hist[0, a] = f[rows[a]] - lx
+                    hist[a] = f[rows[a]] - lx
                 filled = min(filled + 1, order)
                 if starts and filled < order:  # an input of time: ETDRK4 while it fills
                     etdrk4_start(
@@ -682,13 +683,13 @@ def run_etdab4(
                     )
                 else:
                     m = mats[filled - 1, i]
-                    for a in range(n_dyn):  # x⁺ = [E hβ0 …][x; N_n; …]
+                    width = filled * r
+                    for a in range(n_dyn):  # x⁺ = [E hβ0 …][x; N_n; …]: two flat loops
                         acc = 0.0
                         for c in range(n_dyn):
                             acc += m[a, c] * x[c]
-                        for o in range(filled):
-                            for b in range(r):
-                                acc += m[a, n_dyn + o * r + b] * hist[o, b]
+                        for b in range(width):
+                            acc += m[a, n_dyn + b] * hist[b]
                         y[a] = acc
                 for c in range(n_dyn, n):
                     y[c] = x[c]
