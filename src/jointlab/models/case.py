@@ -75,6 +75,11 @@ class Joint:
             raise ValueError(f"controller.split is set but a {a.kind} joint has one drive")
 
 
+_NO_EXTENSIONS = Physics()
+"""The default physics, one shared (frozen) object: a batch's cases then compare theirs
+by identity (:func:`jointlab.sim.packing.check_structure`), not field by field."""
+
+
 @dataclass(frozen=True)
 class Case:
     """Everything one simulation needs except timing.
@@ -97,7 +102,7 @@ class Case:
     robot: Arm | PlanarChain
     joints: tuple[Joint, ...]
     reference: Reference = field(default_factory=Sinusoid)
-    physics: Physics = field(default_factory=Physics)
+    physics: Physics = field(default=_NO_EXTENSIONS)
     disturbances: Disturbances | None = None
 
     def __post_init__(self) -> None:

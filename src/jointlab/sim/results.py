@@ -69,6 +69,9 @@ class ChunkMetrics:
         (``Physics(thermal=True)``), (cases, motors). [K]
     series : dict of str to ndarray
         Recorded signals, (cases, samples, width) each; empty unless ``record``.
+    stall_torque, no_load_speed : ndarray or None
+        Each motor's τ_stall [N·m] and ω_nl [rad/s] as packed, (cases, motors), in
+        :attr:`Case.motors` order; None: read from the cases.
     """
 
     options: Any
@@ -85,6 +88,8 @@ class ChunkMetrics:
     envelope_margin: np.ndarray | None = None
     peak_rise: np.ndarray | None = None
     series: dict[str, np.ndarray] = field(default_factory=dict)
+    stall_torque: np.ndarray | None = None
+    no_load_speed: np.ndarray | None = None
 
     @staticmethod
     def concatenate(parts: Sequence[ChunkMetrics]) -> ChunkMetrics:
@@ -147,8 +152,10 @@ class BatchResult:
             end = metrics.final[:, columns]
             full[name] = np.where(ok, end, np.nan)
             steady[name] = np.where(ok, end - metrics.steady[:, columns], np.nan)
-        motors = [case.motors for case in cases]
         physics = cases[0].physics
+        # the motors of every case are read only where a per-case table needs them
+        per_case = physics.coulomb or physics.thermal or metrics.stall_torque is None
+        motors = [case.motors for case in cases] if per_case else [cases[0].motors]
         extra: dict[str, Any] = {"physics": physics}
         if physics.voltage_envelope and metrics.envelope_margin is not None:
             extra["envelope_margin"] = np.where(ok, metrics.envelope_margin, np.nan)
@@ -166,7 +173,14 @@ class BatchResult:
             extra["thermal_resistance"] = np.array(
                 [[value(d.motor.thermal_resistance) for _, d in m] for m in motors]
             )
-        extra["notes"] = tuple(physics_notes(physics, m) for m in motors)
+        if per_case:
+            extra["notes"] = tuple(physics_notes(physics, m) for m in motors)
+        else:  # physics_notes has nothing to say without Coulomb friction or heating
+            extra["notes"] = ((),) * len(cases)
+        stall, no_load = metrics.stall_torque, metrics.no_load_speed
+        if stall is None or no_load is None:
+            stall = np.array([[d.motor.stall_torque for _, d in m] for m in motors])
+            no_load = np.array([[d.motor.no_load_speed for _, d in m] for m in motors])
         return cls(
             cases=tuple(cases),
             options=metrics.options,
@@ -179,8 +193,8 @@ class BatchResult:
             integrals_steady=steady,
             peak_torque=np.where(ok, metrics.peak_torque, np.nan),
             peak_speed=np.where(ok, metrics.peak_speed, np.nan),
-            stall_torque=np.array([[d.motor.stall_torque for _, d in m] for m in motors]),
-            no_load_speed=np.array([[d.motor.no_load_speed for _, d in m] for m in motors]),
+            stall_torque=stall,
+            no_load_speed=no_load,
             series=metrics.series,
             final_state=np.where(ok, metrics.final_state, np.nan),
             **extra,

@@ -29,9 +29,10 @@ from jointlab.sim.integrate import (
     linearise,
     substeps,
 )
+from jointlab.sim.packing import Surveyed
 from jointlab.sim.parallel import map_chunks
 from jointlab.sim.results import BatchResult, ChunkMetrics
-from jointlab.sim.system import ClosedLoop, check_structure, pack
+from jointlab.sim.system import ClosedLoop, pack
 
 EXPONENTIAL = ("etdrk4", "etdab4")
 
@@ -207,7 +208,7 @@ def simulate(
     options = options or SimOptions()
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-    check_structure(cases)
+    surveyed = Surveyed(cases)  # check_structure; pack() below reads these parts
     if options.method in EXPONENTIAL:
         for i, case in enumerate(cases):
             if any(j.controller.saturate for j in case.joints):
@@ -218,12 +219,13 @@ def simulate(
     chunks = [cases[i : i + chunk_size] for i in range(0, len(cases), chunk_size)]
     # resolved here: a work_budget() set by the caller does not reach other processes
     run_chunk = functools.partial(simulate_chunk, budget=resolve_budget(options.max_steps))
-    if len(chunks) == 1 and executor is None:
-        part = run_chunk(chunks[0], options, progress)
-    else:
-        part = ChunkMetrics.concatenate(
-            map_chunks(run_chunk, chunks, options, executor=executor, progress=progress)
-        )
+    with surveyed:
+        if len(chunks) == 1 and executor is None:
+            part = run_chunk(chunks[0], options, progress)
+        else:
+            part = ChunkMetrics.concatenate(
+                map_chunks(run_chunk, chunks, options, executor=executor, progress=progress)
+            )
     if progress is not None:
         progress(1.0)
     return part.result(cases)
@@ -262,7 +264,7 @@ def simulate_chunk(
     system = ClosedLoop(params, options.demand, options.locked_link, options.locked_joints)
     x0 = system.initial_state(options.initial_angle)
     linear = linearise(system, x0)
-    saturating = np.array([any(j.controller.saturate for j in c.joints) for c in cases])
+    saturating = np.asarray(params.saturate).any(axis=1)  # any motor of the case
     # The exponential integrators treat N = f − L x as a smooth remainder.  Inputs inside
     # L (a reference generator) are exact; a time-based reference slow against the
     # samples is fine too (its extrapolation over a step is accurate to (2π f h)⁴ / 24).
@@ -287,7 +289,12 @@ def simulate_chunk(
     if bandwidth > 0:  # ≥ 20 RK4 steps per period of the fastest noise component
         step = 1.0 / (20.0 * bandwidth)
         rk4_limit = step if rk4_limit is None else min(step, rk4_limit)
-    poles = fastest_pole(linear)
+    # the fastest pole sets the RK4 steps only (an eigenvalue problem per candidate):
+    # the exponential steppers' candidates need it just to explain a refusal, below
+    rk4 = chosen == "rk4"
+    poles = np.zeros(len(cases))
+    if rk4.any():
+        poles[rk4] = fastest_pole(linear[rk4])
     rk4_substeps = substeps(poles, options.output_step, options.stability_factor, rk4_limit)
     etd_substeps = 1
     if options.max_step is not None:
@@ -303,6 +310,9 @@ def simulate_chunk(
         )
         return float(fastest_pole(linearise(one, one.initial_state(options.initial_angle)))[0])
 
+    budget = resolve_budget(options.max_steps) if budget is None else budget
+    if not rk4.all() and float(np.sum(nsub.astype(float))) * (options.n_samples - 1) > budget:
+        poles = fastest_pole(linear)  # check_work refuses, naming the worst one's pole
     check_work(
         cases,
         nsub,
@@ -310,7 +320,7 @@ def simulate_chunk(
         step if bandwidth > 0 else None,
         options.n_samples - 1,
         options.output_step,
-        resolve_budget(options.max_steps) if budget is None else budget,
+        budget,
         pole_without_coulomb,
     )
     if options.record:
@@ -334,7 +344,7 @@ def simulate_chunk(
                 progress(done[g] + f * (done[g + 1] - done[g]))
 
         group = ClosedLoop(
-            pack([cases[i] for i in index]),
+            params.subset(cases, index),  # = pack([cases[i] for i in index])
             options.demand,
             options.locked_link,
             options.locked_joints,
@@ -432,6 +442,7 @@ class _Collector:
         def motors(name):
             return np.concatenate([getattr(d, name) for d in drives], axis=1)
 
+        self.stall_torque, self.no_load_speed = motors("stall"), motors("no_load")
         self.envelope_margin: np.ndarray | None = None
         self.thermal_rise: np.ndarray | None = None
         self.peak_rise: np.ndarray | None = None
@@ -529,4 +540,6 @@ class _Collector:
             envelope_margin=self.envelope_margin,
             peak_rise=self.peak_rise,
             series=self.series,
+            stall_torque=self.stall_torque,
+            no_load_speed=self.no_load_speed,
         )

@@ -16,21 +16,20 @@ need not keep time series.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
 from enum import StrEnum
-from typing import Any, Literal, NamedTuple, TypeVar
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
-from jointlab.components.actuators import AbstractActuator, Drive
 from jointlab.constants import Demand
-from jointlab.models.case import Case, ReferenceArrays, RobotArrays
-from jointlab.models.noise import NoiseArrays
-from jointlab.models.physics import Physics, coulomb_friction_torque, drive_coulomb
-
-_T = TypeVar("_T")
+from jointlab.models.physics import coulomb_friction_torque
+from jointlab.sim.packing import (  # noqa: F401  (their home was here: re-exported)
+    Params,
+    _DriveArrays,
+    check_structure,
+    drive_structure,
+    pack,
+)
 
 
 class StateName(StrEnum):
@@ -55,227 +54,6 @@ class StateName(StrEnum):
     SUPPLY_NO_REGEN = "supply_no_regen"  # ∫max(I²R + τ_m ω_m, 0) dt per motor [J]
     COULOMB = "coulomb"  # ∫τ_c ω_m tanh(ω_m/ω_s) dt per motor (Physics.coulomb) [J]
     LOAD_WORK = "load_work"  # ∫τ_load q̇ dt per joint (Disturbances.load) [J]
-
-
-def _col(values) -> np.ndarray:
-    return np.asarray(values, dtype=float)
-
-
-@dataclass(frozen=True)
-class _DriveArrays:
-    """Batched drive parameters at the motor shaft, each of shape (batch, n_joints)."""
-
-    ratio: np.ndarray
-    inertia: np.ndarray
-    damping: np.ndarray
-    kt: np.ndarray
-    resistance: np.ndarray
-    stall: np.ndarray
-    no_load: np.ndarray
-    limit: np.ndarray  # clip bound of the motor torque: stall if saturating, else inf
-    voltage: np.ndarray  # nominal voltage [V]
-    coulomb: np.ndarray | None = None  # τ_c of motor + gearhead [N·m] (Physics.coulomb)
-    # first-order winding model (Physics.thermal); NaN where the catalogue gives none
-    thermal_resistance: np.ndarray | None = None
-    thermal_time_constant: np.ndarray | None = None
-    max_temperature: np.ndarray | None = None
-
-    @staticmethod
-    def pack(
-        drives: list[list[Drive]], saturate: np.ndarray, physics: Physics | None = None
-    ) -> _DriveArrays:
-        def get(f):
-            return _col([[f(d) for d in row] for row in drives])
-
-        def optional(f):
-            return get(lambda d: math.nan if f(d) is None else f(d))
-
-        physics = physics or Physics()
-        stall = get(lambda d: d.motor.stall_torque)
-        thermal = {}
-        if physics.thermal:
-            thermal = dict(
-                thermal_resistance=optional(lambda d: d.motor.thermal_resistance),
-                thermal_time_constant=optional(lambda d: d.motor.thermal_time_constant),
-                max_temperature=optional(lambda d: d.motor.max_winding_temperature),
-            )
-        return _DriveArrays(
-            ratio=get(lambda d: d.ratio),
-            inertia=get(lambda d: d.inertia),
-            damping=get(lambda d: d.damping),
-            kt=get(lambda d: d.motor.torque_constant),
-            resistance=get(lambda d: d.motor.winding_resistance),
-            stall=stall,
-            no_load=get(lambda d: d.motor.no_load_speed),
-            limit=np.where(saturate, stall, np.inf),
-            voltage=get(lambda d: d.motor.nominal_voltage),
-            coulomb=get(lambda d: drive_coulomb(d) or 0.0) if physics.coulomb else None,
-            **thermal,
-        )
-
-
-@dataclass(frozen=True)
-class Params:
-    """A packed batch: the arrays the core integrates.  Built by :func:`pack`."""
-
-    robot: RobotArrays
-    reference: ReferenceArrays
-    kp: np.ndarray
-    kd: np.ndarray
-    rigid: _DriveArrays | None
-    elastic: _DriveArrays | None
-    stiffness: np.ndarray | None
-    torque_kp: np.ndarray | None
-    torque_kd: np.ndarray | None
-    torque_derivative: str
-    cutoff: np.ndarray | None  # ω_c [rad/s]
-    physics: Physics = field(default_factory=Physics)
-    torque_noise: NoiseArrays | None = None  # on the SEA's measured τ_e and τ̇_e [N·m]
-    load: NoiseArrays | None = None  # external torque on the links [N·m]
-
-    @property
-    def batch(self) -> int:
-        return self.kp.shape[0]
-
-    @property
-    def n_joints(self) -> int:
-        return self.kp.shape[1]
-
-    def unsaturated(self) -> Params:
-        """The same batch with motor saturation switched off."""
-
-        def free(d):
-            return None if d is None else replace(d, limit=np.full_like(d.limit, np.inf))
-
-        return replace(self, rigid=free(self.rigid), elastic=free(self.elastic))
-
-
-_STRUCTURES = {("dd",): "dd", ("qdd",): "qdd", ("sea",): "sea", ("qdd", "sea"): "redundant"}
-
-
-def drive_structure(actuator: AbstractActuator) -> str:
-    """The actuator kind its drives make: "dd" (a rigid drive without gearhead), "qdd"
-    (a geared rigid drive), "sea" (an elastic drive), "redundant" (both).
-
-    Read from the parts the core packs (``rigid``, ``elastic``), not from a label.
-    """
-    names = tuple(name for name, _ in actuator.drives)
-    if names not in _STRUCTURES or (actuator.elastic is None) != (actuator.spring is None):
-        raise ValueError(
-            f"{type(actuator).__name__} has drives {names} and spring {actuator.spring!r}; "
-            "the core needs a rigid drive, an elastic drive with its spring, or both"
-        )
-    return _STRUCTURES[names]
-
-
-def check_structure(cases: Sequence[Case]) -> None:
-    """Raise ValueError, naming the case, unless all cases share one structure: robot
-    type, actuator structure (the drives of each joint, :func:`drive_structure`),
-    torque-loop derivative form, reference type, physics and which disturbance signals
-    are present (their seeds and sizes may differ)."""
-    if not cases:
-        raise ValueError("cases is empty")
-    first = cases[0]
-    kinds = _joint_structures(first, 0)
-    derivative = {j.controller.torque.derivative for j in first.joints if j.controller.torque}
-    for i, case in enumerate(cases):
-        if type(case.robot) is not type(first.robot):
-            raise ValueError(
-                f"cases[{i}].robot is a {type(case.robot).__name__}, not like cases[0]"
-            )
-        if (found := _joint_structures(case, i)) != kinds:
-            raise ValueError(
-                f"cases[{i}] has actuator kinds {found!r} unlike cases[0] {kinds!r}; "
-                "simulate one actuator kind per call"
-            )
-        d = {j.controller.torque.derivative for j in case.joints if j.controller.torque}
-        if d != derivative:
-            raise ValueError(f"cases[{i}] uses another torque-loop derivative form than cases[0]")
-        if type(case.reference) is not type(first.reference):
-            raise ValueError(f"cases[{i}].reference is not of the type of cases[0].reference")
-        if case.physics != first.physics:
-            raise ValueError(f"cases[{i}].physics differs from cases[0].physics")
-        if _signals(case) != _signals(first):
-            raise ValueError(
-                f"cases[{i}] has disturbance signals {_signals(case)} unlike cases[0] "
-                f"{_signals(first)}; simulate them in separate calls"
-            )
-
-
-def _joint_structures(case: Case, i: int) -> tuple[str, ...]:
-    """Each joint's :func:`drive_structure`; the core packs the drives of joint 0's
-    structure for every joint, so a case whose joints differ in it is refused."""
-    kinds = tuple(drive_structure(j.actuator) for j in case.joints)
-    present = {(j.actuator.rigid is not None, j.actuator.elastic is not None) for j in case.joints}
-    if len(present) > 1:
-        raise ValueError(
-            f"cases[{i}] mixes joints with and without a rigid or elastic drive {kinds!r}; "
-            "every joint of a case needs the same drives"
-        )
-    return kinds
-
-
-def _signals(case: Case) -> tuple[bool, bool]:
-    d = case.disturbances
-    return (d is not None and d.torque_noise is not None, d is not None and d.load is not None)
-
-
-def pack(cases: Sequence[Case]) -> Params:
-    """Pack cases of one structure (same actuator kind, robot type and loop form)."""
-    check_structure(cases)
-    first = cases[0]
-    derivative = {j.controller.torque.derivative for j in first.joints if j.controller.torque}
-    nj = first.robot.n_joints
-    joints = [case.joints for case in cases]
-
-    def table(get) -> np.ndarray:
-        return _col([[get(j) for j in row] for row in joints])
-
-    saturate = table(lambda j: j.controller.saturate).astype(bool)
-    physics = first.physics
-    has_rigid = first.joints[0].actuator.rigid is not None
-    has_elastic = first.joints[0].actuator.elastic is not None
-    rigid = elastic = None
-    stiffness = torque_kp = torque_kd = cutoff = None
-    if has_rigid:
-        rigid = _DriveArrays.pack(
-            [[_present(j.actuator.rigid) for j in row] for row in joints], saturate, physics
-        )
-    if has_elastic:  # Joint guarantees a spring and a torque loop (and a split if both)
-        elastic = _DriveArrays.pack(
-            [[_present(j.actuator.elastic) for j in row] for row in joints], saturate, physics
-        )
-        stiffness = table(lambda j: _present(j.actuator.spring).stiffness)
-        torque_kp = table(lambda j: _present(j.controller.torque).kp)
-        torque_kd = table(lambda j: _present(j.controller.torque).kd)
-    if has_rigid and has_elastic:
-        cutoff = table(lambda j: _present(j.controller.split).cutoff_rad_s)
-    disturbances = [c.disturbances for c in cases]
-    references: list = [c.reference for c in cases]  # all of one type (checked above)
-    robots: list = [c.robot for c in cases]
-    return Params(
-        robot=type(first.robot).pack(robots),
-        reference=type(first.reference).pack(references, nj),
-        kp=table(lambda j: j.controller.position.kp),
-        kd=table(lambda j: j.controller.position.kd),
-        rigid=rigid,
-        elastic=elastic,
-        stiffness=stiffness,
-        torque_kp=torque_kp,
-        torque_kd=torque_kd,
-        torque_derivative=derivative.pop() if derivative else "measured",
-        cutoff=cutoff,
-        physics=physics,
-        torque_noise=NoiseArrays.pack(disturbances, "torque_noise", nj) if has_elastic else None,
-        load=NoiseArrays.pack(disturbances, "load", nj),
-    )
-
-
-def _present(value: _T | None) -> _T:
-    """A part that Joint's checks guarantee (narrows the type)."""
-    if value is None:
-        raise ValueError("a joint lacks a part its actuator kind needs")
-    return value
 
 
 def _or_zero(value: np.ndarray | None) -> np.ndarray | float:
