@@ -6,13 +6,11 @@ import dataclasses
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
 
 import jointlab as jl
 from jointlab.components.actuators import AbstractActuator, Drive
 from jointlab.models.noise import BandLimitedNoise
 from jointlab.sim import packing
-from jointlab.sim.integrate import expm_batch
 from jointlab.sim.packing import Params, Surveyed, check_structure, drive_structure, pack
 from jointlab.thesis.designs import thesis_joint
 from jointlab.thesis.leg import leg_case
@@ -250,18 +248,6 @@ def test_a_leg_mixing_drives_is_refused(catalog):
         r"cases\[1\] mixes joints with and without a rigid or elastic drive "
         r"\('dd', 'redundant', 'redundant'\); every joint of a case needs the same drives",
     )
-
-
-def test_expm_batch_is_scipys_expm_bit_for_bit():
-    rng = np.random.default_rng(3)
-    general = rng.normal(size=(40, 6, 6)) * rng.uniform(1e-3, 30.0, size=(40, 1, 1))
-    upper = np.triu(rng.normal(size=(5, 6, 6)))
-    lower = np.tril(rng.normal(size=(5, 6, 6)))
-    diagonal = np.eye(6) * rng.normal(size=(5, 1, 1))
-    batch = np.concatenate([general, upper, lower, diagonal])[rng.permutation(55)]
-    for a in (batch, general, upper, general[:1], np.zeros((0, 6, 6)), rng.normal(size=(4, 1, 1))):
-        got, want = expm_batch(a), expm(a)
-        assert got.shape == want.shape and got.tobytes() == want.tobytes()
 
 
 def test_a_surveyed_batch_packs_as_it_did_and_others_are_checked(batches, catalog, monkeypatch):

@@ -158,70 +158,6 @@ def _one_blas_thread():
     return threadpool_limits(1, user_api="blas")
 
 
-def _scipy_expm_loop():
-    """scipy's own expm of one general matrix, (pick_pade_structure, pade_UV_calc), or
-    None where this scipy lacks them or they do not reproduce its expm."""
-    try:
-        from scipy.linalg._matfuncs_expm import pade_UV_calc, pick_pade_structure
-    except ImportError:  # pragma: no cover - another scipy: its expm serves
-        return None
-    probe = (
-        np.random.default_rng(0).normal(size=(3, 6, 6))
-        * np.array([0.01, 1.0, 30.0])[:, None, None]
-    )
-    try:
-        same = np.array_equal(_expm_general(probe, pick_pade_structure, pade_UV_calc), expm(probe))
-    except Exception:  # pragma: no cover - another signature
-        return None
-    return (pick_pade_structure, pade_UV_calc) if same else None
-
-
-def _expm_general(a: np.ndarray, pick, pade) -> np.ndarray:
-    """scipy.linalg.expm's loop over a batch of matrices that are neither triangular nor
-    diagonal, without its per-matrix Python checks (bandwidth, array conversion)."""
-    n = a.shape[-1]
-    out = np.empty_like(a)
-    work = np.empty((5, n, n), dtype=a.dtype)  # scipy's working memory
-    for i in range(len(a)):
-        work[0] = a[i]
-        m, s = pick(work)
-        if m < 0 or pade(work, m) != 0:
-            return expm(a)  # let scipy raise its own error
-        e = work[0]
-        for _ in range(s):  # squaring (the general, not triangular, case)
-            e = e @ e
-        out[i] = e
-    return out
-
-
-_EXPM_LOOP: list = []  # the (pick, pade) pair once probed, or None
-
-
-def expm_batch(a: np.ndarray) -> np.ndarray:
-    """scipy.linalg.expm of a batch of matrices (batch, n, n), the same numbers, faster.
-
-    scipy's expm checks each matrix of a batch in Python before its compiled Padé
-    steps; for many small matrices that costs more than the steps.  Here the batch is
-    sorted at once: triangular or diagonal matrices (which scipy treats apart) go to
-    scipy's expm, the others straight to its compiled steps, in scipy's own order.
-    Where this scipy's steps do not reproduce its expm bit for bit, its expm does all.
-    """
-    if not _EXPM_LOOP:
-        _EXPM_LOOP.append(_scipy_expm_loop())
-    loop = _EXPM_LOOP[0]
-    if loop is None or a.ndim != 3 or a.dtype != np.float64 or a.shape[-1] < 2 or not len(a):
-        return expm(a)
-    a = np.ascontiguousarray(a)
-    general = np.tril(a, -1).any(axis=(1, 2)) & np.triu(a, 1).any(axis=(1, 2))
-    if general.all():
-        return _expm_general(a, *loop)
-    out = np.empty_like(a)
-    out[~general] = expm(a[~general])
-    if general.any():
-        out[general] = _expm_general(a[general], *loop)
-    return out
-
-
 def phi_functions(
     matrix: np.ndarray, order: int = 3, columns: np.ndarray | None = None
 ) -> tuple[np.ndarray, ...]:
@@ -244,7 +180,7 @@ def phi_functions(
         block[:, rows, rows + r] = 1.0
     # the thread limit costs about a millisecond per call: worth it on a big batch only
     with _one_blas_thread() if len(block) >= ONE_THREAD_BATCH else contextlib.nullcontext():
-        top = expm_batch(block)[:, :n, :]
+        top = expm(block)[:, :n, :]
     return (top[:, :, :n], *(top[:, :, n + k * r : n + (k + 1) * r] for k in range(order)))
 
 
