@@ -191,7 +191,7 @@ def _controller(law: ClosedLoop, backend: str, n_motors: int):
     n_motors : int
         Motors of the case.
     """
-    if kernel.resolve(backend) == kernel.COMPILED and kernel.coverage(law, "rk4") is None:
+    if kernel.resolve(backend) == kernel.COMPILED and kernel.field_coverage(law) is None:
         compiled = kernel.field(law)
         dx = np.zeros(law.n_state)
         torques = [kernel.signal_index("motor_torque", k) for k in range(n_motors)]

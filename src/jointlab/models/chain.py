@@ -25,6 +25,120 @@ from jointlab.constants import ENERGY_MODELS, INERTIA_MODELS, EnergyModel, Inert
 from jointlab.models.arm import GRAVITY
 
 
+def chain_work_rows(n: int) -> int:
+    """Scratch rows :func:`chain_kinematics` and :func:`chain_bias` use for n links."""
+    return 2 * n * n + 7 * n + 4
+
+
+def _rows(n):
+    """Where each quantity sits in the scratch `work` (rows): cos φ, sin φ, the prefix
+    sums P_x, P_y (n + 1 each), the centre-of-mass and joint Jacobians, then the bias's
+    absolute rates w and centripetal prefix sums A_x, A_y."""
+    cos, sin, px, py = 0, n, 2 * n, 3 * n + 1
+    jc = 4 * n + 2
+    jj = jc + n * (n + 1)
+    w = jj + n * (n - 1)
+    return cos, sin, px, py, jc, jj, w, w + n, w + 2 * n + 1
+
+
+def chain_kinematics(q, length, com, work):
+    """The chain's kinematics at q into `work` (Appendix A): absolute angles' cos and
+    sin, the prefix sums P_m = Σ_{j<m} L_j e⊥(φ_j) and the linear Jacobians of the
+    centres of mass (P_k − P_i + d_k e⊥(φ_k), i ≤ k) and of the joints (P_k − P_i, i < k).
+
+    A pure function of plain values, indexed link by link (``q[k]``, ``length[k]``):
+    each a scalar (one candidate, under numba) or a column of candidates (numpy, arrays
+    of shape (links, batch)), so that :meth:`_ChainArrays.mass_matrix` and the compiled
+    kernel share it.  ``work`` has :func:`chain_work_rows` rows. [rad, m]
+    """
+    n = len(length)
+    cos, sin, px, py, jc, jj, _, _, _ = _rows(n)
+    phi = q[0]
+    for k in range(n):
+        if k > 0:
+            phi = phi + q[k]
+        work[cos + k] = np.cos(phi)
+        work[sin + k] = np.sin(phi)
+    work[px] = 0.0 * q[0]
+    work[py] = 0.0 * q[0]
+    for k in range(n):  # P_{k+1} = P_k + L_k e⊥(φ_k), e⊥ = (−sin, cos)
+        ax, ay = length[k] * -work[sin + k], length[k] * work[cos + k]
+        work[px + k + 1] = ax if k == 0 else work[px + k] + ax
+        work[py + k + 1] = ay if k == 0 else work[py + k] + ay
+    for k in range(n):
+        for i in range(k + 1):
+            at = jc + k * (k + 1) + 2 * i
+            work[at] = work[px + k] - work[px + i] + com[k] * -work[sin + k]
+            work[at + 1] = work[py + k] - work[py + i] + com[k] * work[cos + k]
+        for i in range(k):
+            at = jj + k * (k - 1) + 2 * i
+            work[at] = work[px + k] - work[px + i]
+            work[at + 1] = work[py + k] - work[py + i]
+
+
+def chain_mass(mass, com_inertia, kinetic_point, work, out):
+    """M(q) of the chain into ``out[i, j]`` from :func:`chain_kinematics`' `work`:
+    Σ_k m_k J_kᵀ J_k + I_c,k J_ω,kᵀ J_ω,k + the point masses' m J_jᵀ J_j (Appendix A).
+
+    Elementwise per entry, like :func:`chain_kinematics` (scalars under numba, columns of
+    candidates under numpy). [kg·m²]
+    """
+    n = len(mass)
+    _, _, _, _, jc, jj, _, _, _ = _rows(n)
+    for i in range(n):
+        for j in range(i, n):
+            total = com_inertia[j]
+            for k in range(j, n):  # J_ω of link k: ones for joints 1..k
+                a, b = jc + k * (k + 1) + 2 * i, jc + k * (k + 1) + 2 * j
+                total = total + mass[k] * (work[a] * work[b] + work[a + 1] * work[b + 1])
+                if k > j:
+                    total = total + com_inertia[k]
+                    a, b = jj + k * (k - 1) + 2 * i, jj + k * (k - 1) + 2 * j
+                    total = total + kinetic_point[k] * (
+                        work[a] * work[b] + work[a + 1] * work[b + 1]
+                    )
+            out[i, j] = total
+            if j > i:
+                out[j, i] = total
+
+
+def chain_bias(mass, com, length, kinetic_point, point, gravity, v, work, out):
+    """h(q, q̇) + G(q) of the chain into ``out[i]``, from :func:`chain_kinematics`' `work`.
+
+    h = Σ_k m_k J_kᵀ a_k + the point masses' terms, a_k the accelerations at q̈ = 0
+    (−Σ_{j<k} L_j φ̇_j² e(φ_j) − d_k φ̇_k² e(φ_k)); G = ∂V/∂q, V = Σ m g y over the links
+    and the point masses.  Elementwise like :func:`chain_kinematics`. [N·m]
+    """
+    n = len(mass)
+    cos, sin, _, _, jc, jj, w, ax, ay = _rows(n)
+    rate = v[0]
+    for k in range(n):
+        if k > 0:
+            rate = rate + v[k]
+        work[w + k] = rate
+    work[ax] = 0.0 * v[0]
+    work[ay] = 0.0 * v[0]
+    for k in range(n):  # the joints' accelerations: A_{k+1} = A_k − L_k φ̇_k² e(φ_k)
+        s = -(length[k] * work[w + k] ** 2)
+        work[ax + k + 1] = s * work[cos + k] if k == 0 else work[ax + k] + s * work[cos + k]
+        work[ay + k + 1] = s * work[sin + k] if k == 0 else work[ay + k] + s * work[sin + k]
+    for i in range(n):
+        total = 0.0 * v[0]
+        for k in range(i, n):
+            c = com[k] * work[w + k] ** 2
+            cx, cy = work[ax + k] - c * work[cos + k], work[ay + k] - c * work[sin + k]
+            a = jc + k * (k + 1) + 2 * i
+            total = total + mass[k] * (work[a] * cx + work[a + 1] * cy)
+            total = total + (mass[k] * gravity) * work[a + 1]
+            if k > i:
+                a = jj + k * (k - 1) + 2 * i
+                total = total + kinetic_point[k] * (
+                    work[a] * work[ax + k] + work[a + 1] * work[ay + k]
+                )
+                total = total + (point[k] * gravity) * work[a + 1]
+        out[i] = total
+
+
 @dataclass(frozen=True)
 class PlanarChain:
     """A planar serial chain, e.g. the squatting leg (ankle, knee, hip).
@@ -168,51 +282,39 @@ class _ChainArrays:
         prefix = np.concatenate([np.zeros_like(a[:, :1]), np.cumsum(a, axis=1)], axis=1)
         return phi, e, e_perp, prefix  # prefix: (b, n + 1, 2)
 
-    def _jacobians(self, q: np.ndarray):
-        """Linear Jacobians of the centres of mass and of the joints, (b, n, 2, n)."""
-        return self._cached("jacobians", q, self._compute_jacobians)
+    def _work(self, q: np.ndarray) -> np.ndarray:
+        """:func:`chain_kinematics` at q for the batch: (rows, batch), shared by M(q) and
+        the bias of one evaluation."""
+        return self._cached("work", q, self._compute_work)
 
-    def _compute_jacobians(self, q: np.ndarray):
-        _, _, e_perp, prefix = self._kinematics(q)
-        b, n = q.shape
-        com = np.zeros((b, n, 2, n))
-        joint = np.zeros((b, n, 2, n))
-        for k in range(n):
-            for i in range(k + 1):
-                com[:, k, :, i] = prefix[:, k] - prefix[:, i] + self.com[:, k, None] * e_perp[:, k]
-            for i in range(k):
-                joint[:, k, :, i] = prefix[:, k] - prefix[:, i]
-        return com, joint
+    def _compute_work(self, q: np.ndarray) -> np.ndarray:
+        work = np.empty((chain_work_rows(q.shape[1]), q.shape[0]))
+        chain_kinematics(q.T, self.length.T, self.com.T, work)
+        return work
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """M(q), shape (batch, n, n)."""
-        com, joint = self._jacobians(q)
+        """M(q), shape (batch, n, n) (:func:`chain_mass`)."""
         n = q.shape[1]
-        rot = np.tril(np.ones((n, n)))  # J_ω of link k: ones for joints 1..k
-        m = np.einsum("bk,bkxi,bkxj->bij", self.mass, com, com)
-        m = m + np.einsum("bk,ki,kj->bij", self.com_inertia, rot, rot)
-        return m + np.einsum("bk,bkxi,bkxj->bij", self.kinetic_point_mass, joint, joint)
-
-    def _centripetal(self, q: np.ndarray, v: np.ndarray):
-        """Accelerations of the centres of mass and joints at q̈ = 0, (b, n, 2)."""
-        phi, e, _, _ = self._kinematics(q)
-        w = np.cumsum(v, axis=1)
-        step = -(self.length * w**2)[:, :, None] * e  # −L_j φ̇_j² e(φ_j)
-        prefix = np.concatenate([np.zeros_like(step[:, :1]), np.cumsum(step, axis=1)], axis=1)
-        joint = prefix[:, :-1]
-        com = joint - (self.com * w**2)[:, :, None] * e
-        return com, joint
+        out = np.empty((n, n, q.shape[0]))
+        chain_mass(self.mass.T, self.com_inertia.T, self.kinetic_point_mass.T, self._work(q), out)
+        return out.transpose(2, 0, 1)
 
     def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """h(q, q̇) + G(q), shape (batch, n)."""
-        com_j, joint_j = self._jacobians(q)
-        com_a, joint_a = self._centripetal(q, v)
-        h = np.einsum("bk,bkxi,bkx->bi", self.mass, com_j, com_a)
-        h = h + np.einsum("bk,bkxi,bkx->bi", self.kinetic_point_mass, joint_j, joint_a)
-        weight = self.gravity  # V = Σ m g y
-        g = np.einsum("bk,bki->bi", self.mass * weight, com_j[:, :, 1, :])
-        g = g + np.einsum("bk,bki->bi", self.point_mass * weight, joint_j[:, :, 1, :])
-        return h + g
+        """h(q, q̇) + G(q), shape (batch, n) (:func:`chain_bias`)."""
+        work = self._work(q)  # chain_bias writes its own rows only
+        out = np.empty((q.shape[1], q.shape[0]))
+        chain_bias(
+            self.mass.T,
+            self.com.T,
+            self.length.T,
+            self.kinetic_point_mass.T,
+            self.point_mass.T,
+            self.gravity[:, 0],
+            v.T,
+            work,
+            out,
+        )
+        return out.T
 
     def positions(self, q: np.ndarray):
         """Centres of mass and joints in the plane, (batch, n, 2) each."""

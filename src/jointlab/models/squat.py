@@ -25,6 +25,51 @@ DIFFERENCE_STEP = 1e-6
 """Step of the central difference that gives the profile's rate. [s]"""
 
 
+def minimum_jerk(x):
+    """The minimum-jerk blend s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ of τ clipped to [0, 1],
+    elementwise (arrays or scalars, numpy or numba). [-]"""
+    x = np.minimum(np.maximum(x, 0.0), 1.0)
+    return x**3 * (10 - 15 * x + 6 * x**2)
+
+
+def squat_cycle(t, cycle, cycles):
+    """The cycle the squat is in at time t, 0 … cycles − 1 (held at the ends), as a
+    float; elementwise. [s]"""
+    return np.minimum(np.maximum(t // cycle, 0.0), cycles - 1.0)
+
+
+def squat_height(t, index, move, cycle, high, low):
+    """Hip height y(t) in cycle `index` (:func:`squat_cycle`) whose moves last `move`:
+    rest at `high`, move down to `low`, rest, rise; after the last cycle it stays at
+    `high`.  Elementwise (arrays or scalars, numpy or numba). [m]"""
+    local = np.minimum(t - index * cycle, cycle)
+    rest = 0.5 * (cycle - 2 * move)
+    down = minimum_jerk((local - rest) / move)
+    up = minimum_jerk((local - 2 * rest - move) / move)
+    return high - (high - low) * (down - up)
+
+
+def squat_angles(y, shank, thigh, high, low, shift_high, shift_low, lean_high, lean_low):
+    """Joint angles (q1 ankle from horizontal, q2 knee, q3 hip) for hip height y, by
+    inverse kinematics, the knee in front of the shank–thigh line.  Elementwise in y
+    (arrays or scalars, numpy or numba); the profile's parameters are scalars. [rad]"""
+    l1, l2 = shank, thigh
+    p = (high - y) / (high - low)  # the squat's progress
+    lean = lean_high + (lean_low - lean_high) * p
+    if shift_high == 0.0 and shift_low == 0.0:  # the hip over the ankle
+        ky = (y**2 + l1**2 - l2**2) / (2 * y)
+        kx = np.sqrt(l1**2 - ky**2)
+        q1 = np.arctan2(ky, kx)
+        thigh_angle = np.arctan2(y - ky, -kx)
+    else:
+        x = shift_high + (shift_low - shift_high) * p
+        r2 = x**2 + y**2
+        # shank angle: direction to the hip less the triangle's angle at the ankle
+        q1 = np.arctan2(y, x) - np.arccos((l1**2 + r2 - l2**2) / (2 * l1 * np.sqrt(r2)))
+        thigh_angle = np.arctan2(y - l1 * np.sin(q1), x - l1 * np.cos(q1))
+    return q1, thigh_angle - q1, math.pi / 2 - lean - thigh_angle
+
+
 @dataclass(frozen=True)
 class SquatProfile:
     """Hip height over time and the joint angles (ankle, knee, hip) that realise it.
@@ -92,43 +137,31 @@ class SquatProfile:
         return self.cycle * len(self.moves)
 
     def height(self, t) -> np.ndarray:
-        """Hip height y(t); after the last cycle it stays at `high`. [m]"""
+        """Hip height y(t); after the last cycle it stays at `high` (:func:`squat_height`). [m]"""
         t = np.asarray(t, dtype=float)
-        index = np.clip((t // self.cycle).astype(int), 0, len(self.moves) - 1)
+        index = squat_cycle(t, self.cycle, len(self.moves)).astype(int)
         move = np.asarray(self.moves)[index]
-        local = np.where(t >= self.duration, self.cycle, t - index * self.cycle)
-        rest = 0.5 * (self.cycle - 2 * move)
-
-        def blend(x):
-            x = np.clip(x, 0.0, 1.0)
-            return x**3 * (10 - 15 * x + 6 * x**2)
-
-        down = blend((local - rest) / move)
-        up = blend((local - 2 * rest - move) / move)
-        return self.high - (self.high - self.low) * (down - up)
+        return squat_height(t, index, move, self.cycle, self.high, self.low)
 
     def progress(self, height) -> np.ndarray:
         """How far down the squat is, (high − y) / (high − low): 0 standing, 1 at the bottom."""
         return (self.high - np.asarray(height, dtype=float)) / (self.high - self.low)
 
     def angles(self, height) -> np.ndarray:
-        """Joint angles (q1 ankle from horizontal, q2 knee, q3 hip) for a hip height. [rad]"""
-        y = np.asarray(height, dtype=float)
-        l1, l2 = self.shank, self.thigh
-        p = self.progress(y)
-        lean = self.lean_high + (self.lean_low - self.lean_high) * p
-        if self.shift_high == 0.0 and self.shift_low == 0.0:  # the hip over the ankle
-            ky = (y**2 + l1**2 - l2**2) / (2 * y)
-            kx = np.sqrt(l1**2 - ky**2)
-            q1 = np.arctan2(ky, kx)
-            thigh = np.arctan2(y - ky, -kx)
-        else:
-            x = self.shift_high + (self.shift_low - self.shift_high) * p
-            r2 = x**2 + y**2
-            # shank angle: direction to the hip less the triangle's angle at the ankle
-            q1 = np.arctan2(y, x) - np.arccos((l1**2 + r2 - l2**2) / (2 * l1 * np.sqrt(r2)))
-            thigh = np.arctan2(y - l1 * np.sin(q1), x - l1 * np.cos(q1))
-        return np.stack([q1, thigh - q1, math.pi / 2 - lean - thigh], axis=-1)
+        """Joint angles (q1 ankle from horizontal, q2 knee, q3 hip) for a hip height
+        (:func:`squat_angles`). [rad]"""
+        q = squat_angles(
+            np.asarray(height, dtype=float),
+            self.shank,
+            self.thigh,
+            self.high,
+            self.low,
+            self.shift_high,
+            self.shift_low,
+            self.lean_high,
+            self.lean_low,
+        )
+        return np.stack(q, axis=-1)
 
     def value(self, t) -> np.ndarray:
         """q*(t), shape (..., 3). [rad]"""

@@ -55,6 +55,8 @@ import numpy as np
 
 from jointlab.errors import ParameterError
 from jointlab.models import arm as _arm
+from jointlab.models import chain as _chain
+from jointlab.models import squat as _squat
 from jointlab.models import physics as _physics
 from jointlab.models import references as _references
 from jointlab.models import task as _task
@@ -81,7 +83,18 @@ RIGID, ELASTIC = 11, 18  # then ratio, inertia, damping, limit, coulomb, kt, res
 (REFERENCE, AMPLITUDE, F0, F1, SWEEP_TIME) = range(25, 30)
 (TASK_PIECE, TASK_BREAK, TASK_PIECES, TASK_DURATION, TASK_PERIODIC) = range(30, 35)
 N_PARAMS = 35
-SINUSOID, TASK = -1.0, -2.0
+SINUSOID, TASK, SQUAT = -1.0, -2.0, -3.0
+# a chain of n joints: after the arm's columns (of which it reads REFERENCE and GRAVITY),
+# per-joint parameters in blocks of n columns (parameter p of joint k: CHAIN + p n + k):
+# the gains (KP … CUT, 0 … 6), the rigid and the elastic drive (ratio, inertia, damping,
+# limit, coulomb, kt, resistance), the links (mass, I_c, d, L, point mass in V and in T);
+# then the squat: shank, thigh, high, low, shift_high, shift_low, lean_high, lean_low,
+# cycle, cycles, and each cycle's move
+CHAIN = N_PARAMS
+J_RIGID, J_ELASTIC = 7, 14
+(J_MASS, J_COM_INERTIA, J_COM, J_LENGTH, J_POINT, J_KINETIC_POINT) = range(21, 27)
+J_PARAMS = 27
+S_SHAPE, S_CYCLE, S_CYCLES, S_MOVES = 0, 8, 9, 10
 
 
 SIGNALS = (
@@ -100,21 +113,47 @@ SIGNALS = (
 )
 """The signals the compiled field returns, in order: (name of the recorded series, its
 column), the names of :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.
-evaluate>`'s signals."""
+evaluate>`'s signals.  The arm's; :func:`signals` gives a chain's."""
+
+_JOINT_SIGNALS = (
+    "q",
+    "dq",
+    "ddq",
+    "reference",
+    "demand",
+    "joint_torque",
+    "sea_demand",
+    "spring_torque",
+)
 
 
-def _columns(columns: dict[str, tuple[int, int]] | None) -> np.ndarray:
-    """Where each of :data:`SIGNALS` goes in the series block, from the block's layout
+def signals(n_joints: int) -> tuple[tuple[str, int], ...]:
+    """The compiled field's signals for `n_joints` joints, in order: the torque and speed
+    of each of 2n motor slots (the rigid drives first, then the elastic ones; a slot
+    without a motor is 0), then each joint signal for every joint.  One joint:
+    :data:`SIGNALS`."""
+    motors = tuple(
+        (name, m) for m in range(2 * n_joints) for name in ("motor_torque", "motor_speed")
+    )
+    return motors + tuple((name, k) for name in _JOINT_SIGNALS for k in range(n_joints))
+
+
+assert signals(1) == SIGNALS
+
+
+def _columns(columns: dict[str, tuple[int, int]] | None, n_joints: int = 1) -> np.ndarray:
+    """Where each of :func:`signals` goes in the series block, from the block's layout
     ``{name: (start, width)}``; −1 for a signal the block does not keep (no record)."""
+    names = signals(n_joints)
     if not columns:
-        return np.full(len(SIGNALS), -1, dtype=np.int64)
-    known = {name for name, _ in SIGNALS}
+        return np.full(len(names), -1, dtype=np.int64)
+    known = {name for name, _ in names}
     if extra := set(columns) - known:
         raise AssertionError(f"the compiled path cannot record {sorted(extra)}")
     return np.array(
         [
             columns[name][0] + k if name in columns and k < columns[name][1] else -1
-            for name, k in SIGNALS
+            for name, k in names
         ],
         dtype=np.int64,
     )
@@ -123,6 +162,10 @@ def _columns(columns: dict[str, tuple[int, int]] | None) -> np.ndarray:
 _ARM_ARRAYS = type(Arm.pack([Arm()]))
 _SINUSOID_ARRAYS = type(Sinusoid.pack([Sinusoid()], 1))
 _CHIRP_ARRAYS = type(Chirp.pack([Chirp()], 1))
+_CHAIN_ARRAYS = _chain._ChainArrays
+_SQUAT_ARRAYS = _squat._ProfileArrays
+MAX_CYCLES = 16
+"""Most squat cycles (moves) the compiled path reads from the table."""
 
 
 def available() -> bool:
@@ -133,10 +176,10 @@ def available() -> bool:
 def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | None:
     """Why the compiled path does not cover a group, or None where it does.
 
-    Covered: the 1-DOF arm under a Sinusoid, a Chirp or a Task, integrated by RK4 or
-    ETDAB4 (under a Chirp or a Task with its ETDRK4 start, as on numpy), without
-    torque-sensor noise, load disturbances, locked joints, or the voltage-envelope and
-    thermal checks.
+    Covered: the 1-DOF arm under a Sinusoid, a Chirp or a Task, and the planar chain
+    (the 3-DOF leg) under its squat, integrated by RK4 or ETDAB4 (under an input of time
+    with its ETDRK4 start, as on numpy), without torque-sensor noise, load
+    disturbances, locked joints, or the voltage-envelope and thermal checks.
 
     Parameters
     ----------
@@ -153,9 +196,17 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
         return "numba is not installed (pip install jointlab[fast])"
     if method not in ("rk4", "etdab4"):
         return f"the {method} integrator is numpy only"
-    if type(p.robot) is not _ARM_ARRAYS or p.n_joints != 1:
-        return "only the 1-DOF arm is compiled"
-    if type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS, _TaskArrays):
+    if type(p.robot) is _CHAIN_ARRAYS:
+        if type(p.reference) is not _SQUAT_ARRAYS:
+            return (
+                "a chain is compiled under its squat only (its sinusoids, chirps and tasks "
+                "of several joints are numpy only)"
+            )
+        if max(len(q.moves) for q in p.reference.profiles) > MAX_CYCLES:
+            return f"a squat of more than {MAX_CYCLES} cycles is numpy only"
+    elif type(p.robot) is not _ARM_ARRAYS or p.n_joints != 1:
+        return "only the 1-DOF arm and the planar chain are compiled"
+    elif type(p.reference) not in (_SINUSOID_ARRAYS, _CHIRP_ARRAYS, _TaskArrays):
         return "only Sinusoid, Chirp and Task references are compiled"
     if p.torque_noise is not None or p.load is not None:
         return "torque-sensor noise and load disturbances are numpy only"
@@ -167,8 +218,11 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
 
 
 def _pack(system: ClosedLoop) -> np.ndarray:
-    """The parameter table of a covered group, shape (batch, N_PARAMS)."""
+    """The parameter table of a covered group, shape (batch, N_PARAMS), or (batch,
+    columns) for a chain (:func:`_pack_chain`)."""
     p = system.params
+    if type(p.robot) is _CHAIN_ARRAYS:
+        return _pack_chain(system)
     g = system.gains
     robot: Any = p.robot  # an arm; a Sinusoid, a Chirp or a Task (coverage() checked)
     reference: Any = p.reference
@@ -227,6 +281,69 @@ def _pack(system: ClosedLoop) -> np.ndarray:
     return table
 
 
+def _pack_chain(system: ClosedLoop) -> np.ndarray:
+    """The parameter table of a chain under its squat: the arm's columns REFERENCE
+    (SQUAT) and GRAVITY, then the per-joint blocks and the squat (see CHAIN)."""
+    p = system.params
+    g = system.gains
+    robot: Any = p.robot
+    profiles = p.reference.profiles  # type: ignore[attr-defined]
+    batch, n = p.batch, p.n_joints
+    squat = CHAIN + J_PARAMS * n
+    table = np.zeros((batch, squat + S_MOVES + max(len(q.moves) for q in profiles)))
+    table[:, REFERENCE] = SQUAT
+    table[:, GRAVITY] = robot.gravity[:, 0]
+
+    def put(param, value):
+        block = table[:, CHAIN + param * n : CHAIN + (param + 1) * n]
+        block[:] = np.broadcast_to(np.asarray(value, dtype=float), (batch, n))
+
+    for param, value in enumerate(g):
+        put(param, value)
+    for start, terms, drive in (
+        (J_RIGID, system.rigid, p.rigid),
+        (J_ELASTIC, system.elastic, p.elastic),
+    ):
+        if terms is None or drive is None:
+            for k in (0, 1, 5):  # a harmless ratio, inertia and kt for the absent drive
+                put(start + k, 1.0)
+            continue
+        for k, value in enumerate(terms):
+            put(start + k, value)
+        put(start + 5, drive.kt)
+        put(start + 6, drive.resistance)
+    for param, value in (
+        (J_MASS, robot.mass),
+        (J_COM_INERTIA, robot.com_inertia),
+        (J_COM, robot.com),
+        (J_LENGTH, robot.length),
+        (J_POINT, robot.point_mass),
+        (J_KINETIC_POINT, robot.kinetic_point_mass),
+    ):
+        put(param, value)
+    for i, q in enumerate(profiles):
+        shape = (q.shank, q.thigh, q.high, q.low, q.shift_high, q.shift_low)
+        table[i, squat + S_SHAPE : squat + S_CYCLE] = (*shape, q.lean_high, q.lean_low)
+        table[i, squat + S_CYCLE] = q.cycle
+        table[i, squat + S_CYCLES] = len(q.moves)
+        table[i, squat + S_MOVES : squat + S_MOVES + len(q.moves)] = q.moves
+    return table
+
+
+def _chain_scratch(n_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One candidate's scratch for the chain's compiled field, in place of the arm's
+    tape: its signals (:func:`signals`), M (n×n), the force and q̈ (n), and the work
+    rows (:func:`jointlab.models.chain.chain_work_rows`, then each joint's forces, q*
+    and dq*/dt)."""
+    n = n_joints
+    work = _chain.chain_work_rows(n) + (len(_model.Forces._fields) + 2) * n
+    return np.zeros(len(signals(n))), np.zeros((n, n)), np.zeros(n), np.zeros(work)
+
+
+def _is_chain(system: ClosedLoop) -> bool:
+    return type(system.params.robot) is _CHAIN_ARRAYS
+
+
 def _tape(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every distinct task's pieces laid end to end, in the order :func:`_pack` numbers
     them: (breaks, midpoints, coefficients (DEGREE + 1, pieces)) of its one joint; a
@@ -277,12 +394,15 @@ def threads() -> int:
 def _cache_dir() -> str:
     """Where numba caches the compiled kernels: a folder named by a hash of the sources
     they compile (numba itself watches only its own module, not the model's functions
-    in jointlab.sim.system, jointlab.models.arm, jointlab.models.references and
-    jointlab.models.task), under
+    in jointlab.sim.system, jointlab.models.arm, jointlab.models.chain,
+    jointlab.models.squat, jointlab.models.references and jointlab.models.task, nor
+    the chain's field in jointlab.sim.kernel_chain), under
     ``NUMBA_CACHE_DIR`` or this package's ``__pycache__``."""
     digest = hashlib.sha256()
-    for module in (_model, _physics, _arm, _references, _task, sys.modules[__name__]):
-        digest.update(Path(str(module.__file__)).read_bytes())
+    modules = (_model, _physics, _arm, _chain, _squat, _references, _task, sys.modules[__name__])
+    # and the chain's field, whose rate the loops of jointlab.sim.kernel_numba inline
+    for path in [Path(str(m.__file__)) for m in modules] + [Path(__file__).with_name(CHAIN_FIELD)]:
+        digest.update(path.read_bytes())
     digest.update(importlib.metadata.version("numba").encode())
     base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")
     return str(Path(base) / f"jointlab-kernel-{digest.hexdigest()[:16]}")
@@ -306,6 +426,8 @@ def _build() -> dict[str, Any]:
                 config.CACHE_DIR = saved
     return sys.modules["jointlab.sim.kernel_numba"].KERNELS
 
+
+CHAIN_FIELD = "kernel_chain.py"
 
 PIECE = 256
 """Most candidates one compiled call integrates (the unit an interruption waits for)."""
@@ -360,7 +482,7 @@ def run_group(
         lay,
         joff,
         moff,
-        _tape(system),
+        _tape(system),  # a chain's field takes its scratch here instead (one())
         system.n_dynamic,
         system.n_motors,
         float(stepper.h),
@@ -396,7 +518,12 @@ def run_group(
     if record is None:
         block, cols, rows = np.zeros((1, 1, 1)), _columns(None), np.zeros(0, dtype=np.int64)
     else:
-        block, cols, rows = record[0], _columns(record[1]), np.asarray(record[2], np.int64)
+        joints = system.params.n_joints if _is_chain(system) else 1
+        block, cols, rows = (
+            record[0],
+            _columns(record[1], joints),
+            np.asarray(record[2], np.int64),
+        )
     workers = max(1, min(threads(), batch // 16))
     # pieces of at most PIECE candidates, so that Ctrl-C or SIGTERM waits for one piece
     # per thread, never for the whole queue (the pending pieces are cancelled)
@@ -428,7 +555,10 @@ def run_group(
         scratch: tuple = (np.empty((6, n)),)
         if extra:  # x, f, y, g; the ETDRK4 start's stages a, b, c, their field, N's
             scratch = (np.empty((13, n)), np.empty((extra[3], len(extra[1]))))
-        run(x, table, *common[2:], *more, *out, *recorded, *scratch)
+        args = common[2:]
+        if _is_chain(system):  # the chain's field gets its scratch in place of the tape
+            args = (*args[:5], _chain_scratch(system.params.n_joints), *args[6:])
+        run(x, table, *args, *more, *out, *recorded, *scratch)
         return out
 
     if len(parts) == 1:
@@ -451,6 +581,17 @@ def resolve(backend: str) -> str:
     if backend == "auto":
         return COMPILED if available() else "numpy"
     return backend
+
+
+def field_coverage(system: ClosedLoop) -> str | None:
+    """Why :class:`Field` (the compiled field called from Python, one candidate) does not
+    cover `system`, or None where it does: what :func:`coverage` covers under RK4, for
+    the 1-DOF arm only (a chain's compiled field runs inside the integrators only)."""
+    if reason := coverage(system, "rk4"):
+        return reason
+    if _is_chain(system):
+        return "the compiled field called from Python covers only the 1-DOF arm"
+    return None
 
 
 class Field:
@@ -479,7 +620,7 @@ class Field:
     """
 
     def __init__(self, system: ClosedLoop, candidate: int = 0):
-        if reason := coverage(system, "rk4"):
+        if reason := field_coverage(system):
             raise ParameterError("system", reason, "is not covered by the compiled path")
         if not 0 <= candidate < system.params.batch:
             batch = system.params.batch
@@ -569,7 +710,9 @@ __all__ = [
     "available",
     "coverage",
     "field",
+    "field_coverage",
     "resolve",
+    "signals",
     "run_group",
     "signal_index",
 ]

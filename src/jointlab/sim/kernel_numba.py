@@ -29,6 +29,7 @@ from jointlab.models.references import (
 from jointlab.models.task import piece_value_rate
 from jointlab.sim import system as _model
 from jointlab.sim.integrate import DIVERGENCE_LIMIT
+from jointlab.sim.kernel_chain import rate, signal, signal_count  # arm's field or chain's
 from jointlab.sim.kernel import (
     AMPLITUDE,
     BJ,
@@ -118,8 +119,9 @@ def reference(t, x, row, st, gen, tape):
 
 
 @njit(cache=True, _nrt=False)
-def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
-    """The closed loop's field at (t, x) for one candidate (parameters `row`), into dx;
+def arm_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
+    """The arm's closed-loop field at (t, x) for one candidate (parameters `row`), into dx
+    (the loops call it through :func:`rate`, which picks the arm's or the chain's field);
     returns its signals, in the order of :data:`jointlab.sim.kernel.SIGNALS` (motor 0's
     torque and speed, motor 1's, then q, q̇, q̈, r, τ*, the joint torque, τ*_s, τ_e)."""
     q, v = x[lay[0]], x[lay[1]]
@@ -204,9 +206,9 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
 def keep(rec, row, k, sig, cols):
     """Record sample k of the signals `sig` into row `row` of the series block `rec`
     (column cols[s] for signal s of :data:`jointlab.sim.kernel.SIGNALS`, −1: not kept)."""
-    for s in range(len(sig)):
+    for s in range(signal_count(sig)):
         if cols[s] >= 0:
-            rec[row, k, cols[s]] = sig[s]
+            rec[row, k, cols[s]] = signal(sig, s)
 
 
 @njit(cache=True, _nrt=False)
@@ -240,12 +242,10 @@ def take(
             final_state[i, c] = x[c]
             if c >= n_dyn:
                 final[i, c - n_dyn] = x[c]
-    if k >= steady_index:
-        peak_t[i, 0] = max(peak_t[i, 0], abs(sig[0]))
-        peak_w[i, 0] = max(peak_w[i, 0], abs(sig[1]))
-        if n_motors > 1:
-            peak_t[i, 1] = max(peak_t[i, 1], abs(sig[2]))
-            peak_w[i, 1] = max(peak_w[i, 1], abs(sig[3]))
+    if k >= steady_index:  # motor m's torque and speed: signals 2m, 2m + 1
+        for m in range(n_motors):
+            peak_t[i, m] = max(peak_t[i, m], abs(signal(sig, 2 * m)))
+            peak_w[i, m] = max(peak_w[i, m], abs(signal(sig, 2 * m + 1)))
 
 
 @njit(cache=True, _nrt=False)
