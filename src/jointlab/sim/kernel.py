@@ -56,9 +56,9 @@ import numpy as np
 from jointlab.errors import ParameterError
 from jointlab.models import arm as _arm
 from jointlab.models import chain as _chain
-from jointlab.models import squat as _squat
 from jointlab.models import physics as _physics
 from jointlab.models import references as _references
+from jointlab.models import squat as _squat
 from jointlab.models import task as _task
 from jointlab.models.arm import Arm
 from jointlab.models.references import Chirp, Sinusoid

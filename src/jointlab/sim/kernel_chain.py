@@ -46,12 +46,17 @@ from jointlab.sim.kernel import (
     J_POINT,
     J_RIGID,
     S_CYCLE,
+    S_CYCLES,
     S_MOVES,
     S_SHAPE,
-    S_CYCLES,
 )
-from jointlab.sim.system import JOINT_ACCUMULATORS, MOTOR_ACCUMULATORS, DriveTerms, Forces
-from jointlab.sim.system import LoopTerms
+from jointlab.sim.system import (
+    JOINT_ACCUMULATORS,
+    MOTOR_ACCUMULATORS,
+    DriveTerms,
+    Forces,
+    LoopTerms,
+)
 
 for fn in (
     _chain._rows,
@@ -149,7 +154,15 @@ def squat_at(t, row, base):
     move = row[base + S_MOVES + int(index)]
     y = squat_height(t, index, move, cycle, row[s + 2], row[s + 3])
     return squat_angles(
-        y, row[s], row[s + 1], row[s + 2], row[s + 3], row[s + 4], row[s + 5], row[s + 6], row[s + 7]
+        y,
+        row[s],
+        row[s + 1],
+        row[s + 2],
+        row[s + 3],
+        row[s + 4],
+        row[s + 5],
+        row[s + 6],
+        row[s + 7],
     )
 
 

@@ -29,7 +29,6 @@ from jointlab.models.references import (
 from jointlab.models.task import piece_value_rate
 from jointlab.sim import system as _model
 from jointlab.sim.integrate import DIVERGENCE_LIMIT
-from jointlab.sim.kernel_chain import rate, signal, signal_count  # arm's field or chain's
 from jointlab.sim.kernel import (
     AMPLITUDE,
     BJ,
@@ -57,6 +56,7 @@ from jointlab.sim.kernel import (
     TKP,
     K,
 )
+from jointlab.sim.kernel_chain import rate, signal, signal_count  # arm's field or chain's
 from jointlab.sim.system import JOINT_ACCUMULATORS, MOTOR_ACCUMULATORS, DriveTerms, LoopTerms
 
 for fn in (
