@@ -22,6 +22,14 @@ results to rounding):
   :func:`~jointlab.models.references.chirp_rate`, at each stage's time) or a sampled
   :class:`jointlab.models.task.Task` reference (its pieces on a tape, read by
   :func:`~jointlab.models.task.piece_value_rate`);
+* the planar chain (:class:`jointlab.models.chain.PlanarChain`, the 3-DOF leg) under its
+  :class:`~jointlab.models.squat.SquatProfile`: its field
+  (:mod:`jointlab.sim.kernel_chain`) calls the same loop functions joint by joint, the
+  chain's M(q) and h + G (:func:`~jointlab.models.chain.chain_mass`,
+  :func:`~jointlab.models.chain.chain_bias`) and the squat's q*(t)
+  (:func:`~jointlab.models.squat.squat_angles`), both energy models, and solves the
+  n×n system; the same integrator loops step it (:func:`jointlab.sim.kernel_chain.rate`
+  picks the field by its argument's type);
 * every actuator structure (DD, QDD, SEA, QDD+SEA), every demand, the locked link, both
   SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
 * the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
@@ -32,9 +40,11 @@ results to rounding):
 * streamed metrics and recorded time series (``SimOptions(record=True)``: the kernel
   writes every sample's signals, :data:`SIGNALS`, into the collector's series block).
 
-Not covered, so run on numpy: the leg and other robots, torque-sensor
-noise and load disturbances, locked joints, the voltage-envelope and thermal checks
-(they read every sample's signals), and ETDRK4 as the integrator of a whole run.
+Not covered, so run on numpy: a chain under a reference other than its squat (a task,
+sinusoids or chirps of several joints), other robots, torque-sensor noise and load
+disturbances, locked joints, the voltage-envelope and thermal checks (they read every
+sample's signals), and ETDRK4 as the integrator of a whole run.  :class:`Field` (the
+compiled field called from Python, MuJoCo's controller) covers the arm only.
 
 numba is optional (``pip install jointlab[fast]``); without it everything runs on numpy.
 """
@@ -95,6 +105,8 @@ J_RIGID, J_ELASTIC = 7, 14
 (J_MASS, J_COM_INERTIA, J_COM, J_LENGTH, J_POINT, J_KINETIC_POINT) = range(21, 27)
 J_PARAMS = 27
 S_SHAPE, S_CYCLE, S_CYCLES, S_MOVES = 0, 8, 9, 10
+CHAIN_FIELD = "kernel_chain.py"
+"""The chain's compiled field, a source of the kernels' cache key (:func:`_cache_dir`)."""
 
 
 SIGNALS = (
@@ -426,8 +438,6 @@ def _build() -> dict[str, Any]:
                 config.CACHE_DIR = saved
     return sys.modules["jointlab.sim.kernel_numba"].KERNELS
 
-
-CHAIN_FIELD = "kernel_chain.py"
 
 PIECE = 256
 """Most candidates one compiled call integrates (the unit an interruption waits for)."""

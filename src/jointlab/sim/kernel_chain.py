@@ -309,7 +309,7 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
 
 
 def _is_chain(tape) -> bool:
-    return isinstance(tape, types.BaseTuple) and len(tape.types) == 4
+    return isinstance(tape, types.BaseTuple) and len(tape) == 4
 
 
 @overload(rate, inline="always")
