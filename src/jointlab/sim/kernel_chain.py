@@ -122,6 +122,7 @@ def at(row, p, n, k):
 
 @register_jitable
 def joint_drive(row, p, n, k):
+    """Joint k's drive whose parameters start at p (J_RIGID, J_ELASTIC)."""
     return DriveTerms(
         at(row, p, n, k),
         at(row, p + 1, n, k),
@@ -133,6 +134,7 @@ def joint_drive(row, p, n, k):
 
 @register_jitable
 def joint_gains(row, n, k):
+    """Joint k's controller and joint parameters (the arm's KP … CUT, per joint)."""
     return LoopTerms(
         at(row, 0, n, k),
         at(row, 1, n, k),
