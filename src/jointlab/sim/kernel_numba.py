@@ -243,7 +243,12 @@ def take(
             if c >= n_dyn:
                 final[i, c - n_dyn] = x[c]
     if k >= steady_index:  # motor m's torque and speed: signals 2m, 2m + 1
-        for m in range(n_motors):
+        peak_t[i, 0] = max(peak_t[i, 0], abs(signal(sig, 0)))
+        peak_w[i, 0] = max(peak_w[i, 0], abs(signal(sig, 1)))
+        if n_motors > 1:
+            peak_t[i, 1] = max(peak_t[i, 1], abs(signal(sig, 2)))
+            peak_w[i, 1] = max(peak_w[i, 1], abs(signal(sig, 3)))
+        for m in range(2, n_motors):  # a chain's further motors
             peak_t[i, m] = max(peak_t[i, m], abs(signal(sig, 2 * m)))
             peak_w[i, m] = max(peak_w[i, m], abs(signal(sig, 2 * m + 1)))
 
