@@ -269,3 +269,30 @@ def test_squat_value_equals_the_former_formula(profile):
     after the profile (where it rests standing)."""
     t = np.concatenate([np.linspace(-0.5, profile.duration + 1.0, 20001), [profile.duration]])
     np.testing.assert_array_equal(profile.value(t), _old_squat_value(profile, t))
+
+
+@needs_numba
+def test_compiled_leg_diverging_beside_a_healthy_one():
+    """A leg whose ankle loop pushes away (negative gains) diverges at the same sample on
+    both paths, its series sampled as on numpy after that; the healthy leg beside it
+    agrees to 1e-10."""
+    from jointlab.models.control import PositionPD
+
+    base = _leg("dd")
+    ankle = base.joints[0]
+    pushed = replace(ankle.controller, position=PositionPD(kp=-2000.0, kd=-50.0))
+    bad = replace(base, joints=(replace(ankle, controller=pushed), *base.joints[1:]))
+    opts = jl.SimOptions(
+        duration=0.3, steady_from=0.05, initial_angle="reference", record=True, method="rk4"
+    )
+    ours = jl.simulate([bad, base], replace(opts, backend="numba"))
+    theirs = jl.simulate([bad, base], replace(opts, backend="numpy"))
+    assert list(ours.status) == ["diverged", "ok"]
+    np.testing.assert_array_equal(ours.message, theirs.message)
+    for name in ("heat", "friction"):
+        x, y = getattr(ours, name)()[1], getattr(theirs, name)()[1]
+        np.testing.assert_allclose(x, y, rtol=1e-10)
+    for name, series in theirs.series.items():
+        assert _rel(ours.series[name][1], series[1]) <= 1e-10, name
+        dead = theirs.time >= 0.12  # after the divergence: the zero state's signals
+        np.testing.assert_allclose(ours.series[name][0, dead], series[0, dead], atol=1e-12)
