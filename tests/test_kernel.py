@@ -104,9 +104,11 @@ def test_uncovered_groups_fall_back_to_numpy_by_the_documented_rule():
     system = ClosedLoop(pack([case]))
     assert kernel.coverage(system, "rk4", record=True) is None
     assert "etdrk4" in kernel.coverage(system, "etdrk4", record=False)
-    # the leg is covered under its squat (tests/test_kernel_chain.py), not with locked joints
-    leg = ClosedLoop(pack([leg_case("dd")]), locked_joints=(True, False, False))
-    assert "locked joints" in kernel.coverage(leg, "rk4", record=False)
+    # the leg is covered under its squat (tests/test_kernel_chain.py), not under a task
+    t = np.linspace(0.0, 1.0, 11)
+    task = jl.Task(t, np.zeros((11, 3)) + 0.1 * t[:, None])
+    leg = ClosedLoop(pack([leg_case("dd", profile=task)]))
+    assert "squat only" in kernel.coverage(leg, "rk4", record=False)
     # a run the kernel does not cover, asked of the compiled backend, is the numpy run,
     # bit for bit
     options = jl.SimOptions(duration=0.3, steady_from=0.1, method="etdrk4")

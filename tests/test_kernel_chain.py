@@ -162,8 +162,8 @@ def test_chain_coverage_and_the_field():
     leg = ClosedLoop(pack([leg_case("dd")]))
     assert kernel.coverage(leg, "rk4") is None
     assert "etdrk4" in kernel.coverage(leg, "etdrk4")
-    held = ClosedLoop(pack([leg_case("dd")]), locked_joints=(True, False, False))
-    assert "locked joints" in kernel.coverage(held, "rk4")
+    arm = ClosedLoop(pack([jl.thesis_case("qdd")]), locked_joints=(True,))
+    assert "locked joints" in kernel.coverage(arm, "rk4")
     t = np.linspace(0.0, 1.0, 11)
     task = jl.Task(t, QUICK_SQUAT.value(t))
     assert "squat only" in kernel.coverage(ClosedLoop(pack([leg_case("dd", profile=task)])), "rk4")
@@ -296,3 +296,27 @@ def test_compiled_leg_diverging_beside_a_healthy_one():
         assert _rel(ours.series[name][1], series[1]) <= 1e-10, name
         dead = theirs.time >= 0.12  # after the divergence: the zero state's signals
         np.testing.assert_allclose(ours.series[name][0, dead], series[0, dead], atol=1e-12)
+
+
+@needs_numba
+@pytest.mark.parametrize("lock", [(False, True, True), (False, False, True)])
+def test_compiled_leg_with_locked_joints_equals_numpy(lock):
+    """The three-step tuning's runs (tune_leg): the held joints stay at their initial
+    angle (q̈ = 0 there: M's row and column the identity), on both paths, to 1e-10."""
+    cases = [_leg("dd"), _leg("redundant")]
+    for case in cases:
+        opts = jl.SimOptions(duration=0.6, steady_from=0.0, initial_angle="reference")
+        system = ClosedLoop(pack([case]), locked_joints=lock)
+        assert kernel.coverage(system, "etdab4") is None
+        runs = [
+            jl.simulate([case], replace(opts, locked_joints=lock, backend=b, record=True))
+            for b in ("numba", "numpy")
+        ]
+        _assert_same(*runs)
+        q = runs[0].series["q"][0]
+        held = np.array(lock)
+        start = np.broadcast_to(q[0, held], q[:, held].shape)
+        np.testing.assert_allclose(q[:, held], start, rtol=0, atol=1e-12)  # ETDAB4's rounding
+        assert np.ptp(q[:, ~held], axis=0).min() > 1e-4  # the free joints move
+        for name, series in runs[1].series.items():
+            assert _rel(runs[0].series[name], series) <= 1e-10, name

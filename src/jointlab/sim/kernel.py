@@ -28,8 +28,9 @@ results to rounding):
   chain's M(q) and h + G (:func:`~jointlab.models.chain.chain_mass`,
   :func:`~jointlab.models.chain.chain_bias`) and the squat's q*(t)
   (:func:`~jointlab.models.squat.squat_angles`), both energy models, and solves the
-  n×n system; the same integrator loops step it (:func:`jointlab.sim.kernel_chain.rate`
-  picks the field by its argument's type);
+  n×n system (held joints, ``locked_joints``, as on numpy: their rows and columns of M
+  the identity, their forces zero); the same integrator loops step it
+  (:func:`jointlab.sim.kernel_chain.rate` picks the field by its argument's type);
 * every actuator structure (DD, QDD, SEA, QDD+SEA), every demand, the locked link, both
   SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
 * the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
@@ -42,7 +43,7 @@ results to rounding):
 
 Not covered, so run on numpy: a chain under a reference other than its squat (a task,
 sinusoids or chirps of several joints), other robots, torque-sensor noise and load
-disturbances, locked joints, the voltage-envelope and thermal checks (they read every
+disturbances, the arm's locked joints, the voltage-envelope and thermal checks (they read every
 sample's signals), and ETDRK4 as the integrator of a whole run.  :class:`Field` (the
 compiled field called from Python, MuJoCo's controller) covers the arm only.
 
@@ -97,13 +98,14 @@ SINUSOID, TASK, SQUAT = -1.0, -2.0, -3.0
 # a chain of n joints: after the arm's columns (of which it reads REFERENCE and GRAVITY),
 # per-joint parameters in blocks of n columns (parameter p of joint k: CHAIN + p n + k):
 # the gains (KP … CUT, 0 … 6), the rigid and the elastic drive (ratio, inertia, damping,
-# limit, coulomb, kt, resistance), the links (mass, I_c, d, L, point mass in V and in T);
-# then the squat: shank, thigh, high, low, shift_high, shift_low, lean_high, lean_low,
-# cycle, cycles, and each cycle's move
+# limit, coulomb, kt, resistance), the links (mass, I_c, d, L, point mass in V and in T),
+# whether the joint is held (ClosedLoop's locked_joints: 1, else 0); then the squat:
+# shank, thigh, high, low, shift_high, shift_low, lean_high, lean_low, cycle, cycles,
+# and each cycle's move
 CHAIN = N_PARAMS
 J_RIGID, J_ELASTIC = 7, 14
-(J_MASS, J_COM_INERTIA, J_COM, J_LENGTH, J_POINT, J_KINETIC_POINT) = range(21, 27)
-J_PARAMS = 27
+(J_MASS, J_COM_INERTIA, J_COM, J_LENGTH, J_POINT, J_KINETIC_POINT, J_HELD) = range(21, 28)
+J_PARAMS = 28
 S_SHAPE, S_CYCLE, S_CYCLES, S_MOVES = 0, 8, 9, 10
 CHAIN_FIELD = "kernel_chain.py"
 """The chain's compiled field, a source of the kernels' cache key (:func:`_cache_dir`)."""
@@ -189,9 +191,10 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
     """Why the compiled path does not cover a group, or None where it does.
 
     Covered: the 1-DOF arm under a Sinusoid, a Chirp or a Task, and the planar chain
-    (the 3-DOF leg) under its squat, integrated by RK4 or ETDAB4 (under an input of time
-    with its ETDRK4 start, as on numpy), without torque-sensor noise, load
-    disturbances, locked joints, or the voltage-envelope and thermal checks.
+    (the 3-DOF leg) under its squat, also with locked joints (the three-step tuning),
+    integrated by RK4 or ETDAB4 (under an input of time with its ETDRK4 start, as on
+    numpy), without torque-sensor noise, load disturbances, the arm's locked joints,
+    or the voltage-envelope and thermal checks.
 
     Parameters
     ----------
@@ -222,8 +225,8 @@ def coverage(system: ClosedLoop, method: str, record: bool = False) -> str | Non
         return "only Sinusoid, Chirp and Task references are compiled"
     if p.torque_noise is not None or p.load is not None:
         return "torque-sensor noise and load disturbances are numpy only"
-    if system._locked is not None:
-        return "locked joints are numpy only"
+    if system._locked is not None and type(p.robot) is not _CHAIN_ARRAYS:
+        return "locked joints are numpy only (but a chain's)"
     if p.physics.voltage_envelope or p.physics.thermal:
         return "the voltage-envelope and thermal checks read every sample: numpy only"
     return None
@@ -331,6 +334,7 @@ def _pack_chain(system: ClosedLoop) -> np.ndarray:
         (J_LENGTH, robot.length),
         (J_POINT, robot.point_mass),
         (J_KINETIC_POINT, robot.kinetic_point_mass),
+        (J_HELD, 0.0 if system._locked is None else system._locked),
     ):
         put(param, value)
     for i, q in enumerate(profiles):

@@ -39,6 +39,7 @@ from jointlab.sim.kernel import (
     J_COM,
     J_COM_INERTIA,
     J_ELASTIC,
+    J_HELD,
     J_KINETIC_POINT,
     J_LENGTH,
     J_MASS,
@@ -236,6 +237,13 @@ def chain_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
                 ratio, inertia = at(row, J_RIGID, n, k), at(row, J_RIGID + 1, n, k)
                 mass[k, k] = mass[k, k] + reflected_inertia(ratio, inertia)
             force[k] = work[fo + N_FORCES * k + N_FORCES - 1] - force[k]
+        for k in range(n):  # a held joint (locked_joints): M's row and column the
+            if at(row, J_HELD, n, k) != 0.0:  # identity, its force zero, so q̈_k = 0
+                for j in range(n):
+                    mass[k, j] = 0.0
+                    mass[j, k] = 0.0
+                mass[k, k] = 1.0
+                force[k] = 0.0
         solve(mass, force)  # force: q̈ now
     s = 4 * n  # the joints' signals after the 2n motors' torque and speed
     for m in range(n, 2 * n):
