@@ -59,6 +59,7 @@ from jointlab.sim.kernel import (
     TKP,
     K,
 )
+from jointlab.sim.kernel_chain import rate, signal, signal_count  # arm's field or chain's
 from jointlab.sim.system import JOINT_ACCUMULATORS, MOTOR_ACCUMULATORS, DriveTerms, LoopTerms
 
 for fn in (
@@ -153,9 +154,10 @@ def reference(t, x, row, st, gen, tape):
     return chirp_reference(t, row, st)
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
-    """The closed loop's field at (t, x) for one candidate (parameters `row`), into dx;
+@njit(cache=True, _nrt=False)
+def arm_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
+    """The arm's closed-loop field at (t, x) for one candidate (parameters `row`), into dx
+    (the loops call it through :func:`rate`, which picks the arm's or the chain's field);
     returns its signals, in the order of :data:`jointlab.sim.kernel.SIGNALS` (motor 0's
     torque and speed, motor 1's, then q, q̇, q̈, r, τ*, the joint torque, τ*_s, τ_e, the
     measured τ_e and the load)."""
@@ -251,9 +253,9 @@ def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
 def keep(rec, row, k, sig, cols):
     """Record sample k of the signals `sig` into row `row` of the series block `rec`
     (column cols[s] for signal s of :data:`jointlab.sim.kernel.SIGNALS`, −1: not kept)."""
-    for s in range(len(sig)):
+    for s in range(signal_count(sig)):
         if cols[s] >= 0:
-            rec[row, k, cols[s]] = sig[s]
+            rec[row, k, cols[s]] = signal(sig, s)
 
 
 @njit(cache=True, _nrt=False)
@@ -267,7 +269,7 @@ def motor_physics(i, k, sig, steady_index, n_motors, physics):
     margin, rise, peak rise, heat power), the last four (batch, motors), in place."""
     flags, dt, data, margin, rise, peak_rise, heat = physics
     for m in range(n_motors):
-        torque, speed = sig[2 * m], sig[2 * m + 1]
+        torque, speed = signal(sig, 2 * m), signal(sig, 2 * m + 1)
         kt, resistance = data[i, m, 0], data[i, m, 1]
         if flags[3] != 0:
             power = (torque / kt) ** 2 * resistance
@@ -322,12 +324,15 @@ def take(
             final_state[i, c] = x[c]
             if c >= n_dyn:
                 final[i, c - n_dyn] = x[c]
-    if k >= steady_index:
-        peak_t[i, 0] = max(peak_t[i, 0], abs(sig[0]))
-        peak_w[i, 0] = max(peak_w[i, 0], abs(sig[1]))
+    if k >= steady_index:  # motor m's torque and speed: signals 2m, 2m + 1
+        peak_t[i, 0] = max(peak_t[i, 0], abs(signal(sig, 0)))
+        peak_w[i, 0] = max(peak_w[i, 0], abs(signal(sig, 1)))
         if n_motors > 1:
-            peak_t[i, 1] = max(peak_t[i, 1], abs(sig[2]))
-            peak_w[i, 1] = max(peak_w[i, 1], abs(sig[3]))
+            peak_t[i, 1] = max(peak_t[i, 1], abs(signal(sig, 2)))
+            peak_w[i, 1] = max(peak_w[i, 1], abs(signal(sig, 3)))
+        for m in range(2, n_motors):  # a chain's further motors
+            peak_t[i, m] = max(peak_t[i, m], abs(signal(sig, 2 * m)))
+            peak_w[i, m] = max(peak_w[i, m], abs(signal(sig, 2 * m + 1)))
 
 
 @njit(cache=True, _nrt=False, inline="always")
