@@ -21,7 +21,9 @@ own.  The QDD sweep on a synthetic catalogue scales from 10² to 10⁵ candidate
 the local one.  ``maxon-qdd`` runs every compatible Maxon pair (2000 of them with --quick)
 on the default backend (the compiled kernel where numba is installed) and times the numpy
 backend on a subset in the same run; ``bandwidth`` does the same for the chirp bandwidth
-study of Sec. 5.3.1 (the numpy backend on a 10-s chirp).
+study of Sec. 5.3.1 (the numpy backend on a 10-s chirp), and ``leg-squat`` for one
+squat of the thesis leg per actuator kind (``simulate_leg``, what ``jointlab simulate
+leg`` runs).
 """
 
 from __future__ import annotations
@@ -663,6 +665,71 @@ def run_maxon_sea(quick: bool, subset: int) -> dict:
     }
 
 
+LEG_KINDS = {True: ("dd", "redundant"), False: ("dd", "qdd", "sea", "redundant")}
+"""The leg actuators of the leg-squat workload, quick and full."""
+
+
+def run_leg(quick: bool) -> dict:
+    """leg-squat: one squat of the thesis leg (``simulate_leg``, what ``jointlab simulate
+    leg`` runs: the whole 13.5-s profile, series recorded) per actuator kind, on the
+    default backend (the compiled kernel where installed) against the numpy backend and
+    the numpy RK4, in this run.  Energies are compared with the numpy backend's (a
+    solve_ivp of the 13.5-s stiff leg takes tens of minutes: not run)."""
+    from jointlab.design.leg import simulate_leg
+    from jointlab.sim import kernel
+    from jointlab.thesis.leg import leg_case
+
+    cases = [leg_case(kind) for kind in LEG_KINDS[quick]]
+    backend = kernel.resolve("auto")
+    start = time.perf_counter()
+    simulate_leg(cases[0], duration=0.01)  # load (or compile) the compiled kernels
+    load_seconds = time.perf_counter() - start
+    per_kind, ours, theirs, numpy_seconds = {}, [], [], 0.0
+    for kind, case in zip(LEG_KINDS[quick], cases, strict=True):
+        start = time.perf_counter()
+        fast = simulate_leg(case)
+        seconds = time.perf_counter() - start
+        options = fast.options
+        start = time.perf_counter()
+        slow = jl.simulate(case, replace(options, backend="numpy"))
+        numpy_kind = time.perf_counter() - start
+        numpy_seconds += numpy_kind
+        per_kind[kind] = {"seconds": seconds, "numpy_backend_seconds": numpy_kind}
+        ours.append([fast.heat().sum(), fast.friction().sum()])
+        theirs.append([slow.heat().sum(), slow.friction().sum()])
+    seconds = sum(k["seconds"] for k in per_kind.values())
+    rk4s = [numpy_rk4_seconds([c], replace(options, record=False)) for c in cases]
+    rk4 = {
+        "name": "numpy RK4 on each squat, h = 2.5 / |λ|max of that leg",
+        "steps": [r["steps"] for r in rk4s],
+        "extrapolated_seconds": sum(r["extrapolated_seconds"] for r in rk4s),
+    }
+    ours_a, theirs_a = np.array(ours), np.array(theirs)
+    big = np.abs(theirs_a) > 1e-9
+    rel = np.abs(ours_a - theirs_a)[big] / np.abs(theirs_a)[big]
+    return {
+        "name": "leg-squat",
+        "candidates": len(cases),
+        "simulations": len(cases),
+        "seconds": seconds,
+        "seconds_per_squat": seconds / len(cases),
+        "per_kind": per_kind,
+        "backend": backend,
+        "kernel_load_seconds": load_seconds,
+        "numpy_backend": {"seconds": numpy_seconds},
+        "speedup_vs_numpy_backend": numpy_seconds / seconds,
+        "baseline": {
+            "name": "the numpy backend, same cases, same run (the energies' reference)",
+            "seconds": numpy_seconds,
+        },
+        "numpy_rk4_baseline": [rk4],
+        "speedup_vs_solve_ivp": None,
+        "speedup_vs_numpy_rk4": rk4["extrapolated_seconds"] / seconds,
+        "max_rel_energy_error": float(rel.max()),
+        "peak_memory_MB": peak_memory_mb(),
+    }
+
+
 def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     """The workloads of a run, as (name, arguments of `run_one`)."""
     n = 100 if quick else 1000
@@ -673,6 +740,7 @@ def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
         ("sea-selection", {"motors": 1 if quick else 8, "subset": max(2, subset // 4)}),
         ("torque-map", {"quick": quick}),
         ("bandwidth", {"quick": quick}),
+        ("leg-squat", {"quick": quick}),
     ]
     out.append(("maxon-qdd", {"subset": subset, "limit": 2000 if quick else None}))
     out += [("qdd-sweep", {"size": size, "subset": 3}) for size in sizes]
@@ -693,6 +761,8 @@ def run_one(name: str, kw: dict) -> dict:
         return run_map(kw["quick"])
     if name == "bandwidth":
         return run_bandwidth(kw["quick"])
+    if name == "leg-squat":
+        return run_leg(kw["quick"])
     if name == "maxon-qdd":
         return run_maxon_qdd(kw["subset"], kw.get("limit"))
     if name == "qdd-sweep":
@@ -792,6 +862,18 @@ def report(w: dict) -> None:
             f"{b['default_backend_seconds']:.1f} s ({w['speedup_vs_numpy_backend']:.1f}x), "
             f"extrapolated to this chirp {b['extrapolated_seconds']:.0f} s; max relative "
             f"energy difference {w['max_rel_energy_error']:.1e}"
+        )
+        return
+    if w["name"] == "leg-squat":
+        kinds = ", ".join(
+            f"{k} {v['seconds']:.2f} s (numpy {v['numpy_backend_seconds']:.1f} s)"
+            for k, v in w["per_kind"].items()
+        )
+        print(
+            f"{w['name']}: one squat each, {kinds} ({w['backend']}; "
+            f"{w['speedup_vs_numpy_backend']:.0f}x the numpy backend, "
+            f"{w['speedup_vs_numpy_rk4']:.0f}x the numpy RK4); max relative energy "
+            f"difference to numpy {w['max_rel_energy_error']:.1e}"
         )
         return
     rk4 = sum(r["extrapolated_seconds"] for r in w["numpy_rk4_baseline"])

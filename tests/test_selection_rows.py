@@ -11,7 +11,6 @@ import pytest
 import jointlab as jl
 from jointlab.design.selection import ranking_arrays
 from jointlab.sim.feasibility import batch_violations
-from jointlab.sim.results import ranking_columns
 from jointlab.thesis.designs import thesis_position_pd
 
 SHORT = jl.SimOptions(duration=1.0, steady_from=0.5, record=False)
@@ -25,6 +24,21 @@ def _same(a, b) -> bool:
         return x is None or x is pd.NA or (isinstance(x, float) and math.isnan(x))
 
     return missing(a) and missing(b) if missing(a) or missing(b) else a == b
+
+
+def ranking_columns(batch, index, window="steady"):
+    """One candidate's ranking columns read the per-candidate way (the oracle of
+    ranking_arrays): its own result's per-cycle supply and the batch's columns at row
+    `index`."""
+    per_cycle = batch[index].per_cycle()["supply_per_cycle_J"]
+    rated = float(batch.continuous_torque[index, 0])
+    return {
+        "rms_torque_Nm": float(batch.rms_torque("steady")[index, 0]),
+        "continuous_torque_Nm": rated if math.isfinite(rated) else math.nan,
+        "supply_J": float(batch.supply(window)[index].sum()),
+        "supply_no_regen_J": float(batch.supply_no_regen(window)[index].sum()),
+        "supply_per_cycle_J": math.nan if per_cycle is None else per_cycle,
+    }
 
 
 def _per_candidate_rows(result, mass_limit, window="steady"):

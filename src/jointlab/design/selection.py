@@ -255,8 +255,7 @@ def ranking_arrays(batch: BatchResult, window: Window = "steady") -> dict[str, n
     """The real-limit and supply-energy columns of the ranking rows, for the whole batch
     (the first motor's limits; supply energies over all motors).
 
-    The columns of :func:`jointlab.sim.results.ranking_columns`, one array each, row
-    ``i`` equal to its dict of case ``i``: ``rms_torque_Nm`` over the steady window (the
+    One array each: ``rms_torque_Nm`` over the steady window (the
     checks' window) and ``continuous_torque_Nm`` = k_t I_nom, NaN (JSON null) where the
     catalogue gives no I_nom or says no limit; ``supply_J`` and ``supply_no_regen_J``
     over `window`; ``supply_per_cycle_J`` (steady window) where the reference has a

@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import numba
+import numpy as np
 from numba.extending import register_jitable
 
 from jointlab.models.arm import arm_bias, arm_mass
@@ -278,7 +279,9 @@ def motor_physics(i, k, sig, steady_index, n_motors, physics):
                     rise[i, m], heat[i, m], power, dt[0], data[i, m, 3], data[i, m, 4]
                 )
                 rise[i, m] = step
-                peak_rise[i, m] = max(peak_rise[i, m], step)
+                # np.maximum, as the collector: a NaN (a motor without thermal data)
+                # propagates, where max() would drop it
+                peak_rise[i, m] = np.maximum(peak_rise[i, m], step)
             heat[i, m] = power
         if flags[1] != 0 and k >= steady_index:
             voltage = data[i, m, 2]
@@ -286,7 +289,7 @@ def motor_physics(i, k, sig, steady_index, n_motors, physics):
                 got = envelope_margin(torque, speed, kt, resistance, voltage, "four-quadrant")
             else:
                 got = envelope_margin(torque, speed, kt, resistance, voltage, "symmetric")
-            margin[i, m] = min(margin[i, m], got)
+            margin[i, m] = np.minimum(margin[i, m], got)
 
 
 @njit(cache=True, _nrt=False, inline="always")

@@ -431,27 +431,6 @@ def _num(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def ranking_columns(batch: BatchResult, index: int, window: Window = "steady") -> dict[str, Any]:
-    """The real-limit and supply-energy columns of a ranking row (the first motor's
-    limits; supply energies over all motors).
-
-    ``rms_torque_Nm`` over the steady window (the checks' window) and
-    ``continuous_torque_Nm`` = k_t I_nom, NaN (JSON null) where the catalogue gives no
-    I_nom or says no limit (the report's ``continuous_torque`` check says which);
-    ``supply_J`` and ``supply_no_regen_J`` over `window`; ``supply_per_cycle_J`` (steady
-    window) where the reference has a period, else NaN. [N·m], [J]
-    """
-    per_cycle = batch[index].per_cycle()["supply_per_cycle_J"]
-    rated = float(batch.continuous_torque[index, 0])
-    return {
-        "rms_torque_Nm": float(batch.rms_torque("steady")[index, 0]),
-        "continuous_torque_Nm": rated if math.isfinite(rated) else math.nan,
-        "supply_J": float(batch.supply(window)[index].sum()),
-        "supply_no_regen_J": float(batch.supply_no_regen(window)[index].sum()),
-        "supply_per_cycle_J": math.nan if per_cycle is None else per_cycle,
-    }
-
-
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
     """One case of a batch: metrics, time series and plots."""
