@@ -665,8 +665,9 @@ def run_maxon_sea(quick: bool, subset: int) -> dict:
     }
 
 
-LEG_KINDS = {True: ("dd", "redundant"), False: ("dd", "qdd", "sea", "redundant")}
-"""The leg actuators of the leg-squat workload, quick and full."""
+LEG_KINDS = {True: ("dd",), False: ("dd", "redundant")}
+"""The leg actuators of the leg-squat workload (the thesis leg's: DD and QDD+SEA), quick
+and full."""
 
 
 def run_leg(quick: bool) -> dict:
