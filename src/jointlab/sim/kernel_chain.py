@@ -331,7 +331,7 @@ def _is_chain(tape) -> bool:
     return isinstance(second, types.Array) and second.ndim == 2
 
 
-@overload(rate, inline="always")
+@overload(rate)
 def _rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
     if _is_chain(tape):
 
@@ -342,10 +342,13 @@ def _rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
         return chain
     from jointlab.sim.kernel_numba import arm_rate
 
-    def arm(t, x, dx, row, st, locked, lay, joff, moff, tape):
-        return arm_rate(t, x, dx, row, st, locked, lay, joff, moff, tape)
-
-    return arm
+    # the arm's field itself as the implementation: a wrapper calling the compiled
+    # arm_rate made each step pay a second call with the field's long argument list
+    # (measured: 462 against 322 ns a candidate-step, 200 Maxon QDDs, one thread).
+    # Inlining the overload into the loops (inline="always") was faster still (248 ns)
+    # but numba's SSA pass then warns that arm_rate's variables are out of scope
+    # (NumbaIRAssumptionWarning), so it is not inlined.
+    return arm_rate.py_func
 
 
 def signal(sig, s):
