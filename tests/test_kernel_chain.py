@@ -169,7 +169,7 @@ def test_chain_coverage_and_the_field():
     assert "squat only" in kernel.coverage(ClosedLoop(pack([leg_case("dd", profile=task)])), "rk4")
     many = replace(QUICK_SQUAT, moves=(0.2,) * (kernel.MAX_CYCLES + 1))
     assert "cycles" in kernel.coverage(ClosedLoop(pack([leg_case("dd", profile=many)])), "rk4")
-    assert "only the 1-DOF arm" in kernel.field_coverage(leg)
+    assert kernel.field_coverage(leg) is None  # the compiled field called from Python too
     assert kernel.signals(1) == kernel.SIGNALS
     # 2n motors' torque and speed, then 10 signals of each joint: 14 a joint
     assert len(kernel.signals(3)) == 14 * 3

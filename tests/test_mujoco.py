@@ -363,8 +363,13 @@ def test_compiled_controller_gives_the_numpy_controllers_run(name, monkeypatch):
         np.testing.assert_allclose(a, b, rtol=1e-10, atol=0, err_msg=field)
 
 
-def test_compiled_field_equals_evaluate_and_refuses_the_leg():
+def test_compiled_field_equals_evaluate_on_the_arm_and_the_leg():
+    """kernel.field gives ClosedLoop.evaluate's rates and signals: the arm's four
+    actuators, and the DD and redundant leg under its squat (every joint's signals, in
+    kernel.signals(3) order), with and without the link's dynamics; a chain under a
+    Task is still refused."""
     pytest.importorskip("numba")
+    import jointlab as jl
     from jointlab.sim import kernel
     from jointlab.sim.system import ClosedLoop, pack
 
@@ -380,12 +385,68 @@ def test_compiled_field_equals_evaluate_and_refuses_the_leg():
             torque = signals[kernel.signal_index("motor_torque", k)]
             assert torque == pytest.approx(ref["motor_torque"][0, k], rel=1e-12)
         assert signals[kernel.signal_index("demand")] == pytest.approx(ref["demand"][0, 0])
+    for kind in ("dd", "redundant"):
+        for locked in (True, False):  # the runner's law, and the full field (q̈ from M)
+            law = ClosedLoop(pack([leg_case(kind)]), "position", locked_link=locked)
+            field = kernel.field(law)
+            assert field.signals == kernel.signals(3)
+            for t in (0.1, 0.9, 2.6):  # across the squat's moves
+                x = rng.normal(size=(1, law.n_state))
+                dx, signals = field(t, x[0])
+                assert len(signals) == len(kernel.signals(3))
+                ref_dx, ref = law.evaluate(t, x, signals=True)
+                np.testing.assert_allclose(dx, ref_dx[0], rtol=1e-12, atol=1e-12)
+                assert law.n_motors == (6 if kind == "redundant" else 3)
+                compared = 0
+                for name, value in ref.items():  # every signal evaluate returns
+                    assert value.shape == (1, law.n_motors if name.startswith("motor") else 3)
+                    for column in range(value.shape[1]):
+                        at = field.signal_index(name, column)
+                        assert at == kernel.signal_index(name, column, 3)
+                        got = signals[at]
+                        assert got == pytest.approx(value[0, column], rel=1e-12, abs=1e-12), (
+                            kind,
+                            locked,
+                            name,
+                            column,
+                        )
+                        compared += 1
+                assert compared == 3 * (len(ref) - 2) + 2 * law.n_motors
     with pytest.raises(ParameterError, match="is not a signal of the compiled field"):
         kernel.signal_index("motor_torque", 2)
+    with pytest.raises(ParameterError, match=r"compiled field \(signals\(3\)\)"):
+        kernel.signal_index("demand", 3, n_joints=3)
     with pytest.raises(ParameterError, match="x must be float64 of shape"):
         field(0.0, np.zeros(law.n_state + 1))
-    leg = ClosedLoop(pack([leg_case("dd")]), "position", locked_link=True)
-    with pytest.raises(ParameterError, match="system is not covered.*only the 1-DOF arm"):
-        kernel.field(leg)
+    t = np.linspace(0.0, 1.0, 11)
+    task = jl.Task(t, leg_case("dd").reference.value(t))
+    on_a_task = ClosedLoop(pack([leg_case("dd", profile=task)]), "position", locked_link=True)
+    assert "squat only" in kernel.field_coverage(on_a_task)
+    with pytest.raises(ParameterError, match="system is not covered.*squat only"):
+        kernel.field(on_a_task)
     with pytest.raises(ParameterError, match="candidate must be in 0…0"):
         kernel.field(ClosedLoop(pack([thesis_case("dd")]), "position"), candidate=1)
+
+
+def test_compiled_controller_gives_the_numpy_controllers_leg_run(monkeypatch):
+    """The leg's MuJoCo run with the compiled field as the controller is the run with
+    ClosedLoop.evaluate, to the rounding of the chain's Cholesky solve (q̈ in the signals
+    is not read by the controller, so in practice to the last bits)."""
+    pytest.importorskip("numba")
+    from jointlab.interop.closed_loop import simulate_mujoco
+
+    case = leg_case("redundant")  # the split and the SEA loop of every joint
+    options = SimOptions(duration=0.05, steady_from=0.02, initial_angle="reference")
+    calls = _compiled_field_calls(monkeypatch)
+    numpy_run = simulate_mujoco(case, replace(options, backend="numpy"))
+    assert not calls
+    compiled = simulate_mujoco(case, replace(options, backend="numba"))
+    nsub = round(options.output_step / compiled.timestep)
+    assert len(calls) == 4 * nsub * (options.n_samples - 1)  # every RK4 stage
+    assert compiled.q.shape == (options.n_samples, 3)
+    np.testing.assert_allclose(compiled.q, numpy_run.q, rtol=0, atol=1e-12)
+    assert np.ptp(compiled.q, axis=0).min() > 1e-4  # every joint moves
+    for field in ("heat_full", "heat_steady", "friction_full", "friction_steady"):
+        a, b = getattr(compiled, field), getattr(numpy_run, field)
+        assert len(a) == 6 and (b > 0).all(), field
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=0, err_msg=field)

@@ -9,9 +9,10 @@ MuJoCo's state written into jointlab's state vector — and reads its signals
 jointlab's own M(q) and bias (the laws read only q, q̇, θ, θ̇, the filter and the
 reference); only the error-derivative SEA loop without a split needs q̈, and there the
 full evaluation runs.  Where the compiled backend covers the law
-(:func:`jointlab.sim.kernel.coverage`: the 1-DOF arm), the runner calls the compiled
-field of the same model functions instead (:func:`jointlab.sim.kernel.field`), the same
-numbers without numpy's dispatch on a batch of one; ``SimOptions(backend="numpy")``
+(:func:`jointlab.sim.kernel.field_coverage`: the 1-DOF arm, and the leg under its
+squat), the runner calls the compiled field of the same model functions instead
+(:func:`jointlab.sim.kernel.field`), the same numbers (to rounding) without numpy's
+dispatch on a batch of one; ``SimOptions(backend="numpy")``
 keeps ``evaluate``.
 
 The controller is evaluated at every RK4 stage (``mjcb_control``, which MuJoCo calls
@@ -194,12 +195,12 @@ def _controller(law: ClosedLoop, backend: str, n_motors: int):
     if kernel.resolve(backend) == kernel.COMPILED and kernel.field_coverage(law) is None:
         compiled = kernel.field(law)
         dx = np.zeros(law.n_state)
-        torques = [kernel.signal_index("motor_torque", k) for k in range(n_motors)]
-        demand = kernel.signal_index("demand", 0)
+        torques = [compiled.signal_index("motor_torque", k) for k in range(n_motors)]
+        demands = [compiled.signal_index("demand", j) for j in range(law.params.n_joints)]
 
-        def fast(t: float, x: np.ndarray) -> tuple[list[float], float]:
+        def fast(t: float, x: np.ndarray) -> tuple[list[float], list[float]]:
             _, sig = compiled(t, x[0], dx)
-            return [sig[k] for k in torques], sig[demand]
+            return [sig[k] for k in torques], [sig[j] for j in demands]
 
         return fast
 

@@ -678,25 +678,22 @@ def resolve(backend: str) -> str:
 
 def field_coverage(system: ClosedLoop) -> str | None:
     """Why :class:`Field` (the compiled field called from Python, one candidate) does not
-    cover `system`, or None where it does: what :func:`coverage` covers under RK4, for
-    the 1-DOF arm only (a chain's compiled field runs inside the integrators only)."""
-    if reason := coverage(system, "rk4"):
-        return reason
-    if _is_chain(system):
-        return "the compiled field called from Python covers only the 1-DOF arm"
-    return None
+    cover `system`, or None where it does: what :func:`coverage` covers under RK4 (the
+    1-DOF arm, and the planar chain under its squat)."""
+    return coverage(system, "rk4")
 
 
 class Field:
     """One candidate's closed-loop field on the compiled path, called from Python.
 
     The compiled ``rate`` of :mod:`jointlab.sim.kernel_numba` (through its
-    ``field_rate``), the very function the compiled integrators step, on one packed
-    parameter row (:func:`_pack`, :func:`_layout`, :func:`_tape`): the same rates and
+    ``field_rate``, or ``chain_field_rate`` for a chain), the very function the compiled
+    integrators step, on one packed parameter row (:func:`_pack`, :func:`_layout`, and
+    :func:`_tape` or a chain's scratch, :func:`_chain_scratch`): the same rates and
     signals as :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.evaluate>` on
-    that candidate (to rounding), without its numpy dispatch on a batch of one.  A
-    foreign integrator (MuJoCo's RK4, :func:`jointlab.interop.closed_loop.
-    simulate_mujoco`) calls it at each stage.
+    that candidate (to rounding; a chain's q̈ is solved by Cholesky, numpy's by LU),
+    without its numpy dispatch on a batch of one.  A foreign integrator (MuJoCo's RK4,
+    :func:`jointlab.interop.closed_loop.simulate_mujoco`) calls it at each stage.
 
     Parameters
     ----------
@@ -719,10 +716,18 @@ class Field:
             batch = system.params.batch
             raise ParameterError("candidate", candidate, f"must be in 0…{batch - 1}")
         _build()
-        self._rate = sys.modules["jointlab.sim.kernel_numba"].field_rate
+        compiled = sys.modules["jointlab.sim.kernel_numba"]
+        self._chain = _is_chain(system)
+        self._rate = compiled.chain_field_rate if self._chain else compiled.field_rate
         self._row = np.ascontiguousarray(_pack(system)[candidate])
         self._lay, self._joff, self._moff = _layout(system)
-        self._tape = _tape(system)
+        n = system.params.n_joints if self._chain else 1
+        # the arm's tape, or the chain's scratch (its signals first)
+        self._tape = _chain_scratch(n) if self._chain else _tape(system)
+        self.n_joints = n
+        """Joints of the candidate (1 for the arm)."""
+        self.signals = signals(n)
+        """The names of the signals :meth:`__call__` returns, in order (:func:`signals`)."""
         self._structure = tuple(system.structure)  # plain ints, bools and floats
         self._locked = bool(system.locked_link)
         self.n_state = system.n_state
@@ -752,8 +757,9 @@ class Field:
         -------
         dx : ndarray
             dx/dt, shape (n_state,).
-        signals : tuple of float
-            The signals of :data:`SIGNALS`, in that order (:func:`signal_index`).
+        signals : tuple or list of float
+            The signals of :attr:`signals` (:data:`SIGNALS` for the arm, :func:`signals`
+            of n joints for a chain), in that order (:meth:`signal_index`).
         """
         x = np.ascontiguousarray(x, dtype=float)
         if dx is None:
@@ -774,7 +780,20 @@ class Field:
             self._moff,
             *self._tape,
         )
+        if self._chain:  # written into the scratch's signals: a copy, as plain floats
+            return dx, self._tape[0].tolist()
         return dx, sig
+
+    def signal_index(self, name: str, column: int = 0) -> int:
+        """Where signal `name`'s `column` (a motor slot or a joint) is in what
+        :meth:`__call__` returns (:func:`signal_index` for this candidate's joints).
+
+        Raises
+        ------
+        jointlab.errors.ParameterError
+            Where the field does not return that signal.
+        """
+        return signal_index(name, column, self.n_joints)
 
 
 def field(system: ClosedLoop, candidate: int = 0) -> Field:
@@ -782,8 +801,20 @@ def field(system: ClosedLoop, candidate: int = 0) -> Field:
     return Field(system, candidate)
 
 
-def signal_index(name: str, column: int = 0) -> int:
-    """Where signal `name`'s `column` is in :data:`SIGNALS` (the field's signals).
+def signal_index(name: str, column: int = 0, n_joints: int = 1) -> int:
+    """Where signal `name`'s `column` is in the field's signals: :data:`SIGNALS` (the
+    arm's), or :func:`signals` of `n_joints` (a chain's; its motor columns are the motor
+    slots, which are ``ClosedLoop.evaluate``'s motor columns: the rigid drives, then the
+    elastic ones).
+
+    Parameters
+    ----------
+    name : str
+        The signal (``ClosedLoop.evaluate``'s name).
+    column : int
+        Its column: the motor (slot) or the joint.
+    n_joints : int
+        Joints of the field's robot.
 
     Raises
     ------
@@ -791,9 +822,10 @@ def signal_index(name: str, column: int = 0) -> int:
         Where the compiled field does not return that signal.
     """
     try:
-        return SIGNALS.index((name, column))
+        return signals(n_joints).index((name, column))
     except ValueError:
-        problem = "is not a signal of the compiled field (SIGNALS)"
+        what = "SIGNALS" if n_joints == 1 else f"signals({n_joints})"
+        problem = f"is not a signal of the compiled field ({what})"
         raise ParameterError("name, column", (name, column), problem) from None
 
 

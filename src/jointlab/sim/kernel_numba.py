@@ -792,3 +792,33 @@ def field_rate(
     st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
     tape = (breaks, mid, coefficients, noise, load)
     return rate(t, x, dx, row, st, locked, lay, joff, moff, tape)
+
+
+@njit(cache=True, _nrt=False)
+def chain_field_rate(
+    t,
+    x,
+    dx,
+    row,
+    demand,
+    rigid,
+    elastic,
+    split,
+    coulomb,
+    coulomb_speed,
+    error_form,
+    locked,
+    lay,
+    joff,
+    moff,
+    signals,
+    mass,
+    force,
+    work,
+):
+    """:func:`rate` of a chain called from Python (jointlab.sim.kernel.Field), as
+    :func:`field_rate` is the arm's: the chain's scratch (signals, M, force, work of
+    jointlab.sim.kernel._chain_scratch) comes one array at a time; the signals are
+    written into `signals` (jointlab.sim.kernel.signals order) and nothing is returned."""
+    st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
+    rate(t, x, dx, row, st, locked, lay, joff, moff, (signals, mass, force, work))
