@@ -212,3 +212,27 @@ def test_publishing_refuses_a_symlinked_report_folder(tmp_path, monkeypatch):
     with pytest.raises(OutputPathError, match="not a symlink"):
         publish_report_folder(built, link)
     assert link.is_symlink() and (report / REPORT_MARKER).is_file()
+
+
+def test_removing_a_report_folder_refuses_a_symlink_or_an_unmarked_folder(tmp_path):
+    """remove_report_folder deletes only inside a marked, real folder: a symlink to a
+    marked report and an unmarked folder keep every file (sentinels)."""
+    from jointlab.files import REPORT_MARKER, remove_report_folder
+
+    report = tmp_path / "report"
+    report.mkdir()
+    (report / "a.csv").write_text("x")
+    (report / REPORT_MARKER).write_text("jointlab report\na.csv\n")
+    link = tmp_path / "link"
+    link.symlink_to(report)
+    with pytest.raises(ValueError, match="not a jointlab report folder"):
+        remove_report_folder(link)
+    assert (report / "a.csv").exists()
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    (plain / "keep.txt").write_text("user")
+    with pytest.raises(ValueError, match="not a jointlab report folder"):
+        remove_report_folder(plain)
+    assert (plain / "keep.txt").read_text() == "user"
+    remove_report_folder(report)  # the marked folder itself: its listed files, then it
+    assert not report.exists()

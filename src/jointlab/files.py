@@ -188,6 +188,8 @@ def publish_report_folder(built: Path, out: Path) -> None:
     if out.is_symlink() or out != out.resolve():
         raise OutputPathError("--out", str(out), "must be the resolved folder, not a symlink")
     _check_location(out, str(out), "--out")
+    if built.is_symlink() or not built.is_dir():
+        raise ValueError(f"not a folder a report was built in: {built}")
     names = sorted(p.name for p in built.iterdir() if p.name != REPORT_MARKER)
     (built / REPORT_MARKER).write_text("\n".join(["jointlab report", *names]) + "\n", "utf-8")
     if not out.exists():
@@ -213,8 +215,12 @@ def publish_report_folder(built: Path, out: Path) -> None:
 
 
 def remove_report_folder(folder: Path) -> None:
-    """Delete a folder jointlab made: only the files its marker lists, then the folder."""
-    manifest = _manifest(folder) or set()
+    """Delete a folder jointlab made: only the files its marker lists, then the folder.
+
+    Refuses a symlink and a folder without jointlab's marker (nothing is deleted)."""
+    manifest = None if folder.is_symlink() else _manifest(folder)
+    if manifest is None:
+        raise ValueError(f"not a jointlab report folder, not removed: {folder}")
     for name in (*manifest, REPORT_MARKER):
         path = folder / name
         # only plain names of regular files directly in the folder: a marker that lists
