@@ -153,6 +153,13 @@ def numpy_rk4_seconds(cases, options: jl.SimOptions) -> dict:
     }
 
 
+def max_rel_error(ours, theirs, floor: float) -> float:
+    """Largest |ours − theirs| / |theirs| over the entries where |theirs| > floor."""
+    ours, theirs = np.asarray(ours), np.asarray(theirs)
+    big = np.abs(theirs) > floor
+    return float((np.abs(ours - theirs)[big] / np.abs(theirs)[big]).max())
+
+
 def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> dict:
     """Time `cases` under each scenario as jointlab batches and against both baselines."""
     start = time.perf_counter()
@@ -171,8 +178,7 @@ def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> di
         axis=1,
     )[picks]
     per_case = loop_seconds / len(picks)
-    big = np.abs(theirs) > 1e-6  # the locked-link test has (almost) no friction
-    rel = np.abs(ours - theirs)[big] / np.abs(theirs)[big]
+    rel = max_rel_error(ours, theirs, 1e-6)  # the locked-link test has (almost) no friction
     return {
         "name": name,
         "candidates": len(cases),
@@ -192,7 +198,7 @@ def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> di
         "numpy_rk4_baseline": rk4,
         "speedup_vs_solve_ivp": per_case * len(cases) / seconds,
         "speedup_vs_numpy_rk4": rk4_seconds / seconds,
-        "max_rel_energy_error": float(rel.max()),
+        "max_rel_energy_error": rel,
         "peak_memory_MB": peak_memory_mb(),
     }
 
@@ -466,8 +472,7 @@ def run_maxon_qdd(subset: int, limit: int | None = None) -> dict:
     theirs = np.array([solve_ivp_energies(cases[i], options, BASELINE) for i in picks])
     per_case = (time.perf_counter() - start) / len(picks)
     ours = np.column_stack([batch.heat().sum(axis=1), batch.friction().sum(axis=1)])[picks]
-    big = np.abs(theirs) > 1e-9
-    rel = np.abs(ours - theirs)[big] / np.abs(theirs)[big]
+    rel = max_rel_error(ours, theirs, 1e-9)
     return {
         "name": "maxon-qdd",
         "candidates": len(cases),
@@ -493,7 +498,7 @@ def run_maxon_qdd(subset: int, limit: int | None = None) -> dict:
         "numpy_rk4_baseline": [rk4],
         "speedup_vs_solve_ivp": per_case * len(cases) / seconds,
         "speedup_vs_numpy_rk4": rk4["extrapolated_seconds"] / seconds,
-        "max_rel_energy_error": float(rel.max()),
+        "max_rel_energy_error": rel,
         "peak_memory_MB": peak_memory_mb(),
     }
 
@@ -705,9 +710,7 @@ def run_leg(quick: bool) -> dict:
         "steps": [r["steps"] for r in rk4s],
         "extrapolated_seconds": sum(r["extrapolated_seconds"] for r in rk4s),
     }
-    ours_a, theirs_a = np.array(ours), np.array(theirs)
-    big = np.abs(theirs_a) > 1e-9
-    rel = np.abs(ours_a - theirs_a)[big] / np.abs(theirs_a)[big]
+    rel = max_rel_error(ours, theirs, 1e-9)
     return {
         "name": "leg-squat",
         "candidates": len(cases),
@@ -726,7 +729,7 @@ def run_leg(quick: bool) -> dict:
         "numpy_rk4_baseline": [rk4],
         "speedup_vs_solve_ivp": None,
         "speedup_vs_numpy_rk4": rk4["extrapolated_seconds"] / seconds,
-        "max_rel_energy_error": float(rel.max()),
+        "max_rel_energy_error": rel,
         "peak_memory_MB": peak_memory_mb(),
     }
 

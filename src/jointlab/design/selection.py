@@ -279,6 +279,18 @@ def ranking_arrays(batch: BatchResult, window: Window = "steady") -> dict[str, n
     }
 
 
+def _limit_columns(first, mass_limit, peak_torque, peak_speed) -> dict[str, Any]:
+    """The mass, peak and rated torque and speed columns of a selection's rows (the
+    first motor's ratings, from the first task's batch `first`)."""
+    return {
+        "mass_kg": _check_values(first, "mass", mass_limit),
+        "peak_torque_Nm": peak_torque,
+        "stall_torque_Nm": first.stall_torque[:, 0],
+        "peak_speed_rad_s": peak_speed,
+        "no_load_speed_rad_s": first.no_load_speed[:, 0],
+    }
+
+
 def _duty_columns(batches, shares, window: Window) -> dict[str, np.ndarray]:
     """:func:`ranking_arrays` over a duty cycle: energies as the weighted sum, the RMS
     torque as the root of the weighted mean square (the shares read as fractions of
@@ -429,11 +441,7 @@ def select_qdd(
         "gearhead_id": [g.id for _, g in pairs],
         "gearhead_name": [g.name for _, g in pairs],
         "gear_ratio": [g.ratio for _, g in pairs],
-        "mass_kg": _check_values(first, "mass", mass_limit),
-        "peak_torque_Nm": peak_torque,
-        "stall_torque_Nm": first.stall_torque[:, 0],
-        "peak_speed_rad_s": peak_speed,
-        "no_load_speed_rad_s": first.no_load_speed[:, 0],
+        **_limit_columns(first, mass_limit, peak_torque, peak_speed),
         **_duty_columns(batches, shares, window),
         "violated": violated,
     }
@@ -619,11 +627,7 @@ def select_sea(
         "spring_name": [k.name for _, _, k in triples],
         "gear_ratio": [g.ratio for _, g, _ in triples],
         "stiffness_Nm_rad": [k.stiffness for _, _, k in triples],
-        "mass_kg": _check_values(first, "mass", mass_limit),
-        "peak_torque_Nm": peak_torque,
-        "stall_torque_Nm": first.stall_torque[:, 0],
-        "peak_speed_rad_s": peak_speed,
-        "no_load_speed_rad_s": first.no_load_speed[:, 0],
+        **_limit_columns(first, mass_limit, peak_torque, peak_speed),
         **_duty_columns(motions, shares, window),
         "violated": violated,
     }

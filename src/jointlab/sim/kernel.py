@@ -90,6 +90,7 @@ from jointlab.models.task import _TaskArrays
 from jointlab.sim import system as _model
 from jointlab.sim.system import (
     JOINT_ACCUMULATORS,
+    JOINT_SIGNALS,
     MOTOR_ACCUMULATORS,
     ClosedLoop,
     StateName,
@@ -127,40 +128,6 @@ CHAIN_FIELD = "kernel_chain.py"
 """The chain's compiled field, a source of the kernels' cache key (:func:`_cache_dir`)."""
 
 
-SIGNALS = (
-    ("motor_torque", 0),
-    ("motor_speed", 0),
-    ("motor_torque", 1),
-    ("motor_speed", 1),
-    ("q", 0),
-    ("dq", 0),
-    ("ddq", 0),
-    ("reference", 0),
-    ("demand", 0),
-    ("joint_torque", 0),
-    ("sea_demand", 0),
-    ("spring_torque", 0),
-    ("measured_spring_torque", 0),
-    ("load_torque", 0),
-)
-"""The signals the compiled field returns, in order: (name of the recorded series, its
-column), the names of :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.
-evaluate>`'s signals.  The arm's; :func:`signals` gives a chain's."""
-
-_JOINT_SIGNALS = (
-    "q",
-    "dq",
-    "ddq",
-    "reference",
-    "demand",
-    "joint_torque",
-    "sea_demand",
-    "spring_torque",
-    "measured_spring_torque",
-    "load_torque",
-)
-
-
 def signals(n_joints: int) -> tuple[tuple[str, int], ...]:
     """The compiled field's signals for `n_joints` joints, in order: the torque and speed
     of each of 2n motor slots (the rigid drives first, then the elastic ones; a slot
@@ -169,10 +136,14 @@ def signals(n_joints: int) -> tuple[tuple[str, int], ...]:
     motors = tuple(
         (name, m) for m in range(2 * n_joints) for name in ("motor_torque", "motor_speed")
     )
-    return motors + tuple((name, k) for name in _JOINT_SIGNALS for k in range(n_joints))
+    return motors + tuple((name, k) for name in JOINT_SIGNALS for k in range(n_joints))
 
 
-assert signals(1) == SIGNALS
+SIGNALS = signals(1)
+"""The signals the arm's compiled field returns, in order: (name of the recorded series,
+its column), the names of :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.
+evaluate>`'s signals: motor 0's and motor 1's torque and speed, then
+:data:`~jointlab.sim.system.JOINT_SIGNALS`.  :func:`signals` gives a chain's."""
 
 
 def _columns(columns: dict[str, tuple[int, int]] | None, n_joints: int = 1) -> np.ndarray:

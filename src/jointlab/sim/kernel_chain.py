@@ -116,6 +116,17 @@ def solve(a, b):
 
 
 @register_jitable
+def motor_accumulators(dx, moff, m, torque, speed, kt, resistance, damping, coulomb):
+    """The per-motor accumulators' rates (jointlab.sim.system.motor_rates) of motor
+    slot m into dx (``moff``: each accumulator's first column, −1 where absent); the
+    arm's field and the chain's both write their motors through it."""
+    mr = motor_rates(torque, speed, kt, resistance, damping, coulomb)
+    for a in range(n_motor_acc):
+        if moff[a] >= 0:
+            dx[moff[a] + m] = mr[a]
+
+
+@register_jitable
 def at(row, p, n, k):
     """Joint k's parameter p of the chain's table row (parameter-major blocks)."""
     return row[CHAIN + p * n + k]
@@ -275,31 +286,18 @@ def chain_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
                 dx[joff[a] + k] = jr[a]
         m = k  # motor order: the rigid drives, then the elastic ones
         if st.rigid:
-            mr = motor_rates(
-                f.rigid_torque,
-                f.rigid_speed,
-                at(row, J_RIGID + 5, n, k),
-                at(row, J_RIGID + 6, n, k),
-                rigid.damping,
-                f.rigid_coulomb,
+            kt, resistance = at(row, J_RIGID + 5, n, k), at(row, J_RIGID + 6, n, k)
+            torque, speed = f.rigid_torque, f.rigid_speed
+            motor_accumulators(
+                dx, moff, m, torque, speed, kt, resistance, rigid.damping, f.rigid_coulomb
             )
-            for a in range(n_motor_acc):
-                if moff[a] >= 0:
-                    dx[moff[a] + m] = mr[a]
-            sig[2 * m], sig[2 * m + 1] = f.rigid_torque, f.rigid_speed
+            sig[2 * m], sig[2 * m + 1] = torque, speed
             m += n
         if st.elastic:
-            mr = motor_rates(
-                r.sea_torque,
-                omega,
-                at(row, J_ELASTIC + 5, n, k),
-                at(row, J_ELASTIC + 6, n, k),
-                elastic.damping,
-                r.sea_coulomb,
+            kt, resistance = at(row, J_ELASTIC + 5, n, k), at(row, J_ELASTIC + 6, n, k)
+            motor_accumulators(
+                dx, moff, m, r.sea_torque, omega, kt, resistance, elastic.damping, r.sea_coulomb
             )
-            for a in range(n_motor_acc):
-                if moff[a] >= 0:
-                    dx[moff[a] + m] = mr[a]
             sig[2 * m], sig[2 * m + 1] = r.sea_torque, omega
         sig[s + k] = q[k]
         sig[s + n + k] = v[k]

@@ -60,8 +60,13 @@ from jointlab.sim.kernel import (
     TKP,
     K,
 )
-from jointlab.sim.kernel_chain import rate, signal, signal_count  # arm's field or chain's
-from jointlab.sim.system import JOINT_ACCUMULATORS, MOTOR_ACCUMULATORS, DriveTerms, LoopTerms
+from jointlab.sim.kernel_chain import (  # the arm's field or the chain's
+    motor_accumulators,
+    rate,
+    signal,
+    signal_count,
+)
+from jointlab.sim.system import JOINT_ACCUMULATORS, DriveTerms, LoopTerms
 
 for fn in (
     _model._clip,
@@ -88,9 +93,9 @@ for fn in (
     register_jitable(fn)
 njit: Any = numba.njit  # its stubs do not list the _nrt option
 loop_forces, loop_rates = _model.loop_forces, _model.loop_rates
-joint_rates, motor_rates = _model.joint_rates, _model.motor_rates
+joint_rates = _model.joint_rates
 reflected_inertia = _model.reflected_inertia
-n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
+n_joint_acc = len(JOINT_ACCUMULATORS)
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -219,19 +224,12 @@ def arm_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
             row[ELASTIC + 6],
             elastic.damping,
         )
-    mr = motor_rates(tau0, w0, kt0, r0, b0, c0)
-    for k in range(n_motor_acc):
-        if moff[k] >= 0:
-            dx[moff[k]] = mr[k]
+    motor_accumulators(dx, moff, 0, tau0, w0, kt0, r0, b0, c0)
     tau1 = w1 = 0.0
     if st.rigid and st.elastic:  # motor 1: the SEA's
         tau1, w1 = r.sea_torque, omega
-        mr = motor_rates(
-            tau1, w1, row[ELASTIC + 5], row[ELASTIC + 6], elastic.damping, r.sea_coulomb
-        )
-        for k in range(n_motor_acc):
-            if moff[k] >= 0:
-                dx[moff[k] + 1] = mr[k]
+        kt1, r1 = row[ELASTIC + 5], row[ELASTIC + 6]
+        motor_accumulators(dx, moff, 1, tau1, w1, kt1, r1, elastic.damping, r.sea_coulomb)
     return (
         tau0,
         w0,

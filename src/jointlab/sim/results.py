@@ -21,7 +21,7 @@ from jointlab.sim.feasibility import (
     batch_feasible,
 )
 from jointlab.sim.metrics import moving_average, phase_lag
-from jointlab.sim.system import StateName
+from jointlab.sim.system import JOINT_SIGNALS, StateName
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -686,18 +686,7 @@ class SimulationResult:
         def joint_name(base, j):
             return base if nj == 1 else f"{base}{j + 1}"
 
-        for key in (
-            "q",
-            "dq",
-            "ddq",
-            "reference",
-            "demand",
-            "joint_torque",
-            "sea_demand",
-            "spring_torque",
-            "measured_spring_torque",
-            "load_torque",
-        ):
+        for key in JOINT_SIGNALS:
             if key in s:
                 for j in range(nj):
                     columns[joint_name(key, j)] = s[key][:, j]

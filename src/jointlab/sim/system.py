@@ -265,6 +265,23 @@ def loop_rates(st: Structure, f: Forces, accel, v, omega, ref_rate, zero, gains,
     return Rates(sea_torque, sea_accel, sea_coulomb, sea_error, joint_torque)
 
 
+JOINT_SIGNALS = (
+    "q",
+    "dq",
+    "ddq",
+    "reference",
+    "demand",
+    "joint_torque",
+    "sea_demand",
+    "spring_torque",
+    "measured_spring_torque",
+    "load_torque",
+)
+"""The per-joint signals :meth:`ClosedLoop.evaluate` can return, in the order of a
+trajectory table's columns and of the compiled field's joint signals
+(:func:`jointlab.sim.kernel.signals`); the motor torques and speeds are per motor."""
+
+
 JOINT_ACCUMULATORS = (
     StateName.POS_ERR2,
     StateName.TORQUE_ERR2,
