@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
@@ -19,9 +20,8 @@ def nullable(frame: pd.DataFrame) -> pd.DataFrame:
 
 def json_ready(value: Any) -> Any:
     """`value` with numpy scalars as Python ones and NaN, ±inf and <NA> as None,
-    through nested mappings (keys as str), lists and tuples (as lists)."""
-    import pandas as pd
-
+    through nested mappings (keys as str), lists and tuples (as lists).  pandas is not
+    imported for it: a <NA> exists only once something has imported pandas."""
     if isinstance(value, Mapping):
         return {str(k): json_ready(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -32,6 +32,7 @@ def json_ready(value: Any) -> Any:
         return int(value)
     if isinstance(value, float | np.floating):
         return float(value) if math.isfinite(value) else None
-    if value is pd.NA:
+    pandas = sys.modules.get("pandas")
+    if pandas is not None and value is pandas.NA:
         return None
     return value

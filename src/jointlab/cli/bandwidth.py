@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import argparse
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from jointlab.cli.options import add_budget_option, float_list, path, positive, progress
 from jointlab.cli.output import emit
@@ -12,6 +11,9 @@ from jointlab.constants import CHIRP_METHODS
 from jointlab.design.redundant import BandwidthStudy, bandwidth_study
 from jointlab.models.references import Chirp
 from jointlab.thesis.designs import TORQUE_ALPHA
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -35,6 +37,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 def cutoff_table(study: BandwidthStudy) -> pd.DataFrame:
     """The redundant joint's chirp error per cutoff: cutoff_Hz, rms_error_per_amplitude."""
+    import pandas as pd
+
     return pd.DataFrame(
         {
             "cutoff_Hz": [float(c) for c in study.cutoffs],

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from jointlab.cli.design_options import check_flag_ids, design_file, design_spec
 from jointlab.cli.options import (
@@ -24,6 +23,9 @@ from jointlab.design.studies import compare_arm
 from jointlab.models.case import Joint
 from jointlab.models.design_file import design_joint, design_position
 from jointlab.thesis.numbers import THESIS_ENERGY_4_5_S
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 NUMBERS = ("mass_kg", "heat_J", "friction_J", "total_J", "rms_error_rad", "phase_lag_ms")
 

@@ -10,16 +10,18 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import sys
 from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from jointlab.errors import JointlabError
 from jointlab.files import atomic_write_text
 from jointlab.plotting import save_figure
 from jointlab.tables import json_ready
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 Text = str | Callable[[], str]
 Figure = Any  # a matplotlib Figure, drawn only when a file is asked for
@@ -133,7 +135,7 @@ def emit(
         if target is None:
             continue
         made = make()
-        if isinstance(made, pd.DataFrame):
+        if _is_table(made):
             texts[target] = (option_name(dest), target, _as_text(made))
         else:
             drawn[target] = (option_name(dest), target, made)
@@ -150,5 +152,13 @@ def emit(
     print(printed)
 
 
+def _is_table(content: object) -> bool:
+    """A DataFrame (pandas is imported only once something has made one)."""
+    pandas = sys.modules.get("pandas")
+    return pandas is not None and isinstance(content, pandas.DataFrame)
+
+
 def _as_text(content: pd.DataFrame | str) -> str:
-    return content.to_csv(index=False) if isinstance(content, pd.DataFrame) else content
+    if isinstance(content, str):
+        return content
+    return str(content.to_csv(index=False))

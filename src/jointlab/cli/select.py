@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from jointlab.cli.options import (
     SPEEDS,
@@ -45,6 +43,9 @@ from jointlab.plotting import (
 from jointlab.thesis.designs import SEA_MOTOR, SELECTION_TORQUE_ALPHA, thesis_actuator
 from jointlab.thesis.leg import squat_profile
 from jointlab.thesis.numbers import THESIS_TABLE_6_2
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from jointlab.cli.options import (
     SPEEDS,
@@ -42,6 +40,9 @@ from jointlab.design.tuning import (
 from jointlab.models.arm import Arm
 from jointlab.plotting import plot_position_sweep, plot_torque_sweep
 from jointlab.thesis.leg import LEG_ALPHAS, squat_profile
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:

@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import optimize, signal
 
 from jointlab.components.actuators import Redundant, SeriesElastic
 from jointlab.constants import BANDWIDTH_PLOTS, BandwidthPlot
@@ -26,6 +25,7 @@ from jointlab.thesis.designs import TORQUE_ALPHA, thesis_actuator, thesis_positi
 
 if TYPE_CHECKING:
     import pandas as pd
+    from scipy import signal
 
 MAP_CUTOFFS = (1.0, 2.0, 3.0, 5.0, 6.0, 8.0)
 """Six cutoffs from 1 to 8 Hz (Sec. 5.3.2)."""
@@ -39,6 +39,8 @@ def sea_torque_loop_tf(sea: SeriesElastic, loop: TorqueLoop) -> signal.TransferF
     J θ̈ + B θ̇ + (k/n²) θ = τ_s,  τ_e = (k/n) θ,  and
     τ_s = τ*/n + Kp (τ* − τ_e) − Kd τ̇_e  (measured form), or + Kd (τ̇* − τ̇_e) (error).
     """
+    from scipy import signal  # here: it costs a second of import time
+
     d = sea.elastic
     n, k, j, b = d.ratio, sea.spring.stiffness, d.inertia, d.damping
     g = k / n
@@ -53,6 +55,8 @@ def sea_torque_loop_tf(sea: SeriesElastic, loop: TorqueLoop) -> signal.TransferF
 
 def bandwidth_3db(tf: signal.TransferFunction, w_max: float = 1e7) -> float:
     """The lowest frequency where ``|H|`` falls to ``|H(0)| / √2`` for good. [Hz]"""
+    from scipy import optimize, signal
+
     dc = abs(np.polyval(tf.num, 0) / np.polyval(tf.den, 0))
     target = dc / math.sqrt(2.0)
     w = np.logspace(-2, math.log10(w_max), 4000)
@@ -89,6 +93,7 @@ def frequency_response(
     full nonlinear model (:func:`simulate_periods`) and fits the fundamental.
     """
     import pandas as pd
+    from scipy import signal
 
     sea = sea or thesis_actuator("sea")
     loop = TorqueLoop.from_alpha(sea.elastic, sea.spring.stiffness, alpha)

@@ -15,9 +15,7 @@ import json
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from jointlab.design.joint import DesignResult
 from jointlab.files import (
@@ -29,6 +27,9 @@ from jointlab.files import (
 from jointlab.report.html import _img, page, wide
 from jointlab.tables import json_ready
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 NAMES = {"dd": "DD", "qdd": "QDD", "sea": "SEA", "redundant": "QDD+SEA"}
 TOP_ROWS = 10
 """Ranking rows shown in the page (the CSV holds all)."""
@@ -36,6 +37,8 @@ TOP_ROWS = 10
 
 def designs_table(result: DesignResult) -> pd.DataFrame:
     """One row per actuator type: parts, mass, gains, energies, feasibility. [SI]"""
+    import pandas as pd
+
     rows = []
     for d in result.to_dict()["designs"]:
         row: dict[str, Any] = {"actuator": d["actuator"], "feasible": d["feasible"]}
@@ -59,6 +62,8 @@ def designs_table(result: DesignResult) -> pd.DataFrame:
 
 def margins_table(result: DesignResult) -> pd.DataFrame:
     """Every limit check that ran, per design: value, limit, margin (limit − value)."""
+    import pandas as pd
+
     rows = []
     for d in result.to_dict()["designs"]:
         for c in d.get("checks", []):
@@ -84,6 +89,8 @@ def margins_table(result: DesignResult) -> pd.DataFrame:
 def task_table(result: DesignResult) -> pd.DataFrame | None:
     """Over a duty cycle, one row per design × task: weight, losses, feasibility; None
     for one task."""
+    import pandas as pd
+
     rows = []
     for d in result.to_dict()["designs"]:
         for t in d.get("tasks", []):
@@ -271,6 +278,8 @@ def _task_html(task: dict[str, Any]) -> str:
 
 
 def _sections(result: DesignResult, images: dict[str, tuple[Path, str]]) -> list:
+    import pandas as pd
+
     data = result.to_dict()
     tables = _tables(result)
 

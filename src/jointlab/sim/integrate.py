@@ -15,7 +15,6 @@ from dataclasses import replace
 
 import numpy as np
 from numpy.polynomial import polynomial as P
-from scipy.linalg import expm
 
 from jointlab.models.case import ReferenceArrays
 from jointlab.sim.system import ClosedLoop
@@ -168,6 +167,8 @@ def phi_functions(
     singular Z.  B = I[:, columns] (all columns by default): the φ-functions are then
     needed only on those columns, and the block has n + order·len(columns) rows.
     """
+    from scipy.linalg import expm  # here: scipy.linalg costs half a second of import time
+
     batch, n, _ = matrix.shape
     cols = np.arange(n) if columns is None else np.asarray(columns, dtype=int)
     r = len(cols)

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
 
 RELATIVE_AMPLITUDE = 1e-9
 """A fundamental below this fraction of the signal's largest magnitude counts as absent:
@@ -59,4 +58,6 @@ def moving_average(signal, samples: int) -> np.ndarray:
     """Centred moving average over `samples` samples (edges use the nearest value)."""
     if samples < 1:
         raise ValueError(f"samples must be >= 1, got {samples}")
+    from scipy.ndimage import uniform_filter1d  # imported here: a second of import time
+
     return uniform_filter1d(np.asarray(signal, dtype=float), size=samples, mode="nearest")
