@@ -5,13 +5,15 @@ loop_forces`, :func:`~jointlab.sim.system.loop_rates`, :func:`~jointlab.sim.syst
 joint_rates` and :func:`~jointlab.sim.system.motor_rates` are elementwise functions of
 plain values.  :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.evaluate>` calls
 them on numpy arrays of a whole batch; here numba compiles the very same functions
-(``register_jitable``) and calls them on one candidate's scalars, inside a loop over the
-candidates and over time.  The whole run of a candidate stays in
-registers: no numpy dispatch per step, which costs about ten times the arithmetic of the
-small arrays a step works on.  The kernels release the GIL; a group is split over one
-thread per core (:func:`threads`).  numba caches them on disk, keyed by a hash of the
-sources they compile (:func:`_cache_dir`): the first run on a machine compiles for about
-half a minute, later processes load them in well under a second.
+(``register_jitable``) and calls them on each candidate's scalars, inside a loop over
+time.  No numpy dispatch per step, which costs about ten times the arithmetic of the
+small arrays a step works on.  The loops step a block of :data:`LANES` candidates
+together, one lane each, every operation a loop over the lanes, which LLVM turns into
+vector instructions (each lane's arithmetic is the one-candidate arithmetic, in the same
+order).  The kernels release the GIL; a group is split over one thread per core
+(:func:`threads`).  numba caches them on disk, keyed by a hash of the sources they
+compile (:func:`_cache_dir`): the first run on a machine compiles for a few minutes,
+later processes load them in about a second.
 
 What the compiled path covers (:func:`coverage` says why a group is not covered, and
 :func:`jointlab.sim.simulate.simulate` then runs that group on numpy, with the same
@@ -30,7 +32,7 @@ results to rounding):
   (:func:`~jointlab.models.squat.squat_angles`), both energy models, and solves the
   n×n system (held joints, ``locked_joints``, as on numpy: their rows and columns of M
   the identity, their forces zero); the same integrator loops step it
-  (:func:`jointlab.sim.kernel_chain.rate` picks the field by its argument's type);
+  (:func:`jointlab.sim.kernel_chain.lanes_rate` picks the field by its argument's type);
 * every actuator structure (DD, QDD, SEA, QDD+SEA), every demand, the locked link, both
   SEA derivative forms, saturation, and ``Physics(coulomb=True)``;
 * the integrators ``rk4`` and ``etdab4`` (the ETDAB4 matrices are formed by
@@ -126,6 +128,15 @@ J_PARAMS = 28
 S_SHAPE, S_CYCLE, S_CYCLES, S_MOVES = 0, 8, 9, 10
 CHAIN_FIELD = "kernel_chain.py"
 """The chain's compiled field, a source of the kernels' cache key (:func:`_cache_dir`)."""
+# the rows of the arm's rates in the lanes' field (kernel_numba.arm_core): q̇, q̈, θ̇, ω̇,
+# the split's rate, the generator's two; the joint accumulators; motor 0's and motor
+# 1's accumulators
+SLOT_JOINT = 7
+SLOT_MOTOR = SLOT_JOINT + len(JOINT_ACCUMULATORS)
+N_SLOTS = SLOT_MOTOR + 2 * len(MOTOR_ACCUMULATORS)
+LANES = 32
+"""Candidates a compiled loop steps together, one lane each: every operation of a step
+is a loop over the lanes, which the compiler turns into vector instructions."""
 
 
 def signals(n_joints: int) -> tuple[tuple[str, int], ...]:
@@ -404,6 +415,60 @@ def _layout(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return lay, offsets(JOINT_ACCUMULATORS), offsets(MOTOR_ACCUMULATORS)
 
 
+def _slots(system: ClosedLoop) -> np.ndarray:
+    """The state row of each of the arm field's rate rows (:data:`N_SLOTS`; −1: absent):
+    q, v, θ, ω, the split, the generator's two states, the joint accumulators
+    (:data:`~jointlab.sim.system.JOINT_ACCUMULATORS`), then motor 0's and motor 1's
+    (:data:`~jointlab.sim.system.MOTOR_ACCUMULATORS`, motor m at the accumulator's
+    first column + m)."""
+    lay, joff, moff = _layout(system)
+    gen = lay[5]
+    motors = [
+        moff[a] + m if moff[a] >= 0 and m < system.n_motors else -1
+        for m in range(2)
+        for a in range(len(moff))
+    ]
+    slots = [*lay[:6], gen + 1 if gen >= 0 else -1, *joff, *motors]
+    return np.array(slots, dtype=np.int64)
+
+
+def _lanes(
+    system: ClosedLoop,
+    table: np.ndarray,
+    lanes: int,
+    etd: tuple[int, int, int] = (1, 1, 1),
+    starts: bool = False,
+) -> tuple:
+    """Scratch of one compiled loop over blocks of `lanes` candidates (kernel_numba):
+    the block's states and stages (work: 18 × n_state × lanes), the arm field's rate
+    rows, the signals, the inputs, the candidates' parameters by column (``table``
+    transposed), the rate rows' state rows (:func:`_slots`), the dead lanes and their
+    first dead sample, and for ETDAB4 (``etd``: order, nonlinear rows, matrix width) the
+    history, the lanes' step matrices and Jacobian rows, and the ETDRK4 start's
+    matrices; last, a chain's one-lane state and rates."""
+    n, n_dyn = system.n_state, system.n_dynamic
+    order, r, width = etd
+    n_signals = len(signals(system.params.n_joints if _is_chain(system) else 1))
+    start = (n_dyn, n_dyn) if starts else (1, 1)
+    return (
+        np.zeros((18, n, lanes)),
+        np.zeros((N_SLOTS, lanes)),
+        np.zeros((n_signals, lanes)),
+        np.zeros((5, lanes)),
+        np.ascontiguousarray(table.T),
+        _slots(system),
+        np.zeros(lanes, dtype=np.int64),
+        np.zeros(lanes, dtype=np.int64),
+        np.zeros((order * r, lanes)),
+        np.zeros((order, n_dyn, width, lanes)),
+        np.zeros((r, n_dyn, lanes)),
+        np.zeros((start[0], 2 * start[1], lanes)),
+        np.zeros((start[0], 4 * start[1], lanes)),
+        np.zeros((start[0], start[1], lanes)),
+        np.zeros((2, n)),
+    )
+
+
 def threads() -> int:
     """Threads a group runs on: the cores this process may use, or
     ``JOINTLAB_KERNEL_THREADS`` (e.g. 1 under a process pool of one worker per core)."""
@@ -432,6 +497,26 @@ def _cache_dir() -> str:
     return str(Path(base) / f"jointlab-kernel-{digest.hexdigest()[:16]}")
 
 
+VECTORISER_CHECKS = 4096
+"""How many run-time overlap checks between arrays LLVM's loop vectoriser may emit for
+one loop (its defaults, 8 and 128, are far fewer than the arm field's lane loop needs:
+it reads and writes a dozen arrays, each in several rows)."""
+
+
+def _vectoriser_options() -> None:
+    """Let LLVM's loop vectoriser take the lane loops of the compiled field (process-wide
+    LLVM options: other numba code compiled in this process may also get more run-time
+    checks, never other numbers)."""
+    from llvmlite import binding
+
+    for option in (
+        "runtime-memory-check-threshold",
+        "vectorize-memory-check-threshold",
+        "pragma-vectorize-memory-check-threshold",
+    ):
+        binding.set_option("jointlab", f"-{option}={VECTORISER_CHECKS}")
+
+
 def _build() -> dict[str, Any]:
     """The compiled loops (:mod:`jointlab.sim.kernel_numba`), imported on first use with
     numba's disk cache in :func:`_cache_dir`: the first run on a machine compiles them,
@@ -444,6 +529,7 @@ def _build() -> dict[str, Any]:
             warnings.simplefilter("ignore", numba.NumbaWarning)
             saved = config.CACHE_DIR
             config.CACHE_DIR = _cache_dir()
+            _vectoriser_options()
             try:
                 importlib.import_module("jointlab.sim.kernel_numba")
             finally:
@@ -524,35 +610,23 @@ def run_group(
     """
     kernels = _build()
     table = _pack(system)
-    lay, joff, moff = _layout(system)
-    common = (
-        np.ascontiguousarray(x0, dtype=float),
-        table,
-        system.structure,
-        bool(system.locked_link),
-        lay,
-        joff,
-        moff,
-        _tape(system),  # a chain's field takes its scratch here instead (one())
-        system.n_dynamic,
-        system.n_motors,
-        float(stepper.h),
-        int(nsub),
-        options.n_samples,
-        options.steady_index,
-        float(options.output_step),
-    )
+    layout = _layout(system)
+    chain = _is_chain(system)
+    n_dyn, n_motors = system.n_dynamic, system.n_motors
+    timing = (float(stepper.h), int(nsub), options.n_samples, float(options.output_step))
     extra: tuple = ()
+    etd, starts = (1, 1, 1), False
     name = "rk4"
     if hasattr(stepper, "matrices"):  # ExponentialAdams
         name = "etdab4"
-        width = system.n_dynamic + stepper.order * len(stepper.rows)
-        mats = np.zeros((stepper.order, x0.shape[0], system.n_dynamic, width))
+        width = n_dyn + stepper.order * len(stepper.rows)
+        mats = np.zeros((stepper.order, x0.shape[0], n_dyn, width))
         for k, m in enumerate(stepper.matrices):
             mats[k, :, :, : m.shape[2]] = m
         # under an input of time ExponentialAdams starts with ETDRK4 steps: the matrices
         # of its starter (ExponentialRK4); none (empty) under a generated reference
         start = stepper.starter
+        starts = start is not None
         empty = np.zeros((x0.shape[0], 0, 0))
         extra = (
             mats,
@@ -562,14 +636,15 @@ def run_group(
             empty if start is None else np.ascontiguousarray(start.half),
             empty if start is None else np.ascontiguousarray(start.full),
             empty if start is None else np.ascontiguousarray(start.linear),
-            start is not None,
+            starts,
         )
+        etd = (stepper.order, len(stepper.rows), width)
     run = kernels[name]
     batch = x0.shape[0]
     if record is None:
         block, cols, rows = np.zeros((1, 1, 1)), _columns(None), np.zeros(0, dtype=np.int64)
     else:
-        joints = system.params.n_joints if _is_chain(system) else 1
+        joints = system.params.n_joints if chain else 1
         block, cols, rows = (
             record[0],
             _columns(record[1], joints),
@@ -580,11 +655,12 @@ def run_group(
     # per thread, never for the whole queue (the pending pieces are cancelled)
     parts = np.array_split(np.arange(batch), max(workers, -(-batch // PIECE)))
 
-    n, n_acc, n_motors = x0.shape[1], x0.shape[1] - system.n_dynamic, system.n_motors
+    n, n_acc = x0.shape[1], x0.shape[1] - n_dyn
     flags, data = _physics_data(system)
+    x_all = np.ascontiguousarray(x0, dtype=float)
 
     def one(part):
-        x, table = common[0][part], common[1][part]
+        x, rows_of = x_all[part], table[part]
         more = extra and (
             extra[0][:, part],
             extra[1],
@@ -602,7 +678,6 @@ def run_group(
             np.zeros((m, n_motors)),  # peak_speed
             np.full(m, -1.0),  # died
         )
-        recorded = (block, rows[part] if rows.shape[0] else rows, cols)
         physics = (
             flags,
             np.array([float(options.output_step)]),
@@ -612,14 +687,22 @@ def run_group(
             np.zeros((m, n_motors)),  # its peak
             np.zeros((m, n_motors)),  # heat power
         )
-        # scratch rows of one candidate: the state, the field and the stages
-        scratch: tuple = (np.empty((6, n)),)
-        if extra:  # x, f, y, g; the ETDRK4 start's stages a, b, c, their field, N's
-            scratch = (np.empty((13, n)), np.empty(extra[3] * len(extra[1])))
-        args = common[2:]
-        if _is_chain(system):  # the chain's field gets its scratch in place of the tape
-            args = (*args[:5], _chain_scratch(system.params.n_joints), *args[6:])
-        run(x, table, *args, *more, *out, *recorded, physics, *scratch)
+        kept = (
+            n_dyn,
+            options.steady_index,
+            options.n_samples - 1,
+            n_motors,
+            *out[:5],
+            block,
+            rows[part] if rows.shape[0] else rows,
+            cols,
+            physics,
+        )
+        # a chain's field gets its scratch in place of the tape
+        tape = _chain_scratch(system.params.n_joints) if chain else _tape(system)
+        lanes = _lanes(system, rows_of, min(LANES, m), etd, starts)
+        st, locked = system.structure, bool(system.locked_link)
+        run(x, rows_of, st, locked, layout, tape, *timing, *more, out[5], kept, lanes)
         return out + physics[3:]
 
     if len(parts) == 1:
@@ -657,10 +740,11 @@ def field_coverage(system: ClosedLoop) -> str | None:
 class Field:
     """One candidate's closed-loop field on the compiled path, called from Python.
 
-    The compiled ``rate`` of :mod:`jointlab.sim.kernel_numba` (through its
-    ``field_rate``, or ``chain_field_rate`` for a chain), the very function the compiled
-    integrators step, on one packed parameter row (:func:`_pack`, :func:`_layout`, and
-    :func:`_tape` or a chain's scratch, :func:`_chain_scratch`): the same rates and
+    The compiled ``lanes_rate`` of :mod:`jointlab.sim.kernel_chain` on one lane (through
+    :mod:`jointlab.sim.kernel_numba`'s ``field_rate``, or ``chain_field_rate`` for a
+    chain), the very function the compiled integrators step, on one packed parameter
+    row (:func:`_pack`, :func:`_layout`, and :func:`_tape` or a chain's scratch,
+    :func:`_chain_scratch`): the same rates and
     signals as :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.evaluate>` on
     that candidate (to rounding; a chain's q̈ is solved by Cholesky, numpy's by LU),
     without its numpy dispatch on a batch of one.  A foreign integrator (MuJoCo's RK4,
@@ -690,11 +774,12 @@ class Field:
         compiled = sys.modules["jointlab.sim.kernel_numba"]
         self._chain = _is_chain(system)
         self._rate = compiled.chain_field_rate if self._chain else compiled.field_rate
-        self._row = np.ascontiguousarray(_pack(system)[candidate])
+        self._row = np.ascontiguousarray(_pack(system)[candidate : candidate + 1])
         self._lay, self._joff, self._moff = _layout(system)
         n = system.params.n_joints if self._chain else 1
         # the arm's tape, or the chain's scratch (its signals first)
         self._tape = _chain_scratch(n) if self._chain else _tape(system)
+        self._lanes = _lanes(system, self._row, 1)  # one lane; its signals: lanes[2][:, 0]
         self.n_joints = n
         """Joints of the candidate (1 for the arm)."""
         self.signals = signals(n)
@@ -728,7 +813,7 @@ class Field:
         -------
         dx : ndarray
             dx/dt, shape (n_state,).
-        signals : tuple or list of float
+        signals : list of float
             The signals of :attr:`signals` (:data:`SIGNALS` for the arm, :func:`signals`
             of n joints for a chain), in that order (:meth:`signal_index`).
         """
@@ -739,7 +824,7 @@ class Field:
             if value.shape != (self.n_state,) or value.dtype != np.float64:
                 shape = f"float64 of shape ({self.n_state},)"
                 raise ParameterError(name, f"{value.dtype} {value.shape}", f"must be {shape}")
-        sig = self._rate(
+        self._rate(
             float(t),
             x,
             dx,
@@ -750,10 +835,9 @@ class Field:
             self._joff,
             self._moff,
             *self._tape,
+            self._lanes,
         )
-        if self._chain:  # written into the scratch's signals: a copy, as plain floats
-            return dx, self._tape[0].tolist()
-        return dx, sig
+        return dx, self._lanes[2][:, 0].tolist()  # a copy, as plain floats
 
     def signal_index(self, name: str, column: int = 0) -> int:
         """Where signal `name`'s `column` (a motor slot or a joint) is in what

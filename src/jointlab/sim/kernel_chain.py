@@ -11,15 +11,15 @@ which ``_ChainArrays`` calls on columns of candidates), the squat's q*(t) from
 :func:`~jointlab.models.squat.squat_height`, :func:`~jointlab.models.squat.squat_angles`),
 and the n×n solve (:func:`solve`, Cholesky: M is symmetric positive definite).
 
-:func:`rate` picks the field by the type of its last argument, so that the integrators
-of :mod:`jointlab.sim.kernel_numba` (one loop for every robot) compile once per robot:
-the arm's (breaks, midpoints, coefficients) task tape, or the chain's scratch
-(signals, M, force, work) of :func:`jointlab.sim.kernel._chain_scratch`.  The arm's
-field returns its signals as a tuple; the chain's writes them into its scratch's first
-array (in the order of :func:`jointlab.sim.kernel.signals` for n joints; the arm's
-:data:`jointlab.sim.kernel.SIGNALS` is its one-joint case) and returns the scratch, since
-without numba's runtime no compiled function returns an array it was not given.  The
-loops read either through :func:`signal` and :func:`signal_count`.
+:func:`lanes_rate` picks the field by the type of its `tape` argument, so that the
+integrators of :mod:`jointlab.sim.kernel_numba` (one loop for every robot) compile once
+per robot: the arm's tape (the tasks' pieces, the disturbances), or the chain's scratch
+(signals, M, force, work) of :func:`jointlab.sim.kernel._chain_scratch`.  The loops step
+a block of candidates together, one lane each; the chain's field runs lane by lane
+(:func:`chain_lanes`) and writes each lane's signals (in the order of
+:func:`jointlab.sim.kernel.signals` for n joints; the arm's
+:data:`jointlab.sim.kernel.SIGNALS` is its one-joint case) into the block's signal
+rows, as the arm's does.
 """
 
 from __future__ import annotations
@@ -118,8 +118,8 @@ def solve(a, b):
 @register_jitable
 def motor_accumulators(dx, moff, m, torque, speed, kt, resistance, damping, coulomb):
     """The per-motor accumulators' rates (jointlab.sim.system.motor_rates) of motor
-    slot m into dx (``moff``: each accumulator's first column, −1 where absent); the
-    arm's field and the chain's both write their motors through it."""
+    slot m into dx (``moff``: each accumulator's first column, −1 where absent): each of
+    the chain's motors."""
     mr = motor_rates(torque, speed, kt, resistance, damping, coulomb)
     for a in range(n_motor_acc):
         if moff[a] >= 0:
@@ -311,17 +311,37 @@ def chain_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
         sig[s + 9 * n + k] = 0.0  # nor a load
 
 
-def rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
-    """The closed loop's field of one candidate, for the compiled integrators: the arm's
-    (:func:`jointlab.sim.kernel_numba.arm_rate`) or the chain's (:func:`chain_rate`), by
-    the type of `tape` (compiled code only)."""
-    raise NotImplementedError("rate is compiled only (jointlab.sim.kernel_numba)")
+@njit(cache=True, _nrt=False)
+def chain_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
+    """The chain's field on lanes 0…nb−1 (candidates i0…i0+nb−1) at (t, x), for the
+    lane loops of :mod:`jointlab.sim.kernel_numba`: :func:`chain_rate` lane by lane on
+    a contiguous copy of the lane's state (the scratch's chain rows), its rates into
+    dx and its signals into the lanes' signal rows."""
+    sig, one = lanes[2], lanes[14]
+    x1, dx1 = one[0], one[1]
+    lay, joff, moff = layout
+    n = x.shape[0]
+    for b in range(nb):
+        for c in range(n):
+            x1[c] = x[c, b]
+        chain_rate(t, x1, dx1, table[i0 + b], st, locked, lay, joff, moff, tape)
+        for c in range(n):
+            dx[c, b] = dx1[c]
+        signals = tape[0]
+        for s in range(signals.shape[0]):
+            sig[s, b] = signals[s]
+
+
+def lanes_rate(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
+    """The closed loop's field on lanes 0…nb−1 of a block, for the compiled integrators:
+    the arm's (:func:`jointlab.sim.kernel_numba.arm_lanes`) or the chain's
+    (:func:`chain_lanes`), by the type of `tape` (compiled code only)."""
+    raise NotImplementedError("lanes_rate is compiled only (jointlab.sim.kernel_numba)")
 
 
 def _is_chain(tape) -> bool:
     """The chain's scratch (signals, M, force, work: arrays of 1, 2, 1 and 1 dimensions),
-    not the arm's tape (five arrays, the second of one dimension) or its signals
-    (floats)."""
+    not the arm's tape (five arrays, the second of one dimension)."""
     if not isinstance(tape, types.BaseTuple) or len(tape) != 4:
         return False
     members: Any = tape  # numba's tuple type iterates over its members' types
@@ -329,46 +349,15 @@ def _is_chain(tape) -> bool:
     return isinstance(second, types.Array) and second.ndim == 2
 
 
-@overload(rate)
-def _rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
+LANE_OPTIONS: Any = {"_nrt": False, "error_model": "numpy"}  # numba's stubs omit _nrt
+
+
+@overload(lanes_rate, jit_options=LANE_OPTIONS)
+def _lanes_rate(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
     if _is_chain(tape):
+        return chain_lanes.py_func
+    from jointlab.sim.kernel_numba import arm_lanes
 
-        def chain(t, x, dx, row, st, locked, lay, joff, moff, tape):
-            chain_rate(t, x, dx, row, st, locked, lay, joff, moff, tape)
-            return tape  # its signals are tape[0] (signal, signal_count)
-
-        return chain
-    from jointlab.sim.kernel_numba import arm_rate
-
-    # the arm's field itself as the implementation: a wrapper calling the compiled
-    # arm_rate made each step pay a second call with the field's long argument list
-    # (measured: 462 against 322 ns a candidate-step, 200 Maxon QDDs, one thread).
-    # Inlining the overload into the loops (inline="always") was faster still (248 ns)
-    # but numba's SSA pass then warns that arm_rate's variables are out of scope
-    # (NumbaIRAssumptionWarning), so it is not inlined.
-    return arm_rate.py_func
-
-
-def signal(sig, s):
-    """Signal s of what :func:`rate` returned: the arm's tuple of signals, or the
-    chain's scratch (its signals first) (compiled code only)."""
-    raise NotImplementedError("signal is compiled only (jointlab.sim.kernel_numba)")
-
-
-def signal_count(sig):
-    """How many signals :func:`rate` returned (compiled code only)."""
-    raise NotImplementedError("signal_count is compiled only (jointlab.sim.kernel_numba)")
-
-
-@overload(signal, inline="always")
-def _signal(sig, s):
-    if _is_chain(sig):
-        return lambda sig, s: sig[0][s]
-    return lambda sig, s: sig[s]
-
-
-@overload(signal_count, inline="always")
-def _signal_count(sig):
-    if _is_chain(sig):
-        return lambda sig: sig[0].shape[0]
-    return lambda sig: len(sig)
+    # the field itself as the implementation: a wrapper calling the compiled function
+    # would make each call pay a second call with the field's long argument list
+    return arm_lanes.py_func

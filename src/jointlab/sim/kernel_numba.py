@@ -3,10 +3,20 @@
 Module-level, so that numba caches them on disk; :mod:`jointlab.sim.kernel` sets the
 cache folder before importing this module.
 
+The loops step a block of candidates together, lane by lane (:data:`jointlab.sim.
+kernel.LANES` of them): every state, stage and parameter is a row over the block's
+lanes, and each operation is a loop over the lanes, so that the compiler turns it into
+vector instructions.  Each lane's arithmetic is the one-candidate arithmetic, in the
+same order, so a lane's numbers do not depend on its neighbours.  The arm's field
+(:func:`arm_lanes`) takes the calls of a candidate's inputs (its reference, noise and
+load) lane by lane, then the model's arithmetic (:func:`arm_core`) over the lanes.
+
 Compiled without numba's reference-counted runtime (``_nrt=False``): the caller
-allocates the outputs and the scratch rows.  With it, every call and every array view
-in the step loop counted references with atomic operations, which cost several times
-the arithmetic of a step.
+allocates the outputs and the scratch.  With it, every call and every array view in the
+step loop counted references with atomic operations, which cost several times the
+arithmetic of a step.  Compiled with numpy's error model: a division by zero gives inf
+or nan, as on the numpy path, instead of a branch out of the loop that would keep the
+compiler from vectorising it.
 """
 
 from __future__ import annotations
@@ -49,6 +59,8 @@ from jointlab.sim.kernel import (
     REFERENCE,
     RIGID,
     SINUSOID,
+    SLOT_JOINT,
+    SLOT_MOTOR,
     SWEEP_TIME,
     TASK,
     TASK_BREAK,
@@ -60,15 +72,12 @@ from jointlab.sim.kernel import (
     TKP,
     K,
 )
-from jointlab.sim.kernel_chain import (  # the arm's field or the chain's
-    motor_accumulators,
-    rate,
-    signal,
-    signal_count,
-)
-from jointlab.sim.system import JOINT_ACCUMULATORS, DriveTerms, LoopTerms
+from jointlab.sim.kernel_chain import lanes_rate
+from jointlab.sim.system import JOINT_ACCUMULATORS, MOTOR_ACCUMULATORS, DriveTerms, LoopTerms
 
-for fn in (
+# the model's pure functions, inlined where they are called: the lane loops vectorise
+# only what they see whole
+inlined: tuple[Any, ...] = (
     _model._clip,
     _model.loop_forces,
     _model.loop_rates,
@@ -76,12 +85,14 @@ for fn in (
     _model.motor_rates,
     _model.reflected_inertia,
     coulomb_friction_torque,
-    envelope_margin,
-    thermal_step,
     arm_mass,
     arm_bias,
     sinusoid_signal,
     sinusoid_generator_rate,
+)
+called: tuple[Any, ...] = (
+    envelope_margin,
+    thermal_step,
     chirp_phase,
     chirp_frequency,
     chirp_signal,
@@ -89,21 +100,20 @@ for fn in (
     piece_value_rate,
     noise_terms,
     noise_rate_terms,
-):
-    register_jitable(fn)
+)
+for fn in inlined:
+    register_jitable(inline="always", _nrt=False, error_model="numpy")(fn)
+for fn in called:
+    register_jitable(_nrt=False, error_model="numpy")(fn)
 njit: Any = numba.njit  # its stubs do not list the _nrt option
 loop_forces, loop_rates = _model.loop_forces, _model.loop_rates
-joint_rates = _model.joint_rates
+joint_rates, motor_rates = _model.joint_rates, _model.motor_rates
 reflected_inertia = _model.reflected_inertia
-n_joint_acc = len(JOINT_ACCUMULATORS)
+n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
+OPTIONS = {"cache": True, "_nrt": False, "error_model": "numpy"}
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def drive(row, start):
-    return DriveTerms(row[start], row[start + 1], row[start + 2], row[start + 3], row[start + 4])
-
-
-@njit(cache=True, _nrt=False)
+@njit(**OPTIONS)
 def task_reference(t, row, tape):
     """A sampled task's r and dr/dt at time t: this candidate's pieces of the tape."""
     breaks, mid, coefficients = tape[0], tape[1], tape[2]
@@ -118,7 +128,7 @@ def task_reference(t, row, tape):
     )
 
 
-@njit(cache=True, _nrt=False)
+@njit(**OPTIONS)
 def chirp_reference(t, row, st):
     """A chirp's r and dr/dt at time t (its rate only where the SEA's error-derivative
     form reads it, as on the numpy path)."""
@@ -131,7 +141,7 @@ def chirp_reference(t, row, st):
     return value, rate
 
 
-@njit(cache=True, _nrt=False)
+@njit(**OPTIONS)
 def disturbance(t, sinusoids, i):
     """Candidate i's sum of sinusoids at t and its exact rate
     (jointlab.models.noise.noise_terms, noise_rate_terms): ``sinusoids`` (amplitude, ω,
@@ -144,75 +154,79 @@ def disturbance(t, sinusoids, i):
     return value, rate
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def reference(t, x, row, st, gen, tape):
-    """The reference r and its rate dr/dt at time t.  ``tape``: every task's pieces,
-    (breaks, midpoints, coefficients) laid end to end (jointlab.sim.kernel).
-
-    The task's and the chirp's branches are functions of their own: inlined here, their
-    array slices and calls made every call of the field several times dearer, taken or
-    not (measured: 23 ns against 1.7 ns per call on a sinusoid)."""
+@njit(inline="always", **OPTIONS)
+def reference(t, s, c, row, st, tape):
+    """The reference r and its rate dr/dt at time t: a sinusoid's from its generator
+    states (s, c), a task's from the tape (breaks, midpoints, coefficients laid end to
+    end, jointlab.sim.kernel), a chirp's from its formula.  The task's and the chirp's
+    branches are functions of their own: inlined, their slices and calls made every
+    call dearer, taken or not."""
     kind = row[REFERENCE]
-    if kind == SINUSOID:  # from its generator states
-        return sinusoid_signal(row[OFFSET], x[gen]), x[gen + 1]
+    if kind == SINUSOID:
+        return sinusoid_signal(row[OFFSET], s), c
     if kind == TASK:
         return task_reference(t, row, tape)
     return chirp_reference(t, row, st)
 
 
-@njit(cache=True, _nrt=False)
-def arm_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
-    """The arm's closed-loop field at (t, x) for one candidate (parameters `row`), into dx
-    (the loops call it through :func:`rate`, which picks the arm's or the chain's field);
-    returns its signals, in the order of :data:`jointlab.sim.kernel.SIGNALS` (motor 0's
-    torque and speed, motor 1's, then q, q̇, q̈, r, τ*, the joint torque, τ*_s, τ_e, the
-    measured τ_e and the load)."""
-    q, v = x[lay[0]], x[lay[1]]
+@njit(inline="always", **OPTIONS)
+def drive(p, start, i):
+    """A drive's terms of lane candidate i from the lanes' parameters p (parameter ×
+    candidate)."""
+    return DriveTerms(
+        p[start, i], p[start + 1, i], p[start + 2, i], p[start + 3, i], p[start + 4, i]
+    )
+
+
+@njit(inline="always", **OPTIONS)
+def arm_core(x, out, sig, inputs, p, b, i, st, locked, lay):
+    """The arm's closed-loop field of lane b (candidate i of the lanes' parameters p):
+    the model's pure functions (jointlab.sim.system) on the lane's state x[:, b] and
+    inputs (reference, its rate, noise, its rate, load), into the rows of ``out`` (the
+    rates, in the order of jointlab.sim.kernel.arm_slots) and of ``sig`` (the signals,
+    :data:`jointlab.sim.kernel.SIGNALS`).  ``lay``: the state rows (q, v, θ, ω, split,
+    generator) as a tuple of ints, loop invariants the compiler keeps in registers."""
+    q, v = x[lay[0], b], x[lay[1], b]
     theta = omega = low = 0.0
     if st.elastic:
-        theta, omega = x[lay[2]], x[lay[3]]
+        theta, omega = x[lay[2], b], x[lay[3], b]
     if st.split:
-        low = x[lay[4]]
-    gen = lay[5]
-    ref, ref_rate = reference(t, x, row, st, gen, tape)
-    gains = LoopTerms(row[KP], row[KD], row[BJ], row[K], row[TKP], row[TKD], row[CUT])
-    rigid, elastic = drive(row, RIGID), drive(row, ELASTIC)
-    noise = noise_rate = load = 0.0  # the torque-sensor noise, the load (tape rows)
-    if row[NOISE_ROW] >= 0.0:
-        noise, noise_rate = disturbance(t, tape[3], int(row[NOISE_ROW]))
-    if row[LOAD_ROW] >= 0.0:
-        load = disturbance(t, tape[4], int(row[LOAD_ROW]))[0]
+        low = x[lay[4], b]
+    ref, ref_rate = inputs[0, b], inputs[1, b]
+    noise, noise_rate, load = inputs[2, b], inputs[3, b], inputs[4, b]
+    gains = LoopTerms(p[KP, i], p[KD, i], p[BJ, i], p[K, i], p[TKP, i], p[TKD, i], p[CUT, i])
+    rigid, elastic = drive(p, RIGID, i), drive(p, ELASTIC, i)
     f = loop_forces(
         st, q, v, theta, omega, low, ref, 0.0, noise, noise_rate, load, gains, rigid, elastic
     )
     accel = 0.0
     if not locked:  # the arm's M and bias (jointlab.models.arm), plus the rigid drive's n² J
-        mass = arm_mass(row[INERTIA], q)
+        mass = arm_mass(p[INERTIA, i], q)
         if st.rigid:
             mass = mass + reflected_inertia(rigid.ratio, rigid.inertia)
-        accel = (f.force - arm_bias(row[GRAVITY], q)) / mass
+        accel = (f.force - arm_bias(p[GRAVITY, i], q)) / mass
     r = loop_rates(st, f, accel, v, omega, ref_rate, 0.0, gains, rigid, elastic)
-    dx[lay[0]] = v
-    dx[lay[1]] = accel
-    if st.elastic:
-        dx[lay[2]] = omega
-        dx[lay[3]] = r.sea_accel
-    if st.split:
-        dx[lay[4]] = f.split_rate
-    if gen >= 0:
-        dx[gen], dx[gen + 1] = sinusoid_generator_rate(x[gen], x[gen + 1], row[OMEGA])
-    friction = gains.joint_friction
-    jr = joint_rates(ref - q, f.demand - r.joint_torque, r.sea_error, v, friction, load)
+    out[0, b] = v
+    out[1, b] = accel
+    out[2, b] = omega
+    out[3, b] = r.sea_accel
+    out[4, b] = f.split_rate
+    # the generator's rates, read from rows 0 and 1 where there is none (then not kept):
+    # a load under a condition would keep the loop from being vectorised
+    g = lay[5] if lay[5] >= 0 else 0
+    out[5, b], out[6, b] = sinusoid_generator_rate(x[g, b], x[g + 1, b], p[OMEGA, i])
+    jr = joint_rates(
+        ref - q, f.demand - r.joint_torque, r.sea_error, v, gains.joint_friction, load
+    )
     for k in range(n_joint_acc):
-        if joff[k] >= 0:
-            dx[joff[k]] = jr[k]
+        out[SLOT_JOINT + k, b] = jr[k]
     if st.rigid:
         tau0, w0, c0, kt0, r0, b0 = (
             f.rigid_torque,
             f.rigid_speed,
             f.rigid_coulomb,
-            row[RIGID + 5],
-            row[RIGID + 6],
+            p[RIGID + 5, i],
+            p[RIGID + 6, i],
             rigid.damping,
         )
     else:
@@ -220,45 +234,73 @@ def arm_rate(t, x, dx, row, st, locked, lay, joff, moff, tape):
             r.sea_torque,
             omega,
             r.sea_coulomb,
-            row[ELASTIC + 5],
-            row[ELASTIC + 6],
+            p[ELASTIC + 5, i],
+            p[ELASTIC + 6, i],
             elastic.damping,
         )
-    motor_accumulators(dx, moff, 0, tau0, w0, kt0, r0, b0, c0)
-    tau1 = w1 = 0.0
-    if st.rigid and st.elastic:  # motor 1: the SEA's
-        tau1, w1 = r.sea_torque, omega
-        kt1, r1 = row[ELASTIC + 5], row[ELASTIC + 6]
-        motor_accumulators(dx, moff, 1, tau1, w1, kt1, r1, elastic.damping, r.sea_coulomb)
-    return (
-        tau0,
-        w0,
-        tau1,
-        w1,
-        q,
-        v,
-        accel,
-        ref,
-        f.demand,
-        r.joint_torque,
-        f.sea_demand,
-        f.spring_torque,
-        f.measured,
-        load,
+    m0 = motor_rates(tau0, w0, kt0, r0, b0, c0)
+    for a in range(n_motor_acc):
+        out[SLOT_MOTOR + a, b] = m0[a]
+    # motor 1, the SEA's where the joint has both drives (elsewhere its rows are not kept
+    # and its signals are 0); computed either way, since stores under a condition would
+    # keep the loop from being vectorised
+    both = st.rigid and st.elastic
+    tau1 = r.sea_torque if both else 0.0
+    w1 = omega if both else 0.0
+    m1 = motor_rates(
+        tau1, w1, p[ELASTIC + 5, i], p[ELASTIC + 6, i], elastic.damping, r.sea_coulomb
     )
+    for a in range(n_motor_acc):
+        out[SLOT_MOTOR + n_motor_acc + a, b] = m1[a]
+    sig[0, b], sig[1, b], sig[2, b], sig[3, b] = tau0, w0, tau1, w1
+    sig[4, b], sig[5, b], sig[6, b], sig[7, b] = q, v, accel, ref
+    sig[8, b], sig[9, b], sig[10, b] = f.demand, r.joint_torque, f.sea_demand
+    sig[11, b], sig[12, b], sig[13, b] = f.spring_torque, f.measured, load
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def keep(rec, row, k, sig, cols):
-    """Record sample k of the signals `sig` into row `row` of the series block `rec`
-    (column cols[s] for signal s of :data:`jointlab.sim.kernel.SIGNALS`, −1: not kept)."""
-    for s in range(signal_count(sig)):
+@njit(**OPTIONS)
+def arm_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
+    """The arm's field on lanes 0…nb−1 (candidates i0…i0+nb−1) at (t, x): the rates into
+    dx, the signals into the lanes' signal rows.  Each lane's inputs first (calls: its
+    reference, noise and load), then the arithmetic over the lanes (vectorised), then
+    the rates into their state rows (``lanes``' map, −1: absent)."""
+    out, sig, inputs, p, slots = lanes[1], lanes[2], lanes[3], lanes[4], lanes[5]
+    lay = layout[0]
+    gen = lay[5]
+    rows = (lay[0], lay[1], lay[2], lay[3], lay[4], gen)  # loop invariants, in registers
+    for b in range(nb):
+        row = table[i0 + b]
+        s = c = 0.0
+        if gen >= 0:
+            s, c = x[gen, b], x[gen + 1, b]
+        inputs[0, b], inputs[1, b] = reference(t, s, c, row, st, tape)
+        noise = noise_rate = load = 0.0  # the torque-sensor noise, the load (tape rows)
+        if row[NOISE_ROW] >= 0.0:
+            noise, noise_rate = disturbance(t, tape[3], int(row[NOISE_ROW]))
+        if row[LOAD_ROW] >= 0.0:
+            load = disturbance(t, tape[4], int(row[LOAD_ROW]))[0]
+        inputs[2, b], inputs[3, b], inputs[4, b] = noise, noise_rate, load
+    for b in range(nb):
+        arm_core(x, out, sig, inputs, p, b, i0 + b, st, locked, rows)
+    for k in range(slots.shape[0]):
+        r = slots[k]
+        if r >= 0:
+            for b in range(nb):
+                dx[r, b] = out[k, b]
+
+
+@njit(inline="always", **OPTIONS)
+def keep(rec, row, k, sig, lane, cols):
+    """Record sample k of lane `lane`'s signals `sig` into row `row` of the series block
+    `rec` (column cols[s] for signal s of :func:`jointlab.sim.kernel.signals`, −1: not
+    kept)."""
+    for s in range(sig.shape[0]):
         if cols[s] >= 0:
-            rec[row, k, cols[s]] = signal(sig, s)
+            rec[row, k, cols[s]] = sig[s, lane]
 
 
-@njit(cache=True, _nrt=False)
-def motor_physics(i, k, sig, steady_index, n_motors, physics):
+@njit(**OPTIONS)
+def motor_physics(i, k, sig, lane, steady_index, n_motors, physics):
     """The collector's per-sample physics (jointlab.sim.simulate._Collector.sample) for
     candidate i at sample k: the winding temperature rise stepped by
     jointlab.models.physics.thermal_step from the sampled heat power, its peak, and
@@ -268,7 +310,7 @@ def motor_physics(i, k, sig, steady_index, n_motors, physics):
     margin, rise, peak rise, heat power), the last four (batch, motors), in place."""
     flags, dt, data, margin, rise, peak_rise, heat = physics
     for m in range(n_motors):
-        torque, speed = signal(sig, 2 * m), signal(sig, 2 * m + 1)
+        torque, speed = sig[2 * m, lane], sig[2 * m + 1, lane]
         kt, resistance = data[i, m, 0], data[i, m, 1]
         if flags[3] != 0:
             power = (torque / kt) ** 2 * resistance
@@ -290,316 +332,248 @@ def motor_physics(i, k, sig, steady_index, n_motors, physics):
             margin[i, m] = np.minimum(margin[i, m], got)
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def take(
-    i,
-    k,
-    x,
-    n_dyn,
-    sig,
-    steady_index,
-    last,
-    steady,
-    final,
-    final_state,
-    peak_t,
-    peak_w,
-    n_motors,
-    rec,
-    rec_rows,
-    cols,
-    physics,
-):
-    """Sample k of candidate i (what jointlab.sim.simulate's collector keeps), and its
-    recorded signals in row rec_rows[i] of `rec` (where ``cols`` keeps any); with the
-    physics checks on, the winding temperature and the envelope margin (`physics`)."""
+@njit(inline="always", **OPTIONS)
+def take(i, k, x, lane, sig, slot, kept):
+    """Sample k of candidate i: lane `lane` of the states x and lane `slot` of the
+    signals `sig` (what jointlab.sim.simulate's collector keeps); its recorded signals
+    in row rec_rows[i] of the series block, where ``cols`` keeps any; with the physics
+    checks on, the winding temperature and the envelope margin.  ``kept``: (n_dyn,
+    steady index, last sample, n_motors, steady, final, final_state, peak torque, peak
+    speed, series block, rec_rows, cols, physics)."""
+    n_dyn, steady_index, last, n_motors = kept[0], kept[1], kept[2], kept[3]
+    steady, final, final_state, peak_t, peak_w = kept[4], kept[5], kept[6], kept[7], kept[8]
+    rec, rec_rows, cols, physics = kept[9], kept[10], kept[11], kept[12]
     if rec_rows.shape[0] > 0:
-        keep(rec, rec_rows[i], k, sig, cols)
+        keep(rec, rec_rows[i], k, sig, slot, cols)
     if physics[0][0] != 0:
-        motor_physics(i, k, sig, steady_index, n_motors, physics)
-    if k == steady_index:
-        for c in range(n_dyn, x.shape[0]):
-            steady[i, c - n_dyn] = x[c]
-    if k == last:
-        for c in range(x.shape[0]):
-            final_state[i, c] = x[c]
-            if c >= n_dyn:
-                final[i, c - n_dyn] = x[c]
-    if k >= steady_index:  # motor m's torque and speed: signals 2m, 2m + 1
-        peak_t[i, 0] = max(peak_t[i, 0], abs(signal(sig, 0)))
-        peak_w[i, 0] = max(peak_w[i, 0], abs(signal(sig, 1)))
-        if n_motors > 1:
-            peak_t[i, 1] = max(peak_t[i, 1], abs(signal(sig, 2)))
-            peak_w[i, 1] = max(peak_w[i, 1], abs(signal(sig, 3)))
-        for m in range(2, n_motors):  # a chain's further motors
-            peak_t[i, m] = max(peak_t[i, m], abs(signal(sig, 2 * m)))
-            peak_w[i, m] = max(peak_w[i, m], abs(signal(sig, 2 * m + 1)))
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def escaped(x, n_dyn):
-    for c in range(n_dyn):
-        if not abs(x[c]) <= DIVERGENCE_LIMIT:
-            return True
-    return False
-
-
-@njit(cache=True, _nrt=False)
-def dead_samples(
-    i,
-    k,
-    x,
-    f,
-    row,
-    st,
-    locked,
-    lay,
-    joff,
-    moff,
-    tape,
-    dt,
-    n_dyn,
-    n_samples,
-    steady_index,
-    steady,
-    final,
-    final_state,
-    peak_t,
-    peak_w,
-    n_motors,
-    rec,
-    rec_rows,
-    cols,
-    physics,
-):
-    """Samples k, k + 1, … of candidate i, which diverged at sample k: as on the numpy
-    path (jointlab.sim.simulate._run), its state is zero from then on and each sample
-    takes the signals of that state at the sample's time."""
-    for c in range(x.shape[0]):
-        x[c] = 0.0
-    for j in range(k, n_samples):
-        sig = rate(j * dt, x, f, row, st, locked, lay, joff, moff, tape)
-        take(
-            i,
-            j,
-            x,
-            n_dyn,
-            sig,
-            steady_index,
-            n_samples - 1,
-            steady,
-            final,
-            final_state,
-            peak_t,
-            peak_w,
-            n_motors,
-            rec,
-            rec_rows,
-            cols,
-            physics,
-        )
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def remainder(t, s, ds, out, lin, n_dyn, row, st, locked, lay, joff, moff, tape):
-    """N = f − L s on the dynamic rows at the stage (t, s), into `out` (ds: scratch for
-    the field), as jointlab.sim.integrate.ExponentialRK4._remainder forms it."""
-    rate(t, s, ds, row, st, locked, lay, joff, moff, tape)
-    for a in range(n_dyn):
-        lx = 0.0
-        for c in range(n_dyn):
-            lx += lin[a, c] * s[c]
-        out[a] = ds[a] - lx
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def half_stage(m, u, v, w, scale, out, n_dyn):
-    """out = [E½ Q][u; scale·v − w] on the dynamic rows (an ETDRK4 stage)."""
-    for a in range(n_dyn):
-        acc = 0.0
-        for c in range(n_dyn):
-            acc += m[a, c] * u[c]
-        for c in range(n_dyn):
-            acc += m[a, n_dyn + c] * (scale * v[c] - w[c])
-        out[a] = acc
-
-
-@njit(cache=True, _nrt=False)
-def etdrk4_start(
-    ts, h, x, f, y, work, half, full, lin, n_dyn, row, st, locked, lay, joff, moff, tape
-):
-    """One ETDRK4 step's dynamic states from (ts, x), f the field there, into y[:n_dyn]:
-    the stages of jointlab.sim.integrate.ExponentialRK4.step (its matrices `half`, `full`
-    and Jacobian `lin`), at ts + h/2, ts + h/2 and ts + h.  The accumulators of the
-    stages are x's; the caller integrates them on the end points, as ExponentialAdams."""
+        motor_physics(i, k, sig, slot, steady_index, n_motors, physics)
     n = x.shape[0]
-    a, b, c, ds = work[4], work[5], work[6], work[7]
-    nu, na, nb, nc, zero = work[8], work[9], work[10], work[11], work[12]
-    for k in range(n_dyn):
-        lx = 0.0
-        for j in range(n_dyn):
-            lx += lin[k, j] * x[j]
-        nu[k] = f[k] - lx
-        zero[k] = 0.0
-    for k in range(n_dyn, n):
-        a[k] = b[k] = c[k] = x[k]
-    half_stage(half, x, nu, zero, 1.0, a, n_dyn)  # a = [E½ Q][x; N(x)]
-    remainder(ts + 0.5 * h, a, ds, na, lin, n_dyn, row, st, locked, lay, joff, moff, tape)
-    half_stage(half, x, na, zero, 1.0, b, n_dyn)  # b = [E½ Q][x; N(a)]
-    remainder(ts + 0.5 * h, b, ds, nb, lin, n_dyn, row, st, locked, lay, joff, moff, tape)
-    half_stage(half, a, nb, nu, 2.0, c, n_dyn)  # c = [E½ Q][a; 2N(b) − N(x)]
-    remainder(ts + h, c, ds, nc, lin, n_dyn, row, st, locked, lay, joff, moff, tape)
-    for k in range(n_dyn):  # x⁺ = [E f1 2f2 f3][x; N(x); N(a) + N(b); N(c)]
-        acc = 0.0
-        for j in range(n_dyn):
-            acc += full[k, j] * x[j]
-        for j in range(n_dyn):
-            acc += full[k, n_dyn + j] * nu[j]
-        for j in range(n_dyn):
-            acc += full[k, 2 * n_dyn + j] * (na[j] + nb[j])
-        for j in range(n_dyn):
-            acc += full[k, 3 * n_dyn + j] * nc[j]
-        y[k] = acc
+    if k == steady_index:
+        for c in range(n_dyn, n):
+            steady[i, c - n_dyn] = x[c, lane]
+    if k == last:
+        for c in range(n):
+            final_state[i, c] = x[c, lane]
+            if c >= n_dyn:
+                final[i, c - n_dyn] = x[c, lane]
+    if k >= steady_index:  # motor m's torque and speed: signals 2m, 2m + 1
+        for m in range(n_motors):
+            peak_t[i, m] = max(peak_t[i, m], abs(sig[2 * m, slot]))
+            peak_w[i, m] = max(peak_w[i, m], abs(sig[2 * m + 1, slot]))
 
 
-@njit(nogil=True, cache=True, _nrt=False)
+@njit(inline="always", **OPTIONS)
+def take_lanes(i0, nb, k, x, sig, dead, kept):
+    """Sample k of every live lane of the block (candidates i0…i0+nb−1)."""
+    for b in range(nb):
+        if dead[b] == 0:
+            take(i0 + b, k, x, b, sig, b, kept)
+
+
+@njit(**OPTIONS)
+def escape(i0, nb, k, x, n_dyn, dt, died, dead, since):
+    """Mark the lanes whose dynamic states left the divergence limit at sample k: their
+    time in ``died``, their first dead sample in ``since``; their states are zero from
+    then on (their later samples are taken by :func:`dead_samples`)."""
+    for b in range(nb):
+        if dead[b] != 0:
+            for c in range(x.shape[0]):
+                x[c, b] = 0.0
+            continue
+        for c in range(n_dyn):
+            if not abs(x[c, b]) <= DIVERGENCE_LIMIT:
+                died[i0 + b] = k * dt
+                dead[b], since[b] = 1, k
+                for j in range(x.shape[0]):
+                    x[j, b] = 0.0
+                break
+
+
+@njit(**OPTIONS)
+def dead_samples(i0, nb, dead, since, dt, table, st, locked, layout, tape, lanes, kept):
+    """The samples of the block's lanes that diverged: as on the numpy path
+    (jointlab.sim.simulate._run), a candidate's state is zero from its divergence on and
+    each sample takes the signals of that state at the sample's time.  Run once the
+    block is done, on lane 0 of the scratch."""
+    work, sig = lanes[0], lanes[2]
+    z, dz = work[11], work[12]  # lane 0 of whole rows: the loops' own array type
+    n_samples = kept[2] + 1
+    for b in range(nb):
+        if dead[b] == 0:
+            continue
+        for c in range(z.shape[0]):
+            z[c, 0] = 0.0
+        for j in range(since[b], n_samples):
+            lanes_rate(j * dt, z, dz, i0 + b, 1, table, st, locked, layout, tape, lanes)
+            take(i0 + b, j, z, 0, sig, 0, kept)
+
+
+@njit(**OPTIONS)
+def start_block(i0, nb, x0, x, dead):
+    """Lanes 0…nb−1 of the block at the initial states of candidates i0…i0+nb−1."""
+    for b in range(nb):
+        dead[b] = 0
+        for c in range(x.shape[0]):
+            x[c, b] = x0[i0 + b, c]
+
+
+@njit(nogil=True, **OPTIONS)
 def run_rk4(
     x0,
     table,
     st,
     locked,
-    lay,
-    joff,
-    moff,
+    layout,
     tape,
-    n_dyn,
-    n_motors,
     h,
     nsub,
     n_samples,
-    steady_index,
     dt,
-    steady,
-    final,
-    final_state,
-    peak_t,
-    peak_w,
     died,
-    rec,
-    rec_rows,
-    cols,
-    physics,
-    work,
+    kept,
+    lanes,
 ):
-    batch, n = x0.shape
-    x, f, k2, k3, k4, y = work[0], work[1], work[2], work[3], work[4], work[5]
-    for i in range(batch):
-        row = table[i]
-        for c in range(n):
-            x[c] = x0[i, c]
-        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff, tape)
-        take(
-            i,
-            0,
-            x,
-            n_dyn,
-            sig,
-            steady_index,
-            n_samples - 1,
-            steady,
-            final,
-            final_state,
-            peak_t,
-            peak_w,
-            n_motors,
-            rec,
-            rec_rows,
-            cols,
-            physics,
-        )
+    """Classical RK4 of every candidate, a block of lanes at a time (the stages of
+    jointlab.sim.integrate.ClassicalRK4, at its stage times)."""
+    batch = x0.shape[0]
+    work, sig, dead, since = lanes[0], lanes[2], lanes[6], lanes[7]
+    n, width = work.shape[1], work.shape[2]
+    x, f, y, k2, k3, k4 = work[0], work[1], work[2], work[4], work[5], work[6]
+    n_dyn = kept[0]
+    for i0 in range(0, batch, width):
+        nb = min(width, batch - i0)
+        start_block(i0, nb, x0, x, dead)
+        lanes_rate(0.0, x, f, i0, nb, table, st, locked, layout, tape, lanes)
+        take_lanes(i0, nb, 0, x, sig, dead, kept)
         for k in range(1, n_samples):
             tk = k * dt
             for j in range(nsub):
                 ts = tk - dt + j * h  # the step's start, as jointlab.sim.simulate times it
                 for c in range(n):
-                    y[c] = x[c] + (0.5 * h) * f[c]
-                rate(ts + 0.5 * h, y, k2, row, st, locked, lay, joff, moff, tape)
+                    for b in range(nb):
+                        y[c, b] = x[c, b] + (0.5 * h) * f[c, b]
+                lanes_rate(ts + 0.5 * h, y, k2, i0, nb, table, st, locked, layout, tape, lanes)
                 for c in range(n):
-                    y[c] = x[c] + (0.5 * h) * k2[c]
-                rate(ts + 0.5 * h, y, k3, row, st, locked, lay, joff, moff, tape)
+                    for b in range(nb):
+                        y[c, b] = x[c, b] + (0.5 * h) * k2[c, b]
+                lanes_rate(ts + 0.5 * h, y, k3, i0, nb, table, st, locked, layout, tape, lanes)
                 for c in range(n):
-                    y[c] = x[c] + h * k3[c]
-                rate(ts + h, y, k4, row, st, locked, lay, joff, moff, tape)
+                    for b in range(nb):
+                        y[c, b] = x[c, b] + h * k3[c, b]
+                lanes_rate(ts + h, y, k4, i0, nb, table, st, locked, layout, tape, lanes)
                 for c in range(n):
-                    x[c] = x[c] + (h / 6.0) * (f[c] + 2.0 * (k2[c] + k3[c]) + k4[c])
-                sig = rate(ts + h, x, f, row, st, locked, lay, joff, moff, tape)
-            if escaped(x, n_dyn):
-                died[i] = k * dt
-                dead_samples(
-                    i,
-                    k,
-                    x,
-                    f,
-                    row,
-                    st,
-                    locked,
-                    lay,
-                    joff,
-                    moff,
-                    tape,
-                    dt,
-                    n_dyn,
-                    n_samples,
-                    steady_index,
-                    steady,
-                    final,
-                    final_state,
-                    peak_t,
-                    peak_w,
-                    n_motors,
-                    rec,
-                    rec_rows,
-                    cols,
-                    physics,
-                )
-                break
-            take(
-                i,
-                k,
-                x,
-                n_dyn,
-                sig,
-                steady_index,
-                n_samples - 1,
-                steady,
-                final,
-                final_state,
-                peak_t,
-                peak_w,
-                n_motors,
-                rec,
-                rec_rows,
-                cols,
-                physics,
-            )
+                    for b in range(nb):
+                        x[c, b] = x[c, b] + (h / 6.0) * (
+                            f[c, b] + 2.0 * (k2[c, b] + k3[c, b]) + k4[c, b]
+                        )
+                lanes_rate(ts + h, x, f, i0, nb, table, st, locked, layout, tape, lanes)
+            escape(i0, nb, k, x, n_dyn, dt, died, dead, since)
+            take_lanes(i0, nb, k, x, sig, dead, kept)
+        dead_samples(i0, nb, dead, since, dt, table, st, locked, layout, tape, lanes, kept)
 
 
-@njit(nogil=True, cache=True, _nrt=False)
+@njit(inline="always", **OPTIONS)
+def linear_part(lin, s, out, n_dyn, nb):
+    """out = L s on the dynamic rows, lane by lane (L per lane: (n_dyn, n_dyn, lanes))."""
+    for a in range(n_dyn):
+        for b in range(nb):
+            out[a, b] = 0.0
+        for c in range(n_dyn):
+            for b in range(nb):
+                out[a, b] += lin[a, c, b] * s[c, b]
+
+
+@njit(inline="always", **OPTIONS)
+def remainder(t, s, ds, out, lin, n_dyn, i0, nb, table, st, locked, layout, tape, lanes):
+    """N = f − L s on the dynamic rows at the stage (t, s), into `out` (ds: scratch for
+    the field), as jointlab.sim.integrate.ExponentialRK4._remainder forms it."""
+    lanes_rate(t, s, ds, i0, nb, table, st, locked, layout, tape, lanes)
+    linear_part(lin, s, out, n_dyn, nb)
+    for a in range(n_dyn):
+        for b in range(nb):
+            out[a, b] = ds[a, b] - out[a, b]
+
+
+@njit(inline="always", **OPTIONS)
+def half_stage(m, u, v, w, scale, out, n_dyn, nb):
+    """out = [E½ Q][u; scale·v − w] on the dynamic rows (an ETDRK4 stage; m per lane:
+    (n_dyn, 2 n_dyn, lanes))."""
+    for a in range(n_dyn):
+        for b in range(nb):
+            out[a, b] = 0.0
+        for c in range(n_dyn):
+            for b in range(nb):
+                out[a, b] += m[a, c, b] * u[c, b]
+        for c in range(n_dyn):
+            for b in range(nb):
+                out[a, b] += m[a, n_dyn + c, b] * (scale * v[c, b] - w[c, b])
+
+
+@njit(**OPTIONS)
+def etdrk4_start(ts, h, x, f, y, n_dyn, i0, nb, table, st, locked, layout, tape, lanes):
+    """One ETDRK4 step's dynamic states from (ts, x), f the field there, into y[:n_dyn]:
+    the stages of jointlab.sim.integrate.ExponentialRK4.step (its matrices `half`, `full`
+    and Jacobian `lin` per lane, the scratch's start rows), at ts + h/2, ts + h/2 and
+    ts + h.  The accumulators of the stages are x's; the caller integrates them on the
+    end points, as ExponentialAdams."""
+    work = lanes[0]
+    half, full, lin = lanes[11], lanes[12], lanes[13]
+    n = x.shape[0]
+    a, bs, c, ds = work[7], work[8], work[9], work[10]
+    nu, na, nbb, nc, zero = work[13], work[14], work[15], work[16], work[17]
+    linear_part(lin, x, nu, n_dyn, nb)
+    for k in range(n_dyn):
+        for b in range(nb):
+            nu[k, b] = f[k, b] - nu[k, b]
+            zero[k, b] = 0.0
+    for k in range(n_dyn, n):
+        for b in range(nb):
+            a[k, b] = bs[k, b] = c[k, b] = x[k, b]
+    half_stage(half, x, nu, zero, 1.0, a, n_dyn, nb)  # a = [E½ Q][x; N(x)]
+    remainder(ts + 0.5 * h, a, ds, na, lin, n_dyn, i0, nb, table, st, locked, layout, tape, lanes)
+    half_stage(half, x, na, zero, 1.0, bs, n_dyn, nb)  # b = [E½ Q][x; N(a)]
+    remainder(
+        ts + 0.5 * h, bs, ds, nbb, lin, n_dyn, i0, nb, table, st, locked, layout, tape, lanes
+    )
+    half_stage(half, a, nbb, nu, 2.0, c, n_dyn, nb)  # c = [E½ Q][a; 2N(b) − N(x)]
+    remainder(ts + h, c, ds, nc, lin, n_dyn, i0, nb, table, st, locked, layout, tape, lanes)
+    for k in range(n_dyn):  # x⁺ = [E f1 2f2 f3][x; N(x); N(a) + N(b); N(c)]
+        for b in range(nb):
+            y[k, b] = 0.0
+        for j in range(n_dyn):
+            for b in range(nb):
+                y[k, b] += full[k, j, b] * x[j, b]
+        for j in range(n_dyn):
+            for b in range(nb):
+                y[k, b] += full[k, n_dyn + j, b] * nu[j, b]
+        for j in range(n_dyn):
+            for b in range(nb):
+                y[k, b] += full[k, 2 * n_dyn + j, b] * (na[j, b] + nbb[j, b])
+        for j in range(n_dyn):
+            for b in range(nb):
+                y[k, b] += full[k, 3 * n_dyn + j, b] * nc[j, b]
+
+
+@njit(**OPTIONS)
+def load_block(i0, nb, source, target):
+    """Each lane's matrices: target[..., b] = source[i0 + b] (source (batch, p, q))."""
+    for b in range(nb):
+        for u in range(source.shape[1]):
+            for v in range(source.shape[2]):
+                target[u, v, b] = source[i0 + b, u, v]
+
+
+@njit(nogil=True, **OPTIONS)
 def run_etdab4(
     x0,
     table,
     st,
     locked,
-    lay,
-    joff,
-    moff,
+    layout,
     tape,
-    n_dyn,
-    n_motors,
     h,
     nsub,
     n_samples,
-    steady_index,
     dt,
     mats,
     rows,
@@ -609,151 +583,92 @@ def run_etdab4(
     start_full,
     start_lin,
     starts,
-    steady,
-    final,
-    final_state,
-    peak_t,
-    peak_w,
     died,
-    rec,
-    rec_rows,
-    cols,
-    physics,
-    work,
-    hist,
+    kept,
+    lanes,
 ):
-    batch, n = x0.shape
+    """ETDAB4 of every candidate, a block of lanes at a time (the steps of
+    jointlab.sim.integrate.ExponentialAdams, its matrices `mats` per order filled,
+    under an input of time its ETDRK4 starter while the history fills)."""
+    batch = x0.shape[0]
+    work, sig, dead, since = lanes[0], lanes[2], lanes[6], lanes[7]
+    hist, step, lin, half, full, lin_start = (
+        lanes[8],
+        lanes[9],
+        lanes[10],
+        lanes[11],
+        lanes[12],
+        lanes[13],
+    )
+    n, width = work.shape[1], work.shape[2]
     r = rows.shape[0]
     x, f, y, g = work[0], work[1], work[2], work[3]
-    for i in range(batch):
-        row = table[i]
-        for c in range(n):
-            x[c] = x0[i, c]
-        for b in range(order * r):
-            hist[b] = 0.0
+    n_dyn = kept[0]
+    for i0 in range(0, batch, width):
+        nb = min(width, batch - i0)
+        start_block(i0, nb, x0, x, dead)
+        for m in range(order):
+            load_block(i0, nb, mats[m], step[m])
+        load_block(i0, nb, lin_rows, lin)
+        if starts:
+            load_block(i0, nb, start_half, half)
+            load_block(i0, nb, start_full, full)
+            load_block(i0, nb, start_lin, lin_start)
+        for q in range(order * r):
+            for b in range(nb):
+                hist[q, b] = 0.0
         filled = 0
-        sig = rate(0.0, x, f, row, st, locked, lay, joff, moff, tape)
-        take(
-            i,
-            0,
-            x,
-            n_dyn,
-            sig,
-            steady_index,
-            n_samples - 1,
-            steady,
-            final,
-            final_state,
-            peak_t,
-            peak_w,
-            n_motors,
-            rec,
-            rec_rows,
-            cols,
-            physics,
-        )
+        lanes_rate(0.0, x, f, i0, nb, table, st, locked, layout, tape, lanes)
+        take_lanes(i0, nb, 0, x, sig, dead, kept)
         for k in range(1, n_samples):
             tk = k * dt
             for j in range(nsub):
                 ts = tk - dt + j * h  # the step's start, as jointlab.sim.simulate times it
-                # the history N_n, N_n−1, … flat (order × r), newest first: shifted by
-                # one step, element by element (a slice copy of overlapping memory
-                # allocates a temporary)
-                for b in range(order * r - 1, r - 1, -1):
-                    hist[b] = hist[b - r]
+                # the history N_n, N_n−1, … (order × r rows), newest first, shifted by
+                # one step
+                for q in range(order * r - 1, r - 1, -1):
+                    for b in range(nb):
+                        hist[q, b] = hist[q - r, b]
                 for a in range(r):  # N = f − L x on the nonlinear rows
-                    lx = 0.0
+                    for b in range(nb):
+                        hist[a, b] = 0.0
                     for c in range(n_dyn):
-                        lx += lin_rows[i, a, c] * x[c]
-                    hist[a] = f[rows[a]] - lx
+                        for b in range(nb):
+                            hist[a, b] += lin[a, c, b] * x[c, b]
+                    ra = rows[a]
+                    for b in range(nb):
+                        hist[a, b] = f[ra, b] - hist[a, b]
                 filled = min(filled + 1, order)
                 if starts and filled < order:  # an input of time: ETDRK4 while it fills
                     etdrk4_start(
-                        ts,
-                        h,
-                        x,
-                        f,
-                        y,
-                        work,
-                        start_half[i],
-                        start_full[i],
-                        start_lin[i],
-                        n_dyn,
-                        row,
-                        st,
-                        locked,
-                        lay,
-                        joff,
-                        moff,
-                        tape,
+                        ts, h, x, f, y, n_dyn, i0, nb, table, st, locked, layout, tape, lanes
                     )
                 else:
-                    m = mats[filled - 1, i]
-                    width = filled * r
-                    for a in range(n_dyn):  # x⁺ = [E hβ0 …][x; N_n; …]: two flat loops
-                        acc = 0.0
+                    m = step[filled - 1]
+                    used = filled * r
+                    for a in range(n_dyn):  # x⁺ = [E hβ0 …][x; N_n; …]
+                        for b in range(nb):
+                            y[a, b] = 0.0
                         for c in range(n_dyn):
-                            acc += m[a, c] * x[c]
-                        for b in range(width):
-                            acc += m[a, n_dyn + b] * hist[b]
-                        y[a] = acc
+                            for b in range(nb):
+                                y[a, b] += m[a, c, b] * x[c, b]
+                        for q in range(used):
+                            for b in range(nb):
+                                y[a, b] += m[a, n_dyn + q, b] * hist[q, b]
                 for c in range(n_dyn, n):
-                    y[c] = x[c]
-                sig = rate(ts + h, y, g, row, st, locked, lay, joff, moff, tape)
+                    for b in range(nb):
+                        y[c, b] = x[c, b]
+                lanes_rate(ts + h, y, g, i0, nb, table, st, locked, layout, tape, lanes)
                 for c in range(n_dyn, n):  # accumulators: trapezoidal rule
-                    y[c] = x[c] + (0.5 * h) * (f[c] + g[c])
+                    for b in range(nb):
+                        y[c, b] = x[c, b] + (0.5 * h) * (f[c, b] + g[c, b])
                 for c in range(n):
-                    x[c] = y[c]
-                    f[c] = g[c]
-            if escaped(x, n_dyn):
-                died[i] = k * dt
-                dead_samples(
-                    i,
-                    k,
-                    x,
-                    f,
-                    row,
-                    st,
-                    locked,
-                    lay,
-                    joff,
-                    moff,
-                    tape,
-                    dt,
-                    n_dyn,
-                    n_samples,
-                    steady_index,
-                    steady,
-                    final,
-                    final_state,
-                    peak_t,
-                    peak_w,
-                    n_motors,
-                    rec,
-                    rec_rows,
-                    cols,
-                    physics,
-                )
-                break
-            take(
-                i,
-                k,
-                x,
-                n_dyn,
-                sig,
-                steady_index,
-                n_samples - 1,
-                steady,
-                final,
-                final_state,
-                peak_t,
-                peak_w,
-                n_motors,
-                rec,
-                rec_rows,
-                cols,
-                physics,
-            )
+                    for b in range(nb):
+                        x[c, b] = y[c, b]
+                        f[c, b] = g[c, b]
+            escape(i0, nb, k, x, n_dyn, dt, died, dead, since)
+            take_lanes(i0, nb, k, x, sig, dead, kept)
+        dead_samples(i0, nb, dead, since, dt, table, st, locked, layout, tape, lanes, kept)
 
 
 KERNELS = {"rk4": run_rk4, "etdab4": run_etdab4}
@@ -761,12 +676,27 @@ KERNELS = {"rk4": run_rk4, "etdab4": run_etdab4}
 Structure = _model.Structure
 
 
-@njit(cache=True, _nrt=False)
+@njit(**OPTIONS)
+def one_lane(t, x, dx, row, st, locked, layout, tape, lanes):
+    """The field of one candidate (parameters `row`) at (t, x), into dx and lane 0 of
+    the scratch's signal rows, through the lanes' field on one lane."""
+    work, p = lanes[0], lanes[4]
+    x1, dx1 = work[0], work[1]
+    for c in range(x.shape[0]):
+        x1[c, 0] = x[c]
+    for c in range(row.shape[0]):
+        p[c, 0] = row[c]
+    lanes_rate(t, x1, dx1, 0, 1, row.reshape((1, row.shape[0])), st, locked, layout, tape, lanes)
+    for c in range(x.shape[0]):
+        dx[c] = dx1[c, 0]
+
+
+@njit(**OPTIONS)
 def field_rate(
     t,
     x,
     dx,
-    row,
+    table,
     demand,
     rigid,
     elastic,
@@ -783,21 +713,23 @@ def field_rate(
     coefficients,
     noise,
     load,
+    lanes,
 ):
-    """:func:`rate` called from Python (jointlab.sim.kernel.Field): the structure's
+    """The arm's field called from Python (jointlab.sim.kernel.Field): the structure's
     fields and the tape's arrays come one by one, plain values that numba's dispatcher
-    types in a fraction of the time a named tuple takes."""
+    types in a fraction of the time a named tuple takes; the signals are written into
+    lane 0 of the scratch's signal rows."""
     st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
     tape = (breaks, mid, coefficients, noise, load)
-    return rate(t, x, dx, row, st, locked, lay, joff, moff, tape)
+    one_lane(t, x, dx, table, st, locked, (lay, joff, moff), tape, lanes)
 
 
-@njit(cache=True, _nrt=False)
+@njit(**OPTIONS)
 def chain_field_rate(
     t,
     x,
     dx,
-    row,
+    table,
     demand,
     rigid,
     elastic,
@@ -812,11 +744,12 @@ def chain_field_rate(
     signals,
     mass,
     force,
-    work,
+    chain_work,
+    lanes,
 ):
-    """:func:`rate` of a chain called from Python (jointlab.sim.kernel.Field), as
+    """A chain's field called from Python (jointlab.sim.kernel.Field), as
     :func:`field_rate` is the arm's: the chain's scratch (signals, M, force, work of
-    jointlab.sim.kernel._chain_scratch) comes one array at a time; the signals are
-    written into `signals` (jointlab.sim.kernel.signals order) and nothing is returned."""
+    jointlab.sim.kernel._chain_scratch) comes one array at a time."""
     st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
-    rate(t, x, dx, row, st, locked, lay, joff, moff, (signals, mass, force, work))
+    tape = (signals, mass, force, chain_work)
+    one_lane(t, x, dx, table, st, locked, (lay, joff, moff), tape, lanes)
