@@ -677,16 +677,15 @@ Structure = _model.Structure
 
 
 @njit(**OPTIONS)
-def one_lane(t, x, dx, row, st, locked, layout, tape, lanes):
-    """The field of one candidate (parameters `row`) at (t, x), into dx and lane 0 of
-    the scratch's signal rows, through the lanes' field on one lane."""
-    work, p = lanes[0], lanes[4]
+def one_lane(t, x, dx, table, st, locked, layout, tape, lanes):
+    """The field of one candidate (parameters: the one row of `table`) at (t, x), into
+    dx and lane 0 of the scratch's signal rows, through the lanes' field on one lane
+    (the scratch's parameter rows hold the same row: jointlab.sim.kernel._lanes)."""
+    work = lanes[0]
     x1, dx1 = work[0], work[1]
     for c in range(x.shape[0]):
         x1[c, 0] = x[c]
-    for c in range(row.shape[0]):
-        p[c, 0] = row[c]
-    lanes_rate(t, x1, dx1, 0, 1, row.reshape((1, row.shape[0])), st, locked, layout, tape, lanes)
+    lanes_rate(t, x1, dx1, 0, 1, table, st, locked, layout, tape, lanes)
     for c in range(x.shape[0]):
         dx[c] = dx1[c, 0]
 
