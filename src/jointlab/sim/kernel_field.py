@@ -37,8 +37,8 @@ class Field:
     """One candidate's closed-loop field on the compiled path, called from Python.
 
     The compiled ``lanes_rate`` of :mod:`jointlab.sim.kernel_chain` on one lane (through
-    :mod:`jointlab.sim.kernel_numba`'s ``field_rate``, or ``chain_field_rate`` for a
-    chain), the very function the compiled integrators step, on one packed parameter
+    :mod:`jointlab.sim.kernel_numba`'s ``field_rate``, the arm's or a chain's by its
+    tape), the very function the compiled integrators step, on one packed parameter
     row (:func:`_pack`, :func:`_layout`, and :func:`_tape` or a chain's scratch,
     :func:`_chain_scratch`): the same rates and
     signals as :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.evaluate>` on
@@ -70,7 +70,7 @@ class Field:
         k._build()
         compiled = sys.modules["jointlab.sim.kernel_numba"]
         self._chain = k._is_chain(system)
-        self._rate = compiled.chain_field_rate if self._chain else compiled.field_rate
+        self._rate = compiled.field_rate  # the arm's or the chain's, by the tape
         self._row = np.ascontiguousarray(k._pack(system)[candidate : candidate + 1])
         self._lay, self._joff, self._moff = k._layout(system)
         n = system.params.n_joints if self._chain else 1
@@ -131,8 +131,8 @@ class Field:
             self._lay,
             self._joff,
             self._moff,
-            *self._tape,
             self._lanes,
+            *self._tape,
         )
         return dx, self._lanes[2][:, 0].tolist()  # a copy, as plain floats
 

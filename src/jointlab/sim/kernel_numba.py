@@ -707,48 +707,14 @@ def field_rate(
     lay,
     joff,
     moff,
-    breaks,
-    mid,
-    coefficients,
-    noise,
-    load,
     lanes,
+    *tape,
 ):
-    """The arm's field called from Python (jointlab.sim.kernel.Field): the structure's
-    fields and the tape's arrays come one by one, plain values that numba's dispatcher
-    types in a fraction of the time a named tuple takes; the signals are written into
-    lane 0 of the scratch's signal rows."""
+    """The field called from Python (jointlab.sim.kernel.Field), the arm's or a chain's
+    by its tape (the arm's five arrays, or the chain's scratch: signals, M, force, work
+    of jointlab.sim.kernel._chain_scratch): the structure's fields and the tape's arrays
+    come one by one, plain values that numba's dispatcher types in a fraction of the
+    time a named tuple takes; the signals are written into lane 0 of the scratch's
+    signal rows."""
     st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
-    tape = (breaks, mid, coefficients, noise, load)
-    one_lane(t, x, dx, table, st, locked, (lay, joff, moff), tape, lanes)
-
-
-@njit(**OPTIONS)
-def chain_field_rate(
-    t,
-    x,
-    dx,
-    table,
-    demand,
-    rigid,
-    elastic,
-    split,
-    coulomb,
-    coulomb_speed,
-    error_form,
-    locked,
-    lay,
-    joff,
-    moff,
-    signals,
-    mass,
-    force,
-    chain_work,
-    lanes,
-):
-    """A chain's field called from Python (jointlab.sim.kernel.Field), as
-    :func:`field_rate` is the arm's: the chain's scratch (signals, M, force, work of
-    jointlab.sim.kernel._chain_scratch) comes one array at a time."""
-    st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
-    tape = (signals, mass, force, chain_work)
     one_lane(t, x, dx, table, st, locked, (lay, joff, moff), tape, lanes)
