@@ -8,12 +8,13 @@ them on numpy arrays of a whole batch; here numba compiles the very same functio
 (``register_jitable``) and calls them on each candidate's scalars, inside a loop over
 time.  No numpy dispatch per step, which costs about ten times the arithmetic of the
 small arrays a step works on.  The loops step a block of :data:`LANES` candidates
-together, one lane each, every operation a loop over the lanes, which LLVM turns into
-vector instructions (each lane's arithmetic is the one-candidate arithmetic, in the same
-order).  The kernels release the GIL; a group is split over one thread per core
-(:func:`threads`).  numba caches them on disk, keyed by a hash of the sources they
-compile (:func:`_cache_dir`): the first run on a machine compiles for a few minutes,
-later processes load them in about a second.
+together, one lane each, every operation a loop over the lanes (each lane's arithmetic
+is the one-candidate arithmetic, in the same order); LLVM turns the integrators' updates
+into vector instructions, and its cost model keeps the arm's arithmetic scalar.  The
+kernels release the GIL; a group is split over one thread per core (:func:`threads`).
+numba caches them on disk, keyed by a hash of the sources they compile
+(:func:`_cache_dir`): the first run on a machine compiles for about a minute per
+integrator and robot, later processes load them in about a second.
 
 What the compiled path covers (:func:`coverage` says why a group is not covered, and
 :func:`jointlab.sim.simulate.simulate` then runs that group on numpy, with the same
@@ -135,7 +136,7 @@ SLOT_MOTOR = SLOT_JOINT + len(JOINT_ACCUMULATORS)
 N_SLOTS = SLOT_MOTOR + 2 * len(MOTOR_ACCUMULATORS)
 LANES = 32
 """Candidates a compiled loop steps together, one lane each: every operation of a step
-is a loop over the lanes, which the compiler turns into vector instructions."""
+is a loop over the lanes (the integrators' updates become vector instructions)."""
 
 
 def signals(n_joints: int) -> tuple[tuple[str, int], ...]:
@@ -154,6 +155,19 @@ SIGNALS = signals(1)
 its column), the names of :meth:`ClosedLoop.evaluate <jointlab.sim.system.ClosedLoop.
 evaluate>`'s signals: motor 0's and motor 1's torque and speed, then
 :data:`~jointlab.sim.system.JOINT_SIGNALS`.  :func:`signals` gives a chain's."""
+
+# the arm field's scratch (kernel_numba.arm_lanes): rows of LANES values, one per lane,
+# at fixed places, so that its arithmetic over the lanes reads and writes one array at
+# offsets the compiler knows: the parameters the arithmetic reads (the table's columns
+# KP … the elastic drive's, at their own column numbers), the inputs (r, ṙ, the noise,
+# its rate, the load, the arm's gravity moment), the states (q, v, θ, ω, the split, the
+# generator's two; 0 where absent), the rates (N_SLOTS rows) and the signals (SIGNALS)
+CORE_PARAMS = ELASTIC + 7
+SCRATCH_INPUTS = CORE_PARAMS
+SCRATCH_STATES = SCRATCH_INPUTS + 6
+SCRATCH_RATES = SCRATCH_STATES + 7
+SCRATCH_SIGNALS = SCRATCH_RATES + N_SLOTS
+SCRATCH_ROWS = SCRATCH_SIGNALS + len(SIGNALS)
 
 
 def _columns(columns: dict[str, tuple[int, int]] | None, n_joints: int = 1) -> np.ndarray:
@@ -438,22 +452,28 @@ def _lanes(
     etd: tuple[int, int, int] = (1, 1, 1),
     starts: bool = False,
 ) -> tuple:
-    """Scratch of one compiled loop over blocks of `lanes` candidates (kernel_numba):
-    the block's states and stages (work: 18 × n_state × lanes), the arm field's rate
-    rows, the signals, the inputs, the candidates' parameters by column (``table``
-    transposed), the rate rows' state rows (:func:`_slots`), the dead lanes and their
-    first dead sample, and for ETDAB4 (``etd``: order, nonlinear rows, matrix width) the
-    history, the lanes' step matrices and Jacobian rows, and the ETDRK4 start's
-    matrices; last, a chain's one-lane state and rates."""
+    """Scratch of one compiled loop over blocks of `lanes` (at most :data:`LANES`)
+    candidates (kernel_numba): the block's states and stages (work: 18 × n_state ×
+    lanes); the arm field's scratch (:data:`SCRATCH_ROWS` × :data:`LANES`, flat) and its
+    signal rows, a view of it (a chain has signal rows of its own); the candidates'
+    parameters by column (``table`` transposed), the rate
+    rows' state rows (:func:`_slots`), the dead lanes and their first dead sample, and
+    for ETDAB4 (``etd``: order, nonlinear rows, matrix width) the history, the lanes'
+    step matrices and Jacobian rows, and the ETDRK4 start's matrices; last, a chain's
+    one-lane state and rates."""
+    if not 1 <= lanes <= LANES:
+        raise AssertionError(f"a block has 1 … {LANES} lanes, not {lanes}")
     n, n_dyn = system.n_state, system.n_dynamic
     order, r, width = etd
-    n_signals = len(signals(system.params.n_joints if _is_chain(system) else 1))
+    chain = _is_chain(system)
+    n_signals = len(signals(system.params.n_joints if chain else 1))
     start = (n_dyn, n_dyn) if starts else (1, 1)
+    scratch = np.zeros((SCRATCH_ROWS, LANES))
+    rows = scratch[SCRATCH_SIGNALS:]
     return (
         np.zeros((18, n, lanes)),
-        np.zeros((N_SLOTS, lanes)),
-        np.zeros((n_signals, lanes)),
-        np.zeros((5, lanes)),
+        scratch.reshape(-1),
+        np.zeros((n_signals, lanes)) if chain else rows,
         np.ascontiguousarray(table.T),
         _slots(system),
         np.zeros(lanes, dtype=np.int64),
@@ -496,26 +516,6 @@ def _cache_dir() -> str:
     return str(Path(base) / f"jointlab-kernel-{digest.hexdigest()[:16]}")
 
 
-VECTORISER_CHECKS = 4096
-"""How many run-time overlap checks between arrays LLVM's loop vectoriser may emit for
-one loop (its defaults, 8 and 128, are far fewer than the arm field's lane loop needs:
-it reads and writes a dozen arrays, each in several rows)."""
-
-
-def _vectoriser_options() -> None:
-    """Let LLVM's loop vectoriser take the lane loops of the compiled field (process-wide
-    LLVM options: other numba code compiled in this process may also get more run-time
-    checks, never other numbers)."""
-    from llvmlite import binding
-
-    for option in (
-        "runtime-memory-check-threshold",
-        "vectorize-memory-check-threshold",
-        "pragma-vectorize-memory-check-threshold",
-    ):
-        binding.set_option("jointlab", f"-{option}={VECTORISER_CHECKS}")
-
-
 def _build() -> dict[str, Any]:
     """The compiled loops (:mod:`jointlab.sim.kernel_numba`), imported on first use with
     numba's disk cache in :func:`_cache_dir`: the first run on a machine compiles them,
@@ -528,7 +528,6 @@ def _build() -> dict[str, Any]:
             warnings.simplefilter("ignore", numba.NumbaWarning)
             saved = config.CACHE_DIR
             config.CACHE_DIR = _cache_dir()
-            _vectoriser_options()
             try:
                 importlib.import_module("jointlab.sim.kernel_numba")
             finally:

@@ -317,7 +317,7 @@ def chain_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
     lane loops of :mod:`jointlab.sim.kernel_numba`: :func:`chain_rate` lane by lane on
     a contiguous copy of the lane's state (the scratch's chain rows), its rates into
     dx and its signals into the lanes' signal rows."""
-    sig, one = lanes[2], lanes[14]
+    sig, one = lanes[2], lanes[13]
     x1, dx1 = one[0], one[1]
     lay, joff, moff = layout
     n = x.shape[0]
@@ -358,6 +358,8 @@ def _lanes_rate(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
         return chain_lanes.py_func
     from jointlab.sim.kernel_numba import arm_lanes
 
-    # the field itself as the implementation: a wrapper calling the compiled function
-    # would make each call pay a second call with the field's long argument list
-    return arm_lanes.py_func
+    # a call of the compiled field, optimised on its own: one call per block of lanes
+    def arm(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
+        arm_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes)
+
+    return arm

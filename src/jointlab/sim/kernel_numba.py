@@ -5,11 +5,15 @@ cache folder before importing this module.
 
 The loops step a block of candidates together, lane by lane (:data:`jointlab.sim.
 kernel.LANES` of them): every state, stage and parameter is a row over the block's
-lanes, and each operation is a loop over the lanes, so that the compiler turns it into
-vector instructions.  Each lane's arithmetic is the one-candidate arithmetic, in the
-same order, so a lane's numbers do not depend on its neighbours.  The arm's field
-(:func:`arm_lanes`) takes the calls of a candidate's inputs (its reference, noise and
-load) lane by lane, then the model's arithmetic (:func:`arm_core`) over the lanes.
+lanes, and each operation is a loop over the lanes, which the compiler may turn into
+vector instructions (it does for the integrators' updates; its cost model keeps the
+arm's arithmetic scalar).  Each lane's arithmetic is the one-candidate arithmetic, in
+the same order, so a lane's numbers do not depend on its neighbours.  The arm's field
+(:func:`arm_lanes`) copies the lanes' parameters and states into fixed rows of one
+scratch array, takes the calls of each lane's inputs (its reference, noise, load and
+gravity moment), then runs the model's arithmetic (:func:`arm_core`) over the lanes on
+that scratch alone, at offsets the compiler knows: no run-time overlap checks between
+arrays, and no negative-index wrap (:func:`cell`).
 
 Compiled without numba's reference-counted runtime (``_nrt=False``): the caller
 allocates the outputs and the scratch.  With it, every call and every array view in the
@@ -44,6 +48,7 @@ from jointlab.sim.integrate import DIVERGENCE_LIMIT
 from jointlab.sim.kernel import (
     AMPLITUDE,
     BJ,
+    CORE_PARAMS,
     CUT,
     ELASTIC,
     F0,
@@ -52,12 +57,17 @@ from jointlab.sim.kernel import (
     INERTIA,
     KD,
     KP,
+    LANES,
     LOAD_ROW,
     NOISE_ROW,
     OFFSET,
     OMEGA,
     REFERENCE,
     RIGID,
+    SCRATCH_INPUTS,
+    SCRATCH_RATES,
+    SCRATCH_SIGNALS,
+    SCRATCH_STATES,
     SINUSOID,
     SLOT_JOINT,
     SLOT_MOTOR,
@@ -170,63 +180,83 @@ def reference(t, s, c, row, st, tape):
 
 
 @njit(inline="always", **OPTIONS)
-def drive(p, start, i):
-    """A drive's terms of lane candidate i from the lanes' parameters p (parameter ×
-    candidate)."""
+def cell(row, b):
+    """Where lane b of row `row` of the arm field's scratch is in the flat scratch
+    (jointlab.sim.kernel.SCRATCH_ROWS rows of LANES): an unsigned index, for which numba
+    adds no negative-index wrap, so that the compiler sees each row's lanes as one
+    contiguous run at a known offset from every other row's."""
+    return np.uint64(row * LANES + b)
+
+
+@njit(inline="always", **OPTIONS)
+def drive(sc, start, b):
+    """A drive's terms of lane b, from the scratch's parameter rows."""
     return DriveTerms(
-        p[start, i], p[start + 1, i], p[start + 2, i], p[start + 3, i], p[start + 4, i]
+        sc[cell(start, b)],
+        sc[cell(start + 1, b)],
+        sc[cell(start + 2, b)],
+        sc[cell(start + 3, b)],
+        sc[cell(start + 4, b)],
     )
 
 
 @njit(inline="always", **OPTIONS)
-def arm_core(x, out, sig, inputs, p, b, i, st, locked, lay):
-    """The arm's closed-loop field of lane b (candidate i of the lanes' parameters p):
-    the model's pure functions (jointlab.sim.system) on the lane's state x[:, b] and
-    inputs (reference, its rate, noise, its rate, load), into the rows of ``out`` (the
-    rates, in the order of jointlab.sim.kernel.arm_slots) and of ``sig`` (the signals,
-    :data:`jointlab.sim.kernel.SIGNALS`).  ``lay``: the state rows (q, v, θ, ω, split,
-    generator) as a tuple of ints, loop invariants the compiler keeps in registers."""
-    q, v = x[lay[0], b], x[lay[1], b]
-    theta = omega = low = 0.0
-    if st.elastic:
-        theta, omega = x[lay[2], b], x[lay[3], b]
-    if st.split:
-        low = x[lay[4], b]
-    ref, ref_rate = inputs[0, b], inputs[1, b]
-    noise, noise_rate, load = inputs[2, b], inputs[3, b], inputs[4, b]
-    gains = LoopTerms(p[KP, i], p[KD, i], p[BJ, i], p[K, i], p[TKP, i], p[TKD, i], p[CUT, i])
-    rigid, elastic = drive(p, RIGID, i), drive(p, ELASTIC, i)
+def arm_core(sc, b, st, locked):
+    """The arm's closed-loop field of lane b: the model's pure functions
+    (jointlab.sim.system) on the lane's parameters, states and inputs, read from the
+    rows of the scratch `sc` (jointlab.sim.kernel.SCRATCH_*), into its rate rows (in
+    the order of jointlab.sim.kernel.arm_slots) and signal rows
+    (:data:`jointlab.sim.kernel.SIGNALS`).  Every row is read whole, the absent states
+    as their 0, since a load under a condition would keep the loop from being
+    vectorised."""
+    x0, u0 = SCRATCH_STATES, SCRATCH_INPUTS
+    q, v = sc[cell(x0, b)], sc[cell(x0 + 1, b)]
+    theta, omega, low = sc[cell(x0 + 2, b)], sc[cell(x0 + 3, b)], sc[cell(x0 + 4, b)]
+    ref, ref_rate = sc[cell(u0, b)], sc[cell(u0 + 1, b)]
+    noise, noise_rate, load = sc[cell(u0 + 2, b)], sc[cell(u0 + 3, b)], sc[cell(u0 + 4, b)]
+    gains = LoopTerms(
+        sc[cell(KP, b)],
+        sc[cell(KD, b)],
+        sc[cell(BJ, b)],
+        sc[cell(K, b)],
+        sc[cell(TKP, b)],
+        sc[cell(TKD, b)],
+        sc[cell(CUT, b)],
+    )
+    rigid, elastic = drive(sc, RIGID, b), drive(sc, ELASTIC, b)
     f = loop_forces(
         st, q, v, theta, omega, low, ref, 0.0, noise, noise_rate, load, gains, rigid, elastic
     )
     accel = 0.0
     if not locked:  # the arm's M and bias (jointlab.models.arm), plus the rigid drive's n² J
-        mass = arm_mass(p[INERTIA, i], q)
+        mass = arm_mass(sc[cell(INERTIA, b)], q)
         if st.rigid:
             mass = mass + reflected_inertia(rigid.ratio, rigid.inertia)
-        accel = (f.force - arm_bias(p[GRAVITY, i], q)) / mass
+        accel = (f.force - sc[cell(u0 + 5, b)]) / mass  # the bias: an input row
     r = loop_rates(st, f, accel, v, omega, ref_rate, 0.0, gains, rigid, elastic)
-    out[0, b] = v
-    out[1, b] = accel
-    out[2, b] = omega
-    out[3, b] = r.sea_accel
-    out[4, b] = f.split_rate
-    # the generator's rates, read from rows 0 and 1 where there is none (then not kept):
-    # a load under a condition would keep the loop from being vectorised
-    g = lay[5] if lay[5] >= 0 else 0
-    out[5, b], out[6, b] = sinusoid_generator_rate(x[g, b], x[g + 1, b], p[OMEGA, i])
+    y = SCRATCH_RATES
+    sc[cell(y, b)] = v
+    sc[cell(y + 1, b)] = accel
+    sc[cell(y + 2, b)] = omega
+    sc[cell(y + 3, b)] = r.sea_accel
+    sc[cell(y + 4, b)] = f.split_rate
+    # the generator's rates (0 states where there is none, then not kept)
+    rate_s, rate_c = sinusoid_generator_rate(
+        sc[cell(x0 + 5, b)], sc[cell(x0 + 6, b)], sc[cell(OMEGA, b)]
+    )
+    sc[cell(y + 5, b)], sc[cell(y + 6, b)] = rate_s, rate_c
     jr = joint_rates(
         ref - q, f.demand - r.joint_torque, r.sea_error, v, gains.joint_friction, load
     )
     for k in range(n_joint_acc):
-        out[SLOT_JOINT + k, b] = jr[k]
+        sc[cell(y + SLOT_JOINT + k, b)] = jr[k]
     if st.rigid:
         tau0, w0, c0, kt0, r0, b0 = (
             f.rigid_torque,
             f.rigid_speed,
             f.rigid_coulomb,
-            p[RIGID + 5, i],
-            p[RIGID + 6, i],
+            sc[cell(RIGID + 5, b)],
+            sc[cell(RIGID + 6, b)],
             rigid.damping,
         )
     else:
@@ -234,13 +264,13 @@ def arm_core(x, out, sig, inputs, p, b, i, st, locked, lay):
             r.sea_torque,
             omega,
             r.sea_coulomb,
-            p[ELASTIC + 5, i],
-            p[ELASTIC + 6, i],
+            sc[cell(ELASTIC + 5, b)],
+            sc[cell(ELASTIC + 6, b)],
             elastic.damping,
         )
     m0 = motor_rates(tau0, w0, kt0, r0, b0, c0)
     for a in range(n_motor_acc):
-        out[SLOT_MOTOR + a, b] = m0[a]
+        sc[cell(y + SLOT_MOTOR + a, b)] = m0[a]
     # motor 1, the SEA's where the joint has both drives (elsewhere its rows are not kept
     # and its signals are 0); computed either way, since stores under a condition would
     # keep the loop from being vectorised
@@ -248,45 +278,64 @@ def arm_core(x, out, sig, inputs, p, b, i, st, locked, lay):
     tau1 = r.sea_torque if both else 0.0
     w1 = omega if both else 0.0
     m1 = motor_rates(
-        tau1, w1, p[ELASTIC + 5, i], p[ELASTIC + 6, i], elastic.damping, r.sea_coulomb
+        tau1,
+        w1,
+        sc[cell(ELASTIC + 5, b)],
+        sc[cell(ELASTIC + 6, b)],
+        elastic.damping,
+        r.sea_coulomb,
     )
     for a in range(n_motor_acc):
-        out[SLOT_MOTOR + n_motor_acc + a, b] = m1[a]
-    sig[0, b], sig[1, b], sig[2, b], sig[3, b] = tau0, w0, tau1, w1
-    sig[4, b], sig[5, b], sig[6, b], sig[7, b] = q, v, accel, ref
-    sig[8, b], sig[9, b], sig[10, b] = f.demand, r.joint_torque, f.sea_demand
-    sig[11, b], sig[12, b], sig[13, b] = f.spring_torque, f.measured, load
+        sc[cell(y + SLOT_MOTOR + n_motor_acc + a, b)] = m1[a]
+    z = SCRATCH_SIGNALS
+    sc[cell(z, b)], sc[cell(z + 1, b)], sc[cell(z + 2, b)] = tau0, w0, tau1
+    sc[cell(z + 3, b)], sc[cell(z + 4, b)], sc[cell(z + 5, b)] = w1, q, v
+    sc[cell(z + 6, b)], sc[cell(z + 7, b)], sc[cell(z + 8, b)] = accel, ref, f.demand
+    sc[cell(z + 9, b)], sc[cell(z + 10, b)] = r.joint_torque, f.sea_demand
+    sc[cell(z + 11, b)], sc[cell(z + 12, b)] = f.spring_torque, f.measured
+    sc[cell(z + 13, b)] = load
 
 
 @njit(**OPTIONS)
 def arm_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
     """The arm's field on lanes 0…nb−1 (candidates i0…i0+nb−1) at (t, x): the rates into
-    dx, the signals into the lanes' signal rows.  Each lane's inputs first (calls: its
-    reference, noise and load), then the arithmetic over the lanes (vectorised), then
-    the rates into their state rows (``lanes``' map, −1: absent)."""
-    out, sig, inputs, p, slots = lanes[1], lanes[2], lanes[3], lanes[4], lanes[5]
+    dx, the signals into the scratch's signal rows.  First the lanes' parameters and
+    states into the scratch's rows (``lanes``' flat scratch), then each lane's inputs
+    (calls: its reference, noise, load and the arm's gravity moment), then the
+    arithmetic over the lanes (vectorised), then the rates into their state rows
+    (``lanes``' map, −1: absent)."""
+    sc, p, slots = lanes[1], lanes[3], lanes[4]
     lay = layout[0]
-    gen = lay[5]
-    rows = (lay[0], lay[1], lay[2], lay[3], lay[4], gen)  # loop invariants, in registers
+    for k in range(CORE_PARAMS):
+        for b in range(nb):
+            sc[cell(k, b)] = p[k, np.uint64(i0 + b)]  # unsigned: contiguous loads
+    for j in range(7):  # q, v, θ, ω, the split, the generator's two (0 where absent)
+        src = lay[j] if j < 6 else (lay[5] + 1 if lay[5] >= 0 else -1)
+        if src >= 0:
+            for b in range(nb):
+                sc[cell(SCRATCH_STATES + j, b)] = x[src, b]
+        else:
+            for b in range(nb):
+                sc[cell(SCRATCH_STATES + j, b)] = 0.0
+    x0, u0 = SCRATCH_STATES, SCRATCH_INPUTS
     for b in range(nb):
         row = table[i0 + b]
-        s = c = 0.0
-        if gen >= 0:
-            s, c = x[gen, b], x[gen + 1, b]
-        inputs[0, b], inputs[1, b] = reference(t, s, c, row, st, tape)
+        ref, ref_rate = reference(t, sc[cell(x0 + 5, b)], sc[cell(x0 + 6, b)], row, st, tape)
         noise = noise_rate = load = 0.0  # the torque-sensor noise, the load (tape rows)
         if row[NOISE_ROW] >= 0.0:
             noise, noise_rate = disturbance(t, tape[3], int(row[NOISE_ROW]))
         if row[LOAD_ROW] >= 0.0:
             load = disturbance(t, tape[4], int(row[LOAD_ROW]))[0]
-        inputs[2, b], inputs[3, b], inputs[4, b] = noise, noise_rate, load
+        sc[cell(u0, b)], sc[cell(u0 + 1, b)], sc[cell(u0 + 2, b)] = ref, ref_rate, noise
+        sc[cell(u0 + 3, b)], sc[cell(u0 + 4, b)] = noise_rate, load
+        sc[cell(u0 + 5, b)] = arm_bias(row[GRAVITY], sc[cell(x0, b)])
     for b in range(nb):
-        arm_core(x, out, sig, inputs, p, b, i0 + b, st, locked, rows)
+        arm_core(sc, b, st, locked)
     for k in range(slots.shape[0]):
         r = slots[k]
         if r >= 0:
             for b in range(nb):
-                dx[r, b] = out[k, b]
+                dx[r, b] = sc[cell(SCRATCH_RATES + k, b)]
 
 
 @njit(inline="always", **OPTIONS)
@@ -436,7 +485,7 @@ def run_rk4(
     """Classical RK4 of every candidate, a block of lanes at a time (the stages of
     jointlab.sim.integrate.ClassicalRK4, at its stage times)."""
     batch = x0.shape[0]
-    work, sig, dead, since = lanes[0], lanes[2], lanes[6], lanes[7]
+    work, sig, dead, since = lanes[0], lanes[2], lanes[5], lanes[6]
     n, width = work.shape[1], work.shape[2]
     x, f, y, k2, k3, k4 = work[0], work[1], work[2], work[4], work[5], work[6]
     n_dyn = kept[0]
@@ -517,7 +566,7 @@ def etdrk4_start(ts, h, x, f, y, n_dyn, i0, nb, table, st, locked, layout, tape,
     ts + h.  The accumulators of the stages are x's; the caller integrates them on the
     end points, as ExponentialAdams."""
     work = lanes[0]
-    half, full, lin = lanes[11], lanes[12], lanes[13]
+    half, full, lin = lanes[10], lanes[11], lanes[12]
     n = x.shape[0]
     a, bs, c, ds = work[7], work[8], work[9], work[10]
     nu, na, nbb, nc, zero = work[13], work[14], work[15], work[16], work[17]
@@ -591,14 +640,14 @@ def run_etdab4(
     jointlab.sim.integrate.ExponentialAdams, its matrices `mats` per order filled,
     under an input of time its ETDRK4 starter while the history fills)."""
     batch = x0.shape[0]
-    work, sig, dead, since = lanes[0], lanes[2], lanes[6], lanes[7]
+    work, sig, dead, since = lanes[0], lanes[2], lanes[5], lanes[6]
     hist, step, lin, half, full, lin_start = (
+        lanes[7],
         lanes[8],
         lanes[9],
         lanes[10],
         lanes[11],
         lanes[12],
-        lanes[13],
     )
     n, width = work.shape[1], work.shape[2]
     r = rows.shape[0]
