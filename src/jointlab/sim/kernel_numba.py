@@ -305,12 +305,13 @@ def arm_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
     arithmetic over the lanes (vectorised), then the rates into their state rows
     (``lanes``' map, −1: absent)."""
     sc, p, slots = lanes[1], lanes[3], lanes[4]
-    lay = layout[0]
     for k in range(CORE_PARAMS):
         for b in range(nb):
             sc[cell(k, b)] = p[k, np.uint64(i0 + b)]  # unsigned: contiguous loads
-    for j in range(7):  # q, v, θ, ω, the split, the generator's two (0 where absent)
-        src = lay[j] if j < 6 else (lay[5] + 1 if lay[5] >= 0 else -1)
+    # q, v, θ, ω, the split, the generator's two: the state rows of the first seven rate
+    # rows (jointlab.sim.kernel._slots; 0 where absent)
+    for j in range(7):
+        src = slots[j]
         if src >= 0:
             for b in range(nb):
                 sc[cell(SCRATCH_STATES + j, b)] = x[src, b]
