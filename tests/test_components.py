@@ -25,6 +25,17 @@ def test_shipped_catalogue_covers_every_thesis_table(catalog):
     assert (len(t46.motors), len(t46.gearheads), len(t46.springs)) == (8, 11, 11)
 
 
+def test_shipped_catalogue_is_read_once_and_frozen(catalog):
+    # one shared object per process (the torque map asks for it hundreds of times), so
+    # nothing may change it: the catalogue and its parts are frozen
+    assert jl.thesis_catalog() is jl.thesis_catalog()
+    with pytest.raises(AttributeError):
+        catalog.motors = ()
+    with pytest.raises(AttributeError):
+        catalog.motors[0].stall_torque = 1.0
+    assert isinstance(catalog.motors, tuple) and isinstance(catalog.springs, tuple)
+
+
 def test_derived_motor_constants_follow_spec_notes(catalog):
     qdd = catalog.motor("M4.1-5")
     assert qdd.torque_constant == pytest.approx(24 / 586.43)

@@ -8,6 +8,7 @@ clean, so a bad file is rejected whole with an error naming file, row and column
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import math
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -451,7 +452,17 @@ def load_catalog(
 
 
 def thesis_catalog() -> Catalog:
-    """Every candidate of Tables 3.1, 4.1, 4.3, 4.4 and 4.6, as shipped with jointlab."""
+    """Every candidate of Tables 3.1, 4.1, 4.3, 4.4 and 4.6, as shipped with jointlab.
+
+    Read and checked once per process: the package's data files do not change while it
+    runs, and a :class:`Catalog` and its parts are frozen, so every caller can share the
+    one object (the torque map alone asked for it 216 times per frequency, 7 ms each).
+    """
+    return _shipped_catalog()
+
+
+@functools.cache
+def _shipped_catalog() -> Catalog:
     data = resources.files("jointlab") / "data"
     parts = []
     for name, columns, build in (
