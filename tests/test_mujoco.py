@@ -327,17 +327,28 @@ COMPILED_CASES = {
 
 
 def _compiled_field_calls(monkeypatch) -> list[int]:
-    """Count the compiled field's calls (one entry per call)."""
+    """Count the compiled field's calls (one entry per call): the runner's stages from
+    kernel.Field.gather, and any direct call."""
     from jointlab.sim import kernel
 
     calls: list[int] = []
-    call = kernel.Field.__call__
+    call, gather = kernel.Field.__call__, kernel.Field.gather
 
     def counted(self, t, x, dx=None):
         calls.append(1)
         return call(self, t, x, dx)
 
+    def counted_gather(self, *args):
+        stage = gather(self, *args)
+
+        def counted_stage(t, x, dx):
+            calls.append(1)
+            return stage(t, x, dx)
+
+        return counted_stage
+
     monkeypatch.setattr(kernel.Field, "__call__", counted)
+    monkeypatch.setattr(kernel.Field, "gather", counted_gather)
     return calls
 
 
@@ -426,6 +437,50 @@ def test_compiled_field_equals_evaluate_on_the_arm_and_the_leg():
         kernel.field(on_a_task)
     with pytest.raises(ParameterError, match="candidate must be in 0…0"):
         kernel.field(ClosedLoop(pack([thesis_case("dd")]), "position"), candidate=1)
+
+
+def test_gathered_field_reads_its_sources_and_refuses_a_bad_plan():
+    """kernel.Field.gather: the state gathered from other arrays (scaled) and the field
+    in one call give __call__'s rates and signals on that state; the entries outside
+    the plan keep the caller's values; a plan or source that could read out of bounds
+    is refused where the stage is made."""
+    pytest.importorskip("numba")
+    from jointlab.sim import kernel
+    from jointlab.sim.system import ClosedLoop, StateName, pack
+
+    rng = np.random.default_rng(7)
+    law = ClosedLoop(pack([thesis_case("redundant")]), "position", locked_link=True)
+    field = kernel.field(law)
+    s = law.slices
+    q, v, theta = s[StateName.Q].start, s[StateName.V].start, s[StateName.THETA].start
+    qpos, qvel = rng.normal(size=3), rng.normal(size=2)
+    plan = np.array([[q, 0, 2], [v, 1, 0], [theta, 0, 1]])
+    scales = np.array([1.0, 1.0, 7.5])
+    stage = field.gather((qpos, qvel), plan, scales)
+    x = rng.normal(size=law.n_state)
+    expected = x.copy()
+    expected[[q, v, theta]] = qpos[2], qvel[0], 7.5 * qpos[1]
+    dx = np.zeros(law.n_state)
+    signals = stage(0.4, x, dx)
+    np.testing.assert_array_equal(x, expected)  # gathered; the rest as the caller set
+    ref_dx, ref_signals = field(0.4, expected)
+    np.testing.assert_array_equal(dx, ref_dx)
+    assert signals.tolist() == ref_signals
+    qpos[2] = 0.25  # the sources are read at every call
+    stage(0.4, x, dx)
+    assert x[q] == 0.25
+    with pytest.raises(ParameterError, match=r"plan\[1\] is out of range"):
+        field.gather((qpos, qvel), np.array([[q, 0, 2], [v, 1, 2]]), np.ones(2))
+    with pytest.raises(ParameterError, match=r"plan\[0\] is out of range"):
+        field.gather((qpos,), np.array([[law.n_state, 0, 0]]), np.ones(1))
+    with pytest.raises(ParameterError, match=r"plan\[0\] is out of range"):
+        field.gather((qpos,), np.array([[q, 1, 0]]), np.ones(1))
+    with pytest.raises(ParameterError, match=r"sources\[0\] must be a 1-D float64"):
+        field.gather((qpos.astype(np.float32),), np.array([[q, 0, 0]]), np.ones(1))
+    with pytest.raises(ParameterError, match=r"plan, scales must be \(k, 3\)"):
+        field.gather((qpos,), np.array([[q, 0]]), np.ones(1))
+    with pytest.raises(ParameterError, match=r"x, dx must be \(\d+,\)"):
+        stage(0.0, np.zeros(law.n_state + 1), dx)
 
 
 def test_compiled_controller_gives_the_numpy_controllers_leg_run(monkeypatch):

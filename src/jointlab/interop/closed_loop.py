@@ -13,7 +13,9 @@ full evaluation runs.  Where the compiled backend covers the law
 squat), the runner calls the compiled field of the same model functions instead
 (:func:`jointlab.sim.kernel.field`), the same numbers (to rounding) without numpy's
 dispatch on a batch of one; ``SimOptions(backend="numpy")``
-keeps ``evaluate``.
+keeps ``evaluate``.  MuJoCo's state (``data.qpos``, ``data.qvel``, ``data.act``) is
+gathered into jointlab's by one plan of (state entry, source, index) rows, inside the
+compiled call (:meth:`jointlab.sim.kernel.Field.gather`) or in Python for ``evaluate``.
 
 The controller is evaluated at every RK4 stage (``mjcb_control``, which MuJoCo calls
 inside each stage's forward pass, with ``data.time`` at the stage), so the control is
@@ -175,13 +177,15 @@ def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str],
     return ET.tostring(root, encoding="unicode"), split, heat, friction
 
 
-def _controller(law: ClosedLoop, backend: str, n_motors: int):
+def _controller(law: ClosedLoop, backend: str, n_motors: int, sources, plan, scales):
     """The controller's law for a batch of one: ``(t, x) -> (motor torques, demand)``,
-    x of shape (1, n_state). [N·m]
+    x of shape (1, n_state), its entries of `plan` first gathered from MuJoCo's arrays
+    `sources` (``x[plan[j, 0]] = scales[j] * sources[plan[j, 1]][plan[j, 2]]``). [N·m]
 
-    The compiled field (:func:`jointlab.sim.kernel.field`) where `backend` resolves to
-    the compiled backend and :func:`jointlab.sim.kernel.coverage` covers `law`, else
-    :meth:`ClosedLoop.evaluate`; the same numbers either way (to rounding).
+    The compiled field (:meth:`jointlab.sim.kernel.Field.gather`: the gather and the field
+    in one compiled call) where `backend` resolves to the compiled backend and
+    :func:`jointlab.sim.kernel.field_coverage` covers `law`, else the same gather in Python
+    and :meth:`ClosedLoop.evaluate`; the same numbers either way (to rounding).
 
     Parameters
     ----------
@@ -191,20 +195,30 @@ def _controller(law: ClosedLoop, backend: str, n_motors: int):
         ``SimOptions.backend``.
     n_motors : int
         Motors of the case.
+    sources : tuple of ndarray
+        MuJoCo's ``data.qpos``, ``data.qvel`` and ``data.act``.
+    plan, scales : ndarray
+        The gather's rows (state entry, source, index) and factors.
     """
     if kernel.resolve(backend) == kernel.COMPILED and kernel.field_coverage(law) is None:
         compiled = kernel.field(law)
+        stage = compiled.gather(sources, plan, scales)
         dx = np.zeros(law.n_state)
         torques = [compiled.signal_index("motor_torque", k) for k in range(n_motors)]
         demands = [compiled.signal_index("demand", j) for j in range(law.params.n_joints)]
 
         def fast(t: float, x: np.ndarray) -> tuple[list[float], list[float]]:
-            _, sig = compiled(t, x[0], dx)
-            return [sig[k] for k in torques], [sig[j] for j in demands]
+            sig = stage(t, x[0], dx)
+            return [float(sig[k]) for k in torques], [float(sig[j]) for j in demands]
 
         return fast
 
+    rows = list(zip(plan.tolist(), scales.tolist(), strict=True))
+
     def numpy(t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        xs = x[0]
+        for (entry, src, index), scale in rows:
+            xs[entry] = scale * sources[src][index]
         _, sig = law.evaluate(t, x, signals=True)
         return sig["motor_torque"][0], sig["demand"][0]
 
@@ -313,24 +327,37 @@ def simulate_mujoco(
     mujoco.mj_forward(model, data)
     x = np.zeros((1, law.n_state))
     failure: list[BaseException] = []
-    evaluate = _controller(law, options.backend, len(drives))
-
-    # MuJoCo's state into jointlab's, one scalar at a time (a batch of one joint or
-    # three: numpy's dispatch on such small arrays costs more than the copy)
-    xs = x[0]
 
     def cols(name: StateName) -> list[int]:
         return list(range(s[name].start, s[name].stop))
 
-    from_qpos = list(zip(cols(StateName.Q), link_q.tolist(), strict=True))
-    from_qvel = list(zip(cols(StateName.V), link_v.tolist(), strict=True))
-    theta = omega = []
-    if len(rotors):
-        ratios = rotor_ratio.tolist()
-        theta = list(zip(cols(StateName.THETA), rotor_q.tolist(), ratios, strict=True))
-        omega = list(zip(cols(StateName.OMEGA), rotor_v.tolist(), ratios, strict=True))
-    from_act = list(zip(cols(StateName.SPLIT), split_act.tolist(), strict=True))
+    # MuJoCo's state into jointlab's: (state entry, source, index) and a factor, from
+    # the arrays data.qpos (0), data.qvel (1) and data.act (2), views of MjData's memory
+    # that stay in place while `data` lives
+    plan: list[tuple[int, int, int]] = []
+    scales: list[float] = []
+    for name, source, where, factor in (
+        (StateName.Q, 0, link_q, np.ones(len(link_q))),
+        (StateName.V, 1, link_v, np.ones(len(link_v))),
+        (StateName.THETA, 0, rotor_q, rotor_ratio),
+        (StateName.OMEGA, 1, rotor_v, rotor_ratio),
+        (StateName.SPLIT, 2, split_act, np.ones(len(split_act))),
+    ):
+        for c, a, n in zip(cols(name), where.tolist(), factor.tolist(), strict=True):
+            plan.append((c, source, a))
+            scales.append(n)
+    sources = (data.qpos, data.qvel, data.act)
+    evaluate = _controller(
+        law,
+        options.backend,
+        len(drives),
+        sources,
+        np.array(plan, dtype=np.int64).reshape(-1, 3),
+        np.array(scales, dtype=float),
+    )
+    xs = x[0]
     generator = cols(StateName.GENERATOR)
+    ctrl, speed = data.ctrl, data.actuator_velocity  # views, as `sources`
     per_motor = list(
         zip(
             motors.tolist(),
@@ -342,34 +369,22 @@ def simulate_mujoco(
             strict=True,
         )
     )
+    splits = split_ids.tolist()
 
     def control(m: Any, d: Any) -> None:
         try:
             t = float(d.time)
-            qpos, qvel = d.qpos, d.qvel
-            for c, a in from_qpos:
-                xs[c] = qpos[a]
-            for c, a in from_qvel:
-                xs[c] = qvel[a]
-            for c, a, n in theta:
-                xs[c] = n * qpos[a]
-            for c, a, n in omega:
-                xs[c] = n * qvel[a]
-            if from_act:
-                act = d.act
-                for c, a in from_act:
-                    xs[c] = act[a]
             if generator:
                 for c, value in zip(generator, _generator(case, t, nj), strict=True):
                     xs[c] = value
             torque, demand = evaluate(t, x)
-            ctrl, speed = d.ctrl, d.actuator_velocity
             for k, (motor, heat, friction, kt_k, r_k, b_k) in enumerate(per_motor):
                 ctrl[motor] = torque[k]
                 ctrl[heat] = copper_loss_power(torque[k], kt_k, r_k)
                 ctrl[friction] = viscous_loss_power(b_k, speed[motor])
-            if len(split_ids):
-                ctrl[split_ids] = demand
+            if splits:
+                for a, value in zip(splits, demand, strict=True):
+                    ctrl[a] = value
         except BaseException as error:  # surfaced after mj_step returns
             failure.append(error)
 

@@ -9,6 +9,7 @@ calls it at each stage: the compiled integrators' own field (:mod:`jointlab.sim.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 
 import numpy as np
 
@@ -135,6 +136,81 @@ class Field:
             *self._tape,
         )
         return dx, self._lanes[2][:, 0].tolist()  # a copy, as plain floats
+
+    def gather(
+        self, sources: tuple[np.ndarray, ...], plan: np.ndarray, scales: np.ndarray
+    ) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
+        """The field with its state gathered from another engine's arrays first, in one
+        compiled call: ``x[plan[j, 0]] = scales[j] * sources[plan[j, 1]][plan[j, 2]]``
+        for each row j, then :meth:`__call__`'s rates and signals.
+
+        A foreign integrator's callback (MuJoCo's, whose ``data.qpos``, ``data.qvel`` and
+        ``data.act`` are such arrays: views of memory that stays in place while the
+        model lives) then costs one call, not a Python copy per state and a checked
+        call.  Everything is checked here, once: the returned function reads unchecked.
+
+        Parameters
+        ----------
+        sources : tuple of ndarray
+            1-D float64 C-contiguous arrays, read at every call.
+        plan : ndarray
+            int, shape (k, 3): the state entry, the source, the index in that source.
+        scales : ndarray
+            float, shape (k,): each gathered value's factor (e.g. a gear ratio).
+
+        Returns
+        -------
+        callable
+            ``stage(t, x, dx) -> signals``: x and dx float64 arrays of shape
+            (n_state,), x's entries outside `plan` as the caller set them; dx the
+            rates; `signals` an array of :attr:`signals`, overwritten by the next call.
+
+        Raises
+        ------
+        jointlab.errors.ParameterError
+            Where a source, the plan or the scales are not as above, or an index is out
+            of range.
+        """
+        sources = tuple(sources)
+        for k, source in enumerate(sources):
+            ok = isinstance(source, np.ndarray) and source.ndim == 1
+            if not (ok and source.dtype == np.float64 and source.flags.c_contiguous):
+                raise ParameterError(
+                    f"sources[{k}]", type(source).__name__, "must be a 1-D float64 C array"
+                )
+        plan = np.ascontiguousarray(plan, dtype=np.int64)
+        scales = np.ascontiguousarray(scales, dtype=float)
+        if plan.ndim != 2 or plan.shape[1] != 3 or scales.shape != (len(plan),):
+            problem = "must be (k, 3) and (k,)"
+            raise ParameterError("plan, scales", (plan.shape, scales.shape), problem)
+        if len(plan) and not sources:
+            raise ParameterError("sources", (), "must not be empty with a non-empty plan")
+        for j, (entry, src, index) in enumerate(plan.tolist()):
+            if not (0 <= entry < self.n_state and 0 <= src < len(sources)):
+                raise ParameterError(f"plan[{j}]", (entry, src, index), "is out of range")
+            if not 0 <= index < len(sources[src]):
+                raise ParameterError(f"plan[{j}]", (entry, src, index), "is out of range")
+        gathered = sys.modules["jointlab.sim.kernel_numba"].gathered_rate
+        sig = self._lanes[2][:, 0]
+        tail = (
+            self._row,
+            *self._structure,
+            self._locked,
+            self._lay,
+            self._joff,
+            self._moff,
+            self._lanes,
+            *self._tape,
+        )
+        n = self.n_state
+
+        def stage(t: float, x: np.ndarray, dx: np.ndarray) -> np.ndarray:
+            if x.shape != (n,) or dx.shape != (n,):  # the compiled loop reads unchecked
+                raise ParameterError("x, dx", (x.shape, dx.shape), f"must be ({n},)")
+            gathered(t, sources, plan, scales, x, dx, *tail)
+            return sig
+
+        return stage
 
     def signal_index(self, name: str, column: int = 0) -> int:
         """Where signal `name`'s `column` (a motor slot or a joint) is in what

@@ -768,3 +768,36 @@ def field_rate(
     signal rows."""
     st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
     one_lane(t, x, dx, table, st, locked, (lay, joff, moff), tape, lanes)
+
+
+@njit(**OPTIONS)
+def gathered_rate(
+    t,
+    sources,
+    plan,
+    scales,
+    x,
+    dx,
+    table,
+    demand,
+    rigid,
+    elastic,
+    split,
+    coulomb,
+    coulomb_speed,
+    error_form,
+    locked,
+    lay,
+    joff,
+    moff,
+    lanes,
+    *tape,
+):
+    """:func:`field_rate` at a state first gathered from another engine's arrays
+    (jointlab.sim.kernel.Field.gather): x[plan[j, 0]] = scales[j] ·
+    sources[plan[j, 1]][plan[j, 2]] for every row j of `plan` (checked where it was
+    made), the other entries of x as they are."""
+    for j in range(plan.shape[0]):
+        x[plan[j, 0]] = scales[j] * sources[plan[j, 1]][plan[j, 2]]
+    st = Structure(demand, rigid, elastic, split, coulomb, coulomb_speed, error_form)
+    one_lane(t, x, dx, table, st, locked, (lay, joff, moff), tape, lanes)
