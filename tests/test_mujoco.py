@@ -461,11 +461,11 @@ def test_gathered_field_reads_its_sources_and_refuses_a_bad_plan():
     expected = x.copy()
     expected[[q, v, theta]] = qpos[2], qvel[0], 7.5 * qpos[1]
     dx = np.zeros(law.n_state)
-    signals = stage(0.4, x, dx)
+    signals = stage(0.4, x, dx).tolist()  # (the stage's array is the scratch's: copied)
     np.testing.assert_array_equal(x, expected)  # gathered; the rest as the caller set
     ref_dx, ref_signals = field(0.4, expected)
     np.testing.assert_array_equal(dx, ref_dx)
-    assert signals.tolist() == ref_signals
+    assert signals == ref_signals
     qpos[2] = 0.25  # the sources are read at every call
     stage(0.4, x, dx)
     assert x[q] == 0.25
@@ -477,6 +477,15 @@ def test_gathered_field_reads_its_sources_and_refuses_a_bad_plan():
         field.gather((qpos,), np.array([[q, 1, 0]]), np.ones(1))
     with pytest.raises(ParameterError, match=r"sources\[0\] must be a 1-D float64"):
         field.gather((qpos.astype(np.float32),), np.array([[q, 0, 0]]), np.ones(1))
+    frozen = qvel.copy()
+    frozen.flags.writeable = False
+    with pytest.raises(ParameterError, match=r"sources\[1\] must be aligned.*writeable=False"):
+        field.gather((qpos, frozen), np.array([[q, 0, 0]]), np.ones(1))
+    qpos.flags.writeable = False  # read-only sources alike are fine: they are only read
+    got = field.gather((qpos, frozen), plan, scales)(0.4, x, dx).tolist()
+    assert x[q] == 0.25 and x[v] == frozen[0]
+    assert got == field(0.4, x.copy())[1]  # __call__ returns a copy: compared by value
+    qpos.flags.writeable = True
     with pytest.raises(ParameterError, match=r"plan, scales must be \(k, 3\)"):
         field.gather((qpos,), np.array([[q, 0]]), np.ones(1))
     with pytest.raises(ParameterError, match=r"x, dx must be \(\d+,\)"):

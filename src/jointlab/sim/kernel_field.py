@@ -178,6 +178,12 @@ class Field:
                 raise ParameterError(
                     f"sources[{k}]", type(source).__name__, "must be a 1-D float64 C array"
                 )
+            # the compiled call indexes the tuple at run time: its arrays must be of
+            # one type, which numba's aligned and writeable flags are part of
+            if not source.flags.aligned or source.flags.writeable != sources[0].flags.writeable:
+                problem = "must be aligned, and writeable or read-only like sources[0]"
+                flags = f"aligned={source.flags.aligned}, writeable={source.flags.writeable}"
+                raise ParameterError(f"sources[{k}]", flags, problem)
         plan = np.ascontiguousarray(plan, dtype=np.int64)
         scales = np.ascontiguousarray(scales, dtype=float)
         if plan.ndim != 2 or plan.shape[1] != 3 or scales.shape != (len(plan),):
