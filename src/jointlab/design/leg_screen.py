@@ -285,8 +285,12 @@ def screen_joint(
             for members in groups:
                 k = stiffness[members[0]]
                 signals = np.vstack([z, a + zdd / k, v + zd / k])  # (3, T)
-                tau_s = sea_coef[members] @ signals
-                sea_square[members] = (tau_s**2) @ wts
+                coef = sea_coef[members]
+                tau_s = coef @ signals
+                # ∫τ_s² dt = cᵀ G c with the signals' weighted Gram matrix G = S W Sᵀ
+                # (3 × 3): the same trapezoid sum without squaring every member's τ_s
+                gram = (signals * wts) @ signals.T
+                sea_square[members] = np.einsum("mi,ij,mj->m", coef, gram, coef)
                 sea_peak[members] = np.abs(tau_s).max(axis=1)
                 speed_square[members] = (signals[2] ** 2) @ wts
                 speed_peak[members] = np.abs(signals[2]).max()
