@@ -304,3 +304,40 @@ def test_locked_joints_hold_still_and_marginal_rule():
         jl.propose_alpha([1, 2, 3, 4], [1.0, 0.5, 0.45, 0.44], rule="marginal", tolerance=0.15)
         == 2
     )
+
+
+def test_a_batch_of_chains_packs_as_its_chains_one_by_one():
+    """PlanarChain.pack reads each distinct chain once (a batch may repeat one chain
+    thousands of times): every array equals the rows of the chains packed alone, with
+    repeats, equal but distinct objects and both energy models mixed; a chain of
+    another length is still refused."""
+    from dataclasses import replace
+
+    a = thesis_leg((0.0, 0.5, 0.7))
+    b = replace(thesis_leg((0.0, 0.1, 0.2)), energy_model="appendix")
+    c = thesis_leg((0.0, 0.5, 0.7))  # equal to a, another object
+    batch = [a, b, a, c, b, a]
+    packed = PlanarChain.pack(batch)
+    alone = [PlanarChain.pack([chain]) for chain in batch]
+    for name in (
+        "mass",
+        "com_inertia",
+        "com",
+        "length",
+        "point_mass",
+        "kinetic_point_mass",
+        "friction",
+        "gravity",
+    ):
+        expected = np.concatenate([getattr(one, name) for one in alone])
+        got = getattr(packed, name)
+        assert got.shape == expected.shape and (got == expected).all(), name
+    assert not (packed.com_inertia[0] == packed.com_inertia[1]).all()  # a ≠ b: rows differ
+    two = PlanarChain(
+        link_masses=(1.0, 1.0),
+        link_inertias=(0.1, 0.1),
+        com_distances=(0.1, 0.1),
+        lengths=(0.3, 0.3),
+    )
+    with pytest.raises(ValueError, match="same number of links"):
+        PlanarChain.pack([a, a, two])
