@@ -383,15 +383,15 @@ def motor_physics(i, k, sig, lane, steady_index, n_motors, physics):
 
 
 @njit(inline="always", **OPTIONS)
-def take(i, k, x, lane, sig, slot, kept):
-    """Sample k of candidate i: lane `lane` of the states x and lane `slot` of the
-    signals `sig` (what jointlab.sim.simulate's collector keeps); its recorded signals
-    in row rec_rows[i] of the series block, where ``cols`` keeps any; with the physics
-    checks on, the winding temperature and the envelope margin.  ``kept``: (n_dyn,
-    steady index, last sample, n_motors, steady, final, final_state, peak torque, peak
-    speed, series block, rec_rows, cols, physics)."""
+def take_sample(i, k, x, lane, sig, slot, kept):
+    """Sample k of candidate i but its peaks: lane `lane` of the states x and lane `slot`
+    of the signals `sig` (what jointlab.sim.simulate's collector keeps); its recorded
+    signals in row rec_rows[i] of the series block, where ``cols`` keeps any; with the
+    physics checks on, the winding temperature and the envelope margin; the steady and
+    final states.  ``kept``: (n_dyn, steady index, last sample, n_motors, steady, final,
+    final_state, peak torque, peak speed, series block, rec_rows, cols, physics)."""
     n_dyn, steady_index, last, n_motors = kept[0], kept[1], kept[2], kept[3]
-    steady, final, final_state, peak_t, peak_w = kept[4], kept[5], kept[6], kept[7], kept[8]
+    steady, final, final_state = kept[4], kept[5], kept[6]
     rec, rec_rows, cols, physics = kept[9], kept[10], kept[11], kept[12]
     if rec_rows.shape[0] > 0:
         keep(rec, rec_rows[i], k, sig, slot, cols)
@@ -406,18 +406,43 @@ def take(i, k, x, lane, sig, slot, kept):
             final_state[i, c] = x[c, lane]
             if c >= n_dyn:
                 final[i, c - n_dyn] = x[c, lane]
-    if k >= steady_index:  # motor m's torque and speed: signals 2m, 2m + 1
-        for m in range(n_motors):
-            peak_t[i, m] = max(peak_t[i, m], abs(sig[2 * m, slot]))
-            peak_w[i, m] = max(peak_w[i, m], abs(sig[2 * m + 1, slot]))
+
+
+@njit(inline="always", **OPTIONS)
+def take_peaks(i, sig, slot, kept):
+    """Candidate i's peak motor torques and speeds so far, with lane `slot` of the
+    signals (motor m's torque and speed: signals 2m, 2m + 1); from the steady window
+    on."""
+    n_motors, peak_t, peak_w = kept[3], kept[7], kept[8]
+    for m in range(n_motors):
+        peak_t[i, m] = max(peak_t[i, m], abs(sig[2 * m, slot]))
+        peak_w[i, m] = max(peak_w[i, m], abs(sig[2 * m + 1, slot]))
+
+
+@njit(inline="always", **OPTIONS)
+def take(i, k, x, lane, sig, slot, kept):
+    """Sample k of candidate i (:func:`take_sample`, then :func:`take_peaks` from the
+    steady window on)."""
+    take_sample(i, k, x, lane, sig, slot, kept)
+    if k >= kept[1]:
+        take_peaks(i, sig, slot, kept)
 
 
 @njit(inline="always", **OPTIONS)
 def take_lanes(i0, nb, k, x, sig, dead, kept):
-    """Sample k of every live lane of the block (candidates i0…i0+nb−1)."""
-    for b in range(nb):
-        if dead[b] == 0:
-            take(i0 + b, k, x, b, sig, b, kept)
+    """Sample k of every live lane of the block (candidates i0…i0+nb−1): what
+    :func:`take` does, with the lane loop inside each part, and the first part's loop
+    run only at the samples where it does something (recording, physics checks, the
+    steady window's start, the last sample)."""
+    steady_index, last, rec_rows, physics = kept[1], kept[2], kept[10], kept[12]
+    if rec_rows.shape[0] > 0 or physics[0][0] != 0 or k == steady_index or k == last:
+        for b in range(nb):
+            if dead[b] == 0:
+                take_sample(i0 + b, k, x, b, sig, b, kept)
+    if k >= steady_index:
+        for b in range(nb):
+            if dead[b] == 0:
+                take_peaks(i0 + b, sig, b, kept)
 
 
 @njit(**OPTIONS)
@@ -709,12 +734,13 @@ def run_etdab4(
                     for b in range(nb):
                         y[c, b] = x[c, b]
                 lanes_rate(ts + h, y, g, i0, nb, table, st, locked, layout, tape, lanes)
-                for c in range(n_dyn, n):  # accumulators: trapezoidal rule
-                    for b in range(nb):
-                        y[c, b] = x[c, b] + (0.5 * h) * (f[c, b] + g[c, b])
-                for c in range(n):
+                for c in range(n_dyn):
                     for b in range(nb):
                         x[c, b] = y[c, b]
+                        f[c, b] = g[c, b]
+                for c in range(n_dyn, n):  # accumulators: trapezoidal rule, in place
+                    for b in range(nb):
+                        x[c, b] = x[c, b] + (0.5 * h) * (f[c, b] + g[c, b])
                         f[c, b] = g[c, b]
             escape(i0, nb, k, x, n_dyn, dt, died, dead, since)
             take_lanes(i0, nb, k, x, sig, dead, kept)
