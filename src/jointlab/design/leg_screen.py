@@ -291,7 +291,8 @@ def screen_joint(
                 # (3 × 3): the same trapezoid sum without squaring every member's τ_s
                 gram = (signals * wts) @ signals.T
                 sea_square[members] = np.einsum("mi,ij,mj->m", coef, gram, coef)
-                sea_peak[members] = np.abs(tau_s).max(axis=1)
+                # max |τ_s| as max(max τ_s, −min τ_s): the same numbers, no |τ_s| array
+                sea_peak[members] = np.maximum(tau_s.max(axis=1), -tau_s.min(axis=1))
                 speed_square[members] = (signals[2] ** 2) @ wts
                 speed_peak[members] = np.abs(signals[2]).max()
             blocks.append(
