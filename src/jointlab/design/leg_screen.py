@@ -263,6 +263,9 @@ def screen_joint(
     s_damping = np.array([d.damping for d in es])
     n = len(es)
     rows = np.arange(n)
+    # one τ_s buffer for every group: a new (members × samples) array per group cost
+    # about as much as the product itself (fresh pages each time)
+    tau_buffer = np.empty((max(len(g) for g in groups), len(t)))
 
     blocks = []
     for cutoff in cutoffs:
@@ -286,7 +289,7 @@ def screen_joint(
                 k = stiffness[members[0]]
                 signals = np.vstack([z, a + zdd / k, v + zd / k])  # (3, T)
                 coef = sea_coef[members]
-                tau_s = coef @ signals
+                tau_s = np.matmul(coef, signals, out=tau_buffer[: len(members)])
                 # ∫τ_s² dt = cᵀ G c with the signals' weighted Gram matrix G = S W Sᵀ
                 # (3 × 3): the same trapezoid sum without squaring every member's τ_s
                 gram = (signals * wts) @ signals.T
