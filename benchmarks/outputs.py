@@ -9,9 +9,10 @@ For changes that must not move a number (a kernel refactor, a faster packing):
 The runs: 64 Maxon QDDs on both integrators and 8 of them recorded; the thesis arm's
 four actuators recorded, on RK4 and (where it applies) ETDAB4, and with Coulomb friction;
 the SEA under sensor noise and a load; the SEA and the QDD under a chirp on both
-integrators.  Each run keeps its heat and friction, every numeric column of its table and
-every recorded series.  ``compare`` prints the groups that differ (NaN equal to NaN) and
-exits 1 if any does.
+integrators; the DD and the QDD+SEA leg over the first second of their squat.  Each run
+keeps its heat and friction, every numeric column of its table and every recorded
+series.  ``compare`` prints the groups that differ (NaN equal to NaN) and exits 1 if any
+does.
 """
 
 from __future__ import annotations
@@ -75,6 +76,11 @@ def outputs() -> dict[str, np.ndarray]:
             out[f"chirp-{name}-{method}"] = _numbers(
                 jl.simulate([replace(case, reference=chirp)], options)
             )
+    from jointlab.design.leg import simulate_leg
+    from jointlab.thesis.leg import leg_case
+
+    for kind in ("dd", "redundant"):  # the chain's compiled field, under its squat
+        out[f"leg-{kind}"] = _numbers(simulate_leg(leg_case(kind), duration=1.0))
     return out
 
 
