@@ -72,18 +72,26 @@ class Field:
         compiled = sys.modules["jointlab.sim.kernel_numba"]
         self._chain = k._is_chain(system)
         self._rate = compiled.field_rate  # the arm's or the chain's, by the tape
-        self._row = np.ascontiguousarray(k._pack(system)[candidate : candidate + 1])
-        self._lay, self._joff, self._moff = k._layout(system)
+        row = np.ascontiguousarray(k._pack(system)[candidate : candidate + 1])
         n = system.params.n_joints if self._chain else 1
         # the arm's tape, or the chain's scratch (its signals first)
-        self._tape = k._chain_scratch(n) if self._chain else k._tape(system)
-        self._lanes = k._lanes(system, self._row, 1)  # one lane; its signals: lanes[2][:, 0]
+        tape = k._chain_scratch(n) if self._chain else k._tape(system)
+        self._lanes = k._lanes(system, row, 1)  # one lane; its signals: lanes[2][:, 0]
+        # what the compiled field takes after (t, x, dx), the same at every call: the
+        # parameter row, the structure's plain ints, bools and floats, the locked link,
+        # the layout, the lanes' scratch and the tape's arrays one by one
+        self._tail = (
+            row,
+            *tuple(system.structure),
+            bool(system.locked_link),
+            *k._layout(system),
+            self._lanes,
+            *tape,
+        )
         self.n_joints = n
         """Joints of the candidate (1 for the arm)."""
         self.signals = k.signals(n)
         """The names of the signals :meth:`__call__` returns, in order (:func:`signals`)."""
-        self._structure = tuple(system.structure)  # plain ints, bools and floats
-        self._locked = bool(system.locked_link)
         self.n_state = system.n_state
         """Length of the state vector x."""
         self.n_motors = system.n_motors
@@ -122,19 +130,7 @@ class Field:
             if value.shape != (self.n_state,) or value.dtype != np.float64:
                 shape = f"float64 of shape ({self.n_state},)"
                 raise ParameterError(name, f"{value.dtype} {value.shape}", f"must be {shape}")
-        self._rate(
-            float(t),
-            x,
-            dx,
-            self._row,
-            *self._structure,
-            self._locked,
-            self._lay,
-            self._joff,
-            self._moff,
-            self._lanes,
-            *self._tape,
-        )
+        self._rate(float(t), x, dx, *self._tail)
         return dx, self._lanes[2][:, 0].tolist()  # a copy, as plain floats
 
     def gather(
@@ -192,23 +188,11 @@ class Field:
         if len(plan) and not sources:
             raise ParameterError("sources", (), "must not be empty with a non-empty plan")
         for j, (entry, src, index) in enumerate(plan.tolist()):
-            if not (0 <= entry < self.n_state and 0 <= src < len(sources)):
-                raise ParameterError(f"plan[{j}]", (entry, src, index), "is out of range")
-            if not 0 <= index < len(sources[src]):
+            inside = 0 <= entry < self.n_state and 0 <= src < len(sources)
+            if not (inside and 0 <= index < len(sources[src])):
                 raise ParameterError(f"plan[{j}]", (entry, src, index), "is out of range")
         gathered = sys.modules["jointlab.sim.kernel_numba"].gathered_rate
-        sig = self._lanes[2][:, 0]
-        tail = (
-            self._row,
-            *self._structure,
-            self._locked,
-            self._lay,
-            self._joff,
-            self._moff,
-            self._lanes,
-            *self._tape,
-        )
-        n = self.n_state
+        sig, tail, n = self._lanes[2][:, 0], self._tail, self.n_state
 
         def stage(t: float, x: np.ndarray, dx: np.ndarray) -> np.ndarray:
             if x.shape != (n,) or dx.shape != (n,):  # the compiled loop reads unchecked
