@@ -76,27 +76,160 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 """File suffixes a figure may be saved under; the format follows the suffix."""
 
 
+def _figure_format(path) -> str:
+    """The format a figure's path names by its suffix; a ValueError for any other."""
+    from pathlib import Path
+
+    path = Path(path)
+    fmt = path.suffix.lower().lstrip(".") or "png"
+    if fmt not in FIGURE_FORMATS:
+        raise ValueError(
+            f"cannot save a figure as {path.name!r}: the suffix must be one of "
+            + ", ".join(f".{f}" for f in FIGURE_FORMATS)
+        )
+    return fmt
+
+
 def save_figure(fig, path) -> None:
     """Save a figure in the format its suffix names (PNG, PDF or SVG), then close it.
 
     Written through :func:`jointlab.files.atomic_write`: never half-written, a special
     file is written in place and a symlink is followed.
     """
-    from pathlib import Path
-
     from jointlab.files import atomic_write
 
-    path = Path(path)
-    fmt = path.suffix.lower().lstrip(".") or "png"
     try:
-        if fmt not in FIGURE_FORMATS:
-            raise ValueError(
-                f"cannot save a figure as {path.name!r}: the suffix must be one of "
-                + ", ".join(f".{f}" for f in FIGURE_FORMATS)
-            )
+        fmt = _figure_format(path)
         atomic_write(path, lambda target: fig.savefig(target, dpi=110, format=fmt))
     finally:
         _pyplot().close(fig)
+
+
+def _save_pickled(blob: bytes, path: str) -> None:
+    """The background process's half of :class:`FigureWriter`: unpickle, then save."""
+    import pickle
+
+    _pyplot()
+    save_figure(pickle.loads(blob), path)
+
+
+class FigureWriter:
+    """Saves figures as :func:`save_figure` does, rendering them in a background process.
+
+    Rendering a report's PNGs is single-threaded matplotlib work, about a third of
+    `jointlab reproduce`; this lets it run on another core while the caller computes the
+    next experiment.  Each figure is pickled (matplotlib's own figure pickling) and
+    handed to one worker process, which unpickles and saves it; the pixels are those of
+    a figure saved in process.  The worker is forked (Linux only; elsewhere every figure
+    is saved in process): a spawned one would re-run a caller's script that lacks an
+    ``if __name__ == "__main__":`` guard.  A figure that cannot be pickled is saved in
+    process instead; if the worker dies, the figure it was writing is an error (a
+    RuntimeError naming it), and the later ones are saved in process.  Use it as a context
+    manager: leaving the block normally waits for every figure and raises the first
+    error; leaving it by an exception cancels the figures not yet started and waits for
+    the one being written, so that nothing is written after the block.
+
+    Parameters
+    ----------
+    background : bool, optional
+        Render in a background process (on Linux).  Default: where this process may use
+        more than one core.
+    pending : int
+        Figures handed over but not yet saved, at most; :meth:`save` waits for the
+        oldest beyond that (each holds its pickled figure, tens of MB for the leg's).
+    """
+
+    def __init__(self, background: bool | None = None, pending: int = 4):
+        import os
+        import sys
+
+        if background is None:
+            cores = (
+                len(os.sched_getaffinity(0))
+                if hasattr(os, "sched_getaffinity")
+                else os.cpu_count() or 1
+            )
+            background = cores > 1
+        self._background = bool(background) and sys.platform.startswith("linux")
+        self._limit = max(1, int(pending))
+        self._pool = None
+        self._pending = []
+
+    @property
+    def background(self) -> bool:
+        """Whether the next picklable figure goes to the background process."""
+        return self._background
+
+    def save(self, fig, path) -> None:
+        """Save `fig` under `path` (its suffix picks the format) and close it."""
+        import pickle
+
+        _figure_format(path)
+        blob = None
+        if self._background:
+            try:
+                blob = pickle.dumps(fig, protocol=pickle.HIGHEST_PROTOCOL)
+            except (pickle.PicklingError, AttributeError, TypeError):
+                blob = None
+        if blob is None:
+            save_figure(fig, path)
+            return
+        _pyplot().close(fig)
+        future = self._submit(blob, str(path))
+        if future is None:
+            _save_pickled(blob, str(path))
+            return
+        self._pending.append((future, str(path)))
+        while len(self._pending) > self._limit:
+            self._finish(self._pending.pop(0))
+
+    def wait(self) -> None:
+        """Wait until every figure handed over is saved; raises the first error."""
+        while self._pending:
+            self._finish(self._pending.pop(0))
+
+    def close(self, cancel: bool = False) -> None:
+        """Stop the worker; with `cancel`, drop the figures it has not started."""
+        try:
+            if not cancel:
+                self.wait()
+        finally:
+            if self._pool is not None:
+                self._pool.shutdown(wait=True, cancel_futures=cancel)
+                self._pool = None
+            self._pending = []
+
+    def __enter__(self) -> FigureWriter:
+        return self
+
+    def __exit__(self, kind, error, trace) -> None:
+        self.close(cancel=kind is not None)
+
+    def _submit(self, blob: bytes, path: str):
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            if self._pool is None:
+                import multiprocessing
+                from concurrent.futures import ProcessPoolExecutor
+
+                self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
+            return self._pool.submit(_save_pickled, blob, path)
+        except (BrokenProcessPool, RuntimeError, OSError):
+            self._background = False
+            return None
+
+    def _finish(self, item) -> None:
+        from concurrent.futures.process import BrokenProcessPool
+
+        future, path = item
+        try:
+            future.result()
+        except BrokenProcessPool as error:
+            self._background = False
+            raise RuntimeError(
+                f"the process writing the figures stopped while writing {path}"
+            ) from error
 
 
 def _grid(table, rows, cols, value):
@@ -297,6 +430,12 @@ def plot_cutoff_sweep(cutoffs, errors, ax=None):
     return fig
 
 
+def _percent(value):
+    """A contour label: a fraction as a whole percentage (a module-level function, so
+    that the figure can be pickled)."""
+    return f"{100 * value:.0f} %"
+
+
 def plot_torque_map(torque_map, levels=(0.05, 0.11), ax=None):
     """Normalised torque error over frequency × amplitude, one panel per cutoff (Fig. 5.12)."""
     plt = _pyplot()
@@ -316,7 +455,7 @@ def plot_torque_map(torque_map, levels=(0.05, 0.11), ax=None):
             f, a, 100 * err, levels=np.linspace(0, 100 * top, 21), cmap="viridis"
         )
         lines = axis.contour(f, a, err, levels=list(levels), colors=["w", "y"])
-        axis.clabel(lines, fmt=lambda v: f"{100 * v:.0f} %", fontsize=7)
+        axis.clabel(lines, fmt=_percent, fontsize=7)
         axis.set_xscale("log")
         axis.set_title(f"cutoff {cutoff:g} Hz")
         axis.set_xlabel("input frequency [Hz]")

@@ -364,7 +364,7 @@ def write_design_report(result: DesignResult, out: Path | str) -> Path:
     (``*_ranking.csv``, ``*_sweep.csv``, ``dd_candidates.csv``), figures (``*.png``) and
     a self-contained ``index.html``.  Returns the resolved folder.
     """
-    from jointlab.plotting import save_figure
+    from jointlab.plotting import FigureWriter
 
     out = check_report_folder(out)
     payload = json.dumps(json_ready(result.to_dict()), indent=2, allow_nan=False)
@@ -376,9 +376,10 @@ def write_design_report(result: DesignResult, out: Path | str) -> Path:
         for name, frame in tables.items():
             frame.to_csv(tmp / f"{name}.csv", index=False)
         images = {}
-        for name, (draw, caption) in figures.items():
-            save_figure(draw(), tmp / name)
-            images[name] = (tmp / name, caption)
+        with FigureWriter() as figures_out:
+            for name, (draw, caption) in figures.items():
+                figures_out.save(draw(), tmp / name)
+                images[name] = (tmp / name, caption)
         more = len(result.duty.tasks) - 1 if result.duty is not None else 0
         title = f"jointlab design: {Path(result.task.source).name}" + (
             f" + {more} more task{'s' if more > 1 else ''}" if more else ""

@@ -32,6 +32,7 @@ def reproduce(
     quick: bool = False,
     force: bool = False,
     log: Callable[[str], None] | None = None,
+    background: bool | None = None,
 ) -> dict[str, Any]:
     """Run the experiments and write the report into `out`; returns the summary.
 
@@ -41,10 +42,15 @@ def reproduce(
     report is built in a temporary folder beside `out` and moved into place only when
     complete.  `force` is kept for compatibility and never widens that: a folder with
     anything jointlab did not write is refused, with or without it.
+
+    The figures are rendered in a background process while the next experiment runs
+    (:class:`jointlab.plotting.FigureWriter`; the same pixels): `background` as there,
+    default where more than one core is usable and more than one experiment is chosen.
+    An experiment's seconds therefore count drawing its figures, not rendering them.
     """
     import pandas as pd
 
-    from jointlab.plotting import save_figure
+    from jointlab.plotting import FigureWriter
 
     out = check_report_folder(out)
     chosen = [
@@ -59,27 +65,11 @@ def reproduce(
         raise ValueError(f"--only matches no experiment; valid: {', '.join(valid)}")
     tmp = make_build_folder(out)
     try:
-        sections, comparison, timings = [], [], {}
-        for i, exp in enumerate(chosen, start=1):
-            if log:
-                log(f"[{i}/{len(chosen)}] {exp.title} ...")
-            start = time.perf_counter()
-            art = exp.run(quick)
-            figures = []
-            for name, make in art.figures.items():
-                path = tmp / f"{name}.png"
-                save_figure(make(), path)
-                figures.append(path)
-            for name, frame in art.tables.items():
-                frame.to_csv(tmp / f"{name}.csv", index=False)
-                (tmp / f"{name}.md").write_text(frame.to_markdown(index=False), "utf-8")
-            for row in art.comparisons:
-                comparison.append(row | {"relative_difference": _relative(row)})
-            seconds = time.perf_counter() - start
-            timings[exp.key] = seconds
-            sections.append((exp, figures, seconds, art.tables if exp.show_tables else {}))
-            if log:
-                log(f"[{i}/{len(chosen)}] {exp.title}: {seconds:.1f} s")
+        if background is None and len(chosen) == 1:
+            background = False
+        with FigureWriter(background) as figures_out:
+            sections, comparison, timings = _run_experiments(chosen, quick, tmp, figures_out, log)
+
         frame = pd.DataFrame(
             comparison,
             columns=[
@@ -117,3 +107,29 @@ def reproduce(
         **counts,
         "summary": summary_text,
     }
+
+
+def _run_experiments(chosen, quick, tmp, figures_out, log):
+    """Run each chosen experiment, writing its figures and tables into `tmp`."""
+    sections, comparison, timings = [], [], {}
+    for i, exp in enumerate(chosen, start=1):
+        if log:
+            log(f"[{i}/{len(chosen)}] {exp.title} ...")
+        start = time.perf_counter()
+        art = exp.run(quick)
+        figures = []
+        for name, make in art.figures.items():
+            path = tmp / f"{name}.png"
+            figures_out.save(make(), path)
+            figures.append(path)
+        for name, frame in art.tables.items():
+            frame.to_csv(tmp / f"{name}.csv", index=False)
+            (tmp / f"{name}.md").write_text(frame.to_markdown(index=False), "utf-8")
+        for row in art.comparisons:
+            comparison.append(row | {"relative_difference": _relative(row)})
+        seconds = time.perf_counter() - start
+        timings[exp.key] = seconds
+        sections.append((exp, figures, seconds, art.tables if exp.show_tables else {}))
+        if log:
+            log(f"[{i}/{len(chosen)}] {exp.title}: {seconds:.1f} s")
+    return sections, comparison, timings
