@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from jointlab.constants import JOINT_NAMES
@@ -152,8 +154,8 @@ class FigureWriter:
             background = cores > 1
         self._background = bool(background) and sys.platform.startswith("linux")
         self._limit = max(1, int(pending))
-        self._pool = None
-        self._pending = []
+        self._pool: Any = None  # a concurrent.futures.ProcessPoolExecutor once started
+        self._pending: list[tuple[Any, str]] = []  # (future, path), oldest first
 
     @property
     def background(self) -> bool:
