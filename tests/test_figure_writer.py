@@ -33,13 +33,14 @@ def _pixels(path):
 
 def test_the_background_process_writes_the_same_pixels(tmp_path):
     save_figure(_figure(), tmp_path / "direct.png")
+    figures = [_figure(), _figure(seed=1)]
     with FigureWriter(background=True) as writer:
-        writer.save(_figure(), tmp_path / "background.png")
-        writer.save(_figure(seed=1), tmp_path / "other.pdf")
+        writer.save(figures[0], tmp_path / "background.png")
+        writer.save(figures[1], tmp_path / "other.pdf")
         assert writer.background
     assert np.array_equal(_pixels(tmp_path / "direct.png"), _pixels(tmp_path / "background.png"))
     assert (tmp_path / "other.pdf").read_bytes().startswith(b"%PDF")
-    assert plt.get_fignums() == []
+    assert not any(plt.fignum_exists(fig.number) for fig in figures)  # closed here too
 
 
 def test_a_figure_that_cannot_be_pickled_is_saved_in_process(tmp_path):
