@@ -514,3 +514,20 @@ def test_compiled_controller_gives_the_numpy_controllers_leg_run(monkeypatch):
         a, b = getattr(compiled, field), getattr(numpy_run, field)
         assert len(a) == 6 and (b > 0).all(), field
         np.testing.assert_allclose(a, b, rtol=1e-10, atol=0, err_msg=field)
+
+
+def test_the_generator_states_are_read_off_the_half_step_grid():
+    from jointlab.interop.closed_loop import _generator_at
+
+    case = thesis_case("qdd")
+    ref = case.reference
+    half = 1.25e-4
+    at = _generator_at(case, 1, half, 101)
+    for t in (0.0, 37 * half, 37 * half + 1e-13, 100 * half):  # on the grid (MuJoCo's clock)
+        k = round(t / half)
+        expected = [ref.value(k * half) - ref.offset, ref.derivative(k * half)]
+        # the exact grid time's (MuJoCo's clock is 1e-13 s off it: 2e-12 in the value)
+        assert at(t) == pytest.approx(expected, rel=1e-15, abs=0)
+    for t in (37.5 * half, 101 * half, -half):  # off it, or past its end: at t itself
+        assert at(t) == pytest.approx([ref.value(t) - ref.offset, ref.derivative(t)], rel=1e-15)
+    assert at(37.5 * half) != at(37 * half)

@@ -121,15 +121,36 @@ def _check(case: Case, options: SimOptions) -> None:
         )
 
 
-def _generator(case: Case, t: float, n_joints: int) -> list[float]:
-    """The sinusoid's exosystem states (A sin ωt, A ω cos ωt) per joint at time t, in
-    state order (none for another reference)."""
+def _generator(case: Case, t: np.ndarray, n_joints: int) -> np.ndarray:
+    """The sinusoid's exosystem states (A sin ωt, A ω cos ωt) per joint at the times `t`
+    (an array), shape (len(t), 2 n_joints) in state order (no columns for another
+    reference): :meth:`Sinusoid.value` less the offset, and :meth:`Sinusoid.derivative`."""
     ref = case.reference
+    t = np.asarray(t, dtype=float)
     if not isinstance(ref, Sinusoid):
-        return []
-    s = float(ref.value(t)) - ref.offset
-    c = float(ref.derivative(t))
-    return [s] * n_joints + [c] * n_joints
+        return np.zeros((t.size, 0))
+    states = np.stack([ref.value(t) - ref.offset, ref.derivative(t)], axis=1)
+    return np.repeat(states, n_joints, axis=1)
+
+
+def _generator_at(case: Case, n_joints: int, half: float, halves: int):
+    """``t -> generator states`` for the controller: read off the grid of half steps
+    k · `half` (k < `halves`), computed once for the run, where t is on it (MuJoCo's RK4
+    evaluates the controller at t, t + h/2 twice and t + h); else :func:`_generator` at t.
+    A call of the grid's costs a fraction of the numpy calls at each time.
+
+    MuJoCo's clock is a running sum of h, off the grid by its rounding (1.3e-13 s at
+    1.6 s with h = 0.25 ms); within 1e-6 of a half step, t is on the grid, and the
+    states are those at its exact time k · `half`."""
+    grid = _generator(case, np.arange(halves) * half, n_joints).tolist()
+
+    def at(t: float) -> list[float]:
+        k = round(t / half)
+        if 0 <= k < halves and abs(k * half - t) <= 1e-6 * half:
+            return grid[k]
+        return _generator(case, np.array([t]), n_joints)[0].tolist()
+
+    return at
 
 
 def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str], list[str]]:
@@ -357,6 +378,7 @@ def simulate_mujoco(
     )
     xs = x[0]
     generator = cols(StateName.GENERATOR)
+    states_at = _generator_at(case, nj, timestep / 2, 2 * nsub * (options.n_samples - 1) + 1)
     ctrl, speed = data.ctrl, data.actuator_velocity  # views, as `sources`
     per_motor = list(
         zip(
@@ -375,7 +397,7 @@ def simulate_mujoco(
         try:
             t = float(d.time)
             if generator:
-                for c, value in zip(generator, _generator(case, t, nj), strict=True):
+                for c, value in zip(generator, states_at(t), strict=True):
                     xs[c] = value
             torque, demand = evaluate(t, x)
             for k, (motor, heat, friction, kt_k, r_k, b_k) in enumerate(per_motor):
