@@ -101,3 +101,20 @@ def test_in_process_when_asked(tmp_path):
     with FigureWriter(background=False) as writer:
         writer.save(_figure(), tmp_path / "f.png")
         assert (tmp_path / "f.png").exists()
+
+
+def test_a_process_running_other_threads_is_not_forked(tmp_path):
+    import threading
+
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        save_figure(_figure(), tmp_path / "direct.png")
+        with FigureWriter(background=True) as writer:
+            writer.save(_figure(), tmp_path / "f.png")
+            assert not writer.background  # saved in process
+    finally:
+        release.set()
+        other.join()
+    assert np.array_equal(_pixels(tmp_path / "direct.png"), _pixels(tmp_path / "f.png"))

@@ -124,12 +124,15 @@ class FigureWriter:
     handed to one worker process, which unpickles and saves it; the pixels are those of
     a figure saved in process.  The worker is forked (Linux only; elsewhere every figure
     is saved in process): a spawned one would re-run a caller's script that lacks an
-    ``if __name__ == "__main__":`` guard.  A figure that cannot be pickled is saved in
-    process instead; if the worker dies, the figure it was writing is an error (a
-    RuntimeError naming it), and the later ones are saved in process.  Use it as a context
-    manager: leaving the block normally waits for every figure and raises the first
-    error; leaving it by an exception cancels the figures not yet started and waits for
-    the one being written, so that nothing is written after the block.
+    ``if __name__ == "__main__":`` guard.  It is forked at the first figure, and only if
+    this process then runs one thread (a fork copies only the calling thread, and a lock
+    another one holds stays held in the child); else every figure is saved in process.
+    A figure that cannot be pickled is saved in process instead; if the worker dies, the
+    figure it was writing is an error (a RuntimeError naming it), and the later ones are
+    saved in process.  Use it as a context manager: leaving the block normally waits for
+    every figure and raises the first error; leaving it by an exception cancels the
+    figures not yet started and waits for the one being written, so that nothing is
+    written after the block.
 
     Parameters
     ----------
@@ -213,7 +216,14 @@ class FigureWriter:
         try:
             if self._pool is None:
                 import multiprocessing
+                import threading
                 from concurrent.futures import ProcessPoolExecutor
+
+                if threading.active_count() > 1:
+                    # a fork copies one thread: a lock another thread holds stays held
+                    # in the child, which may then deadlock
+                    self._background = False
+                    return None
 
                 self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"))
             return self._pool.submit(_save_pickled, blob, path)
