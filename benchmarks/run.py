@@ -23,7 +23,8 @@ on the default backend (the compiled kernel where numba is installed) and times 
 backend on a subset in the same run; ``bandwidth`` does the same for the chirp bandwidth
 study of Sec. 5.3.1 (the numpy backend on a 10-s chirp), and ``leg-squat`` for one
 squat of the thesis leg per actuator kind (``simulate_leg``, what ``jointlab simulate
-leg`` runs).
+leg`` runs).  ``reproduce`` times the whole report with its figures rendered in the
+background against ``reproduce(background=False)``, each in a fresh process, alternated.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ import platform
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import replace
 
@@ -734,6 +736,69 @@ def run_leg(quick: bool) -> dict:
     }
 
 
+REPRODUCE_RUN = """
+import json, resource, sys, time
+from jointlab.report.reproduce import reproduce
+start = time.perf_counter()
+summary = reproduce(sys.argv[1], quick=sys.argv[2] == "1", background=sys.argv[3] == "1")
+seconds = time.perf_counter() - start
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+print(json.dumps({"seconds": seconds, "peak_memory_MB": peak, "children_MB": children, **summary}))
+"""
+"""One `reproduce` in a fresh process (argv: out, quick, background); one JSON line."""
+
+
+def run_reproduce(quick: bool, pairs: int) -> dict:
+    """`jointlab reproduce` with its figures rendered in the background against the
+    former path (every figure in process, ``background=False``), each in a fresh process
+    (the kernels loaded from numba's cache), alternated `pairs` times."""
+    runs: dict[str, list[dict]] = {"background": [], "in_process": []}
+    with tempfile.TemporaryDirectory(prefix="jointlab-bench-") as folder:
+        for k in range(pairs):
+            for key, flag in (("in_process", "0"), ("background", "1")):
+                out = os.path.join(folder, f"{key}{k}")
+                done = subprocess.run(
+                    [sys.executable, "-c", REPRODUCE_RUN, out, "1" if quick else "0", flag],
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                )
+                runs[key].append(json.loads(done.stdout.strip().splitlines()[-1]))
+    ours, theirs = runs["background"], runs["in_process"]
+    same = all(
+        (a["numbers"], a["within_1pct"], a["within_5pct"], a["beyond_5pct"])
+        == (b["numbers"], b["within_1pct"], b["within_5pct"], b["beyond_5pct"])
+        for a, b in zip(ours, theirs, strict=True)
+    )
+    seconds = min(r["seconds"] for r in ours)
+    baseline = min(r["seconds"] for r in theirs)
+    return {
+        "name": "reproduce",
+        "candidates": None,
+        "simulations": None,
+        "seconds": seconds,
+        "quick": quick,
+        "pairs_seconds": [[b["seconds"], a["seconds"]] for a, b in zip(ours, theirs, strict=True)],
+        "experiments_seconds": min(ours, key=lambda r: r["seconds"])["experiments"],
+        "numbers": ours[0]["numbers"],
+        "same_thesis_counts": same,
+        "baseline": {
+            "name": "reproduce(background=False): every figure rendered in process, "
+            "alternated with the timed runs, each in a fresh process",
+            "seconds": baseline,
+        },
+        "speedup_vs_baseline": baseline / seconds,
+        "speedup_vs_numpy_rk4": None,
+        "speedup_vs_solve_ivp": None,
+        "max_rel_energy_error": None,
+        "peak_memory_MB": max(r["peak_memory_MB"] for r in ours),
+        # the largest child process's: the figure renderer or a torque-map worker
+        "children_peak_memory_MB": max(r["children_MB"] for r in ours),
+        "baseline_peak_memory_MB": max(r["peak_memory_MB"] for r in theirs),
+    }
+
+
 def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     """The workloads of a run, as (name, arguments of `run_one`)."""
     n = 100 if quick else 1000
@@ -750,6 +815,7 @@ def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     out += [("qdd-sweep", {"size": size, "subset": 3}) for size in sizes]
     out.append(("qdd-sweep-dask", {"size": sizes[-1], "subset": 3}))
     out.append(("maxon-sea", {"quick": quick, "subset": 1}))
+    out.append(("reproduce", {"quick": quick, "pairs": 1 if quick else 2}))
     return out
 
 
@@ -775,6 +841,8 @@ def run_one(name: str, kw: dict) -> dict:
         return run_sweep(kw["size"], kw["subset"], dask_workers=2)
     if name == "maxon-sea":
         return run_maxon_sea(kw["quick"], kw["subset"])
+    if name == "reproduce":
+        return run_reproduce(kw["quick"], kw["pairs"])
     raise ValueError(f"unknown workload {name!r}")
 
 
@@ -866,6 +934,15 @@ def report(w: dict) -> None:
             f"{b['default_backend_seconds']:.1f} s ({w['speedup_vs_numpy_backend']:.1f}x), "
             f"extrapolated to this chirp {b['extrapolated_seconds']:.0f} s; max relative "
             f"energy difference {w['max_rel_energy_error']:.1e}"
+        )
+        return
+    if w["name"] == "reproduce":
+        pairs = ", ".join(f"{a:.1f} → {b:.1f}" for a, b in w["pairs_seconds"])
+        print(
+            f"{w['name']}{' (quick)' if w['quick'] else ''}: {w['seconds']:.1f} s with the "
+            f"figures in the background, {b['seconds']:.1f} s in process "
+            f"({w['speedup_vs_baseline']:.2f}x; pairs {pairs}); the same thesis counts: "
+            f"{w['same_thesis_counts']}; peak RSS {w['peak_memory_MB']:.0f} MB"
         )
         return
     if w["name"] == "leg-squat":
