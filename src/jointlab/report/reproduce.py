@@ -69,7 +69,6 @@ def reproduce(
             background = False
         with FigureWriter(background) as figures_out:
             sections, comparison, timings = _run_experiments(chosen, quick, tmp, figures_out, log)
-
         frame = pd.DataFrame(
             comparison,
             columns=[
