@@ -213,3 +213,36 @@ def test_a_named_only_appendix_runs_only_when_named(tmp_path, monkeypatch):
     rep.reproduce(tmp_path / "b", only=["long"])
     assert ran == ["short", "long"]
     assert any(e.key == "maxon" and e.named_only for e in EXPERIMENTS)
+
+
+@pytest.mark.slow
+def test_figures_rendered_in_the_background_make_the_same_report(tmp_path, monkeypatch):
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    from jointlab.plotting import FigureWriter
+
+    used = []
+    leave = FigureWriter.__exit__
+
+    def record(self, *exc):
+        used.append(self.background and self._pool is not None)
+        return leave(self, *exc)
+
+    monkeypatch.setattr(FigureWriter, "__exit__", record)
+    apart = rep.reproduce(tmp_path / "in_process", only=["3"], quick=True, background=False)
+    behind = rep.reproduce(tmp_path / "background", only=["3"], quick=True, background=True)
+    assert used == [False, True]  # the second report's figures went to the worker
+    assert {k: v for k, v in apart.items() if k not in ("out", "experiments")} == {
+        k: v for k, v in behind.items() if k not in ("out", "experiments")
+    }
+    names = sorted(p.name for p in (tmp_path / "in_process").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "background").iterdir())
+    pngs = [n for n in names if n.endswith(".png")]
+    assert len(pngs) == 3
+    for name in names:
+        a, b = tmp_path / "in_process" / name, tmp_path / "background" / name
+        if name.endswith(".png"):
+            assert np.array_equal(mpimg.imread(a), mpimg.imread(b)), name
+        elif name.endswith((".csv", ".md")):
+            assert a.read_bytes() == b.read_bytes(), name
