@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import threading
 import time
 
 import matplotlib.image as mpimg
@@ -11,6 +12,15 @@ import numpy as np
 import pytest
 
 from jointlab.plotting import FigureWriter, _percent, save_figure
+
+
+@pytest.fixture(autouse=True)
+def _fork_despite_threads(request, monkeypatch):
+    """Fork the worker even where an earlier test in this process left threads behind
+    (distributed's IO loops live on after a Dask cluster closes), which would make the
+    writer save in process; the thread guard itself has its own test."""
+    if "other_threads" not in request.node.name:
+        monkeypatch.setattr(threading, "active_count", lambda: 1)
 
 
 def _figure(seed=0, formatter=None):
@@ -104,8 +114,6 @@ def test_in_process_when_asked(tmp_path):
 
 
 def test_a_process_running_other_threads_is_not_forked(tmp_path):
-    import threading
-
     release = threading.Event()
     other = threading.Thread(target=release.wait)
     other.start()

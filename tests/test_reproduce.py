@@ -217,6 +217,8 @@ def test_a_named_only_appendix_runs_only_when_named(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_figures_rendered_in_the_background_make_the_same_report(tmp_path, monkeypatch):
+    import threading
+
     import matplotlib.image as mpimg
     import numpy as np
 
@@ -230,6 +232,9 @@ def test_figures_rendered_in_the_background_make_the_same_report(tmp_path, monke
         return leave(self, *exc)
 
     monkeypatch.setattr(FigureWriter, "__exit__", record)
+    # an earlier test may have left threads here (distributed's IO loops), which would
+    # keep the writer from forking (tests/test_figure_writer.py tests that guard)
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
     apart = rep.reproduce(tmp_path / "in_process", only=["3"], quick=True, background=False)
     behind = rep.reproduce(tmp_path / "background", only=["3"], quick=True, background=True)
     assert used == [False, True]  # the second report's figures went to the worker
