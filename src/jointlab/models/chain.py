@@ -23,6 +23,7 @@ import numpy as np
 
 from jointlab.constants import ENERGY_MODELS, INERTIA_MODELS, EnergyModel, InertiaModel
 from jointlab.models.arm import GRAVITY
+from jointlab.models.batch import distinct
 
 
 def chain_work_rows(n: int) -> int:
@@ -217,25 +218,19 @@ class PlanarChain:
         # each distinct chain object read once: a batch often repeats one chain (the
         # leg screen packs one per sample of its squat, thousands), and a row taken
         # again is the same numbers
-        where: dict[int, int] = {}  # id → row of `distinct` (the chains stay alive)
-        distinct: list[PlanarChain] = []
-        for c in chains:
-            if id(c) not in where:
-                where[id(c)] = len(distinct)
-                distinct.append(c)
-        rows = np.fromiter((where[id(c)] for c in chains), dtype=np.intp, count=len(chains))
-        n = distinct[0].n_joints
-        if any(c.n_joints != n for c in distinct):
+        unique, rows = distinct(chains)
+        n = unique[0].n_joints
+        if any(c.n_joints != n for c in unique):
             raise ValueError("every chain in a batch needs the same number of links")
 
         def col(get):
-            return np.array([get(c) for c in distinct], dtype=float)[rows]
+            return np.array([get(c) for c in unique], dtype=float)[rows]
 
         m = col(lambda c: c.link_masses)
         d = col(lambda c: c.com_distances)
         com_inertia = col(lambda c: c.link_inertias) - m * d**2
         point = col(lambda c: c.joint_masses or (0.0,) * n)
-        appendix = np.array([c.energy_model == "appendix" for c in distinct])[rows][:, None]
+        appendix = np.array([c.energy_model == "appendix" for c in unique])[rows][:, None]
         # Appendix A.1: links 2..n rotate with I about their joint (not I_c) and
         # translate with m; actuator masses carry no kinetic energy
         later = np.arange(n)[None, :] >= 1

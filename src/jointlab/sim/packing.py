@@ -18,6 +18,7 @@ import numpy as np
 
 from jointlab.components.actuators import AbstractActuator, Drive
 from jointlab.components.parts import Spring, gearbox_viscous_friction
+from jointlab.models.batch import distinct
 from jointlab.models.case import Case, ReferenceArrays, RobotArrays
 from jointlab.models.noise import NoiseArrays
 from jointlab.models.physics import Physics, drive_coulomb
@@ -29,31 +30,12 @@ def _col(values) -> np.ndarray:
     return np.asarray(values, dtype=float)
 
 
-def _distinct(objects: Sequence[Any]) -> tuple[list[Any], np.ndarray]:
-    """The distinct objects of `objects` by identity, in order of first appearance, and
-    the index of each item among them, shape (len(objects),).
-
-    Parts are read once per distinct object: a sweep shares its controllers, motors and
-    gearheads among many candidates.  The caller holds `objects`, so ids stay unique.
-    """
-    seen: dict[int, int] = {}
-    unique: list[Any] = []
-    codes = []
-    for obj in objects:
-        code = seen.get(id(obj))
-        if code is None:
-            code = seen[id(obj)] = len(unique)
-            unique.append(obj)
-        codes.append(code)
-    return unique, np.array(codes, dtype=np.intp)
-
-
 def _drive_columns(drives: Sequence[Drive]) -> tuple[np.ndarray, ...]:
     """Drive.ratio, .inertia, .damping and the motor's Kt, R, τ_stall, ω_nl and V of each
     drive, flat: each motor and gearhead read once, combined elementwise as Drive's
     properties combine them (the same floating-point operations, so the same numbers)."""
-    motors, m = _distinct([d.motor for d in drives])
-    gears, g = _distinct([d.gearhead for d in drives])
+    motors, m = distinct([d.motor for d in drives])
+    gears, g = distinct([d.gearhead for d in drives])
     motor = _col(
         [
             (
@@ -387,7 +369,7 @@ def pack(cases: Sequence[Case]) -> Params:
     nj = first.robot.n_joints
     shape = (len(cases), nj)
     parts = [p for row in rows for p in row]  # per joint, row-major over (batch, n_joints)
-    controllers, code = _distinct([j.controller for case in cases for j in case.joints])
+    controllers, code = distinct([j.controller for case in cases for j in case.joints])
 
     def table(get) -> np.ndarray:  # a controller's value for each joint
         return _col([get(c) for c in controllers])[code].reshape(shape)
