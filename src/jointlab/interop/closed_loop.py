@@ -378,7 +378,8 @@ def simulate_mujoco(
     )
     xs = x[0]
     generator = cols(StateName.GENERATOR)
-    states_at = _generator_at(case, nj, timestep / 2, 2 * nsub * (options.n_samples - 1) + 1)
+    halves = 2 * nsub * (options.n_samples - 1) + 1
+    states_at = _generator_at(case, nj, timestep / 2, halves) if generator else None
     ctrl, speed = data.ctrl, data.actuator_velocity  # views, as `sources`
     per_motor = list(
         zip(
@@ -396,7 +397,7 @@ def simulate_mujoco(
     def control(m: Any, d: Any) -> None:
         try:
             t = float(d.time)
-            if generator:
+            if states_at is not None:
                 for c, value in zip(generator, states_at(t), strict=True):
                     xs[c] = value
             torque, demand = evaluate(t, x)
