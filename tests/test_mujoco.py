@@ -352,26 +352,78 @@ def _compiled_field_calls(monkeypatch) -> list[int]:
     return calls
 
 
+def _native_stages(monkeypatch) -> list:
+    """The native stages (kernel.Field.native) the runner makes, in order."""
+    from jointlab.sim import kernel
+
+    stages: list = []
+    native = kernel.Field.native
+
+    def kept(self, *args, **kwargs):
+        stage = native(self, *args, **kwargs)
+        stages.append(stage)
+        return stage
+
+    monkeypatch.setattr(kernel.Field, "native", kept)
+    return stages
+
+
 @pytest.mark.parametrize("name", sorted(COMPILED_CASES))
 def test_compiled_controller_gives_the_numpy_controllers_run(name, monkeypatch):
     """The MuJoCo run with the compiled field (kernel.field) as the controller is the run
-    with ClosedLoop.evaluate: the same link angles and energies, bit for bit."""
+    with ClosedLoop.evaluate: called back from Python (native=False), the same link
+    angles and energies bit for bit; as a native mjcb_control (the default), bit for bit
+    too where the law reads no time (a sinusoid comes from its generator states), and to
+    rounding under a chirp: the native stage's time is the grid's k·h/2, MuJoCo's clock a
+    running sum of h (1e-13 s apart)."""
     pytest.importorskip("numba")
     from jointlab.interop.closed_loop import simulate_mujoco
 
     case = COMPILED_CASES[name]()
     calls = _compiled_field_calls(monkeypatch)
+    stages = _native_stages(monkeypatch)
     numpy_run = simulate_mujoco(case, replace(SHORT, backend="numpy"))
-    assert not calls  # the numpy controller
-    compiled = simulate_mujoco(case, replace(SHORT, backend="numba"))
-    nsub = round(SHORT.output_step / compiled.timestep)
-    assert len(calls) == 4 * nsub * (SHORT.n_samples - 1)  # every RK4 stage
-    np.testing.assert_array_equal(compiled.q, numpy_run.q)
-    assert np.ptp(compiled.q) > 0.01  # the arm moves
-    for field in ("heat_full", "heat_steady", "friction_full", "friction_steady"):
-        a, b = getattr(compiled, field), getattr(numpy_run, field)
-        assert (b > 0).all(), field
-        np.testing.assert_allclose(a, b, rtol=1e-10, atol=0, err_msg=field)
+    assert not calls and not stages  # the numpy controller
+    python = simulate_mujoco(case, replace(SHORT, backend="numba"), native=False)
+    nsub = round(SHORT.output_step / python.timestep)
+    every_stage = 4 * nsub * (SHORT.n_samples - 1)  # every RK4 stage
+    assert len(calls) == every_stage and not stages
+    native = simulate_mujoco(case, replace(SHORT, backend="numba"))
+    assert len(calls) == every_stage  # no Python stage ran
+    assert len(stages) == 1 and stages[0].calls == every_stage
+    for run in (python, native):
+        timed = run is native and isinstance(case.reference, Chirp)
+        if timed:
+            np.testing.assert_allclose(run.q, numpy_run.q, rtol=0, atol=1e-11)
+        else:
+            np.testing.assert_array_equal(run.q, numpy_run.q)
+        assert np.ptp(run.q) > 0.01  # the arm moves
+        for field in ("heat_full", "heat_steady", "friction_full", "friction_steady"):
+            a, b = getattr(run, field), getattr(numpy_run, field)
+            assert (b > 0).all(), field
+            np.testing.assert_allclose(a, b, rtol=1e-9 if timed else 1e-10, atol=0, err_msg=field)
+
+
+def test_a_native_controller_out_of_step_with_mujoco_is_an_error(monkeypatch):
+    """The native controller times its stages by counting them: where MuJoCo calls it
+    other than the probing step said (here a probe claims 3 calls per step), the run
+    stops with an error that says so, not a run at the wrong times; native=True where no
+    compiled field covers the law is refused."""
+    pytest.importorskip("numba")
+    from jointlab.interop import closed_loop
+    from jointlab.interop.closed_loop import simulate_mujoco
+
+    case = thesis_case("qdd")
+    assert closed_loop._stage_halves(mujoco, _model(case, timestep=2.5e-4), 2.5e-4) == [0, 1, 1, 2]
+    monkeypatch.setattr(closed_loop, "_stage_halves", lambda mujoco, model, h: [0, 1, 2])
+    with pytest.raises(MujocoRunError, match=r"ran 16 stages in 4 MuJoCo steps.*not 3 per step"):
+        simulate_mujoco(case, replace(SHORT, backend="numba"), native=True)
+    monkeypatch.setattr(closed_loop, "_stage_halves", lambda mujoco, model, h: None)
+    with pytest.raises(MujocoRunError, match="native=True: MuJoCo's calls are off grid"):
+        simulate_mujoco(case, replace(SHORT, backend="numba"), native=True)
+    with pytest.raises(MujocoRunError, match="native=True: no compiled field covers"):
+        simulate_mujoco(case, replace(SHORT, backend="numpy"), native=True)
+    assert mujoco.get_mjcb_control() is None  # every run put the callback back
 
 
 def test_compiled_field_equals_evaluate_on_the_arm_and_the_leg():
@@ -502,18 +554,22 @@ def test_compiled_controller_gives_the_numpy_controllers_leg_run(monkeypatch):
     case = leg_case("redundant")  # the split and the SEA loop of every joint
     options = SimOptions(duration=0.05, steady_from=0.02, initial_angle="reference")
     calls = _compiled_field_calls(monkeypatch)
+    stages = _native_stages(monkeypatch)
     numpy_run = simulate_mujoco(case, replace(options, backend="numpy"))
     assert not calls
-    compiled = simulate_mujoco(case, replace(options, backend="numba"))
+    compiled = simulate_mujoco(case, replace(options, backend="numba"), native=False)
     nsub = round(options.output_step / compiled.timestep)
     assert len(calls) == 4 * nsub * (options.n_samples - 1)  # every RK4 stage
-    assert compiled.q.shape == (options.n_samples, 3)
-    np.testing.assert_allclose(compiled.q, numpy_run.q, rtol=0, atol=1e-12)
-    assert np.ptp(compiled.q, axis=0).min() > 1e-4  # every joint moves
-    for field in ("heat_full", "heat_steady", "friction_full", "friction_steady"):
-        a, b = getattr(compiled, field), getattr(numpy_run, field)
-        assert len(a) == 6 and (b > 0).all(), field
-        np.testing.assert_allclose(a, b, rtol=1e-10, atol=0, err_msg=field)
+    native = simulate_mujoco(case, replace(options, backend="numba"))  # the squat reads t
+    assert len(stages) == 1 and stages[0].calls == len(calls)
+    for run in (compiled, native):
+        assert run.q.shape == (options.n_samples, 3)
+        np.testing.assert_allclose(run.q, numpy_run.q, rtol=0, atol=1e-12)
+        assert np.ptp(run.q, axis=0).min() > 1e-4  # every joint moves
+        for field in ("heat_full", "heat_steady", "friction_full", "friction_steady"):
+            a, b = getattr(run, field), getattr(numpy_run, field)
+            assert len(a) == 6 and (b > 0).all(), field
+            np.testing.assert_allclose(a, b, rtol=1e-10, atol=0, err_msg=field)
 
 
 def test_the_generator_states_are_read_off_the_half_step_grid():

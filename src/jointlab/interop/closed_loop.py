@@ -35,6 +35,7 @@ They exist only in the runner's copy of the model, not in the exported file.
 from __future__ import annotations
 
 import math
+import threading
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
 from typing import Any
@@ -153,6 +154,31 @@ def _generator_at(case: Case, n_joints: int, half: float, halves: int):
     return at
 
 
+_CALLBACK = threading.Lock()
+"""Held while a run's controller is MuJoCo's ``mjcb_control``, which is one per process."""
+
+
+def _stage_halves(mujoco: Any, model: Any, timestep: float) -> list[int] | None:
+    """The half steps at which ``mj_step`` calls the controller within one step (RK4: 0,
+    1, 1, 2), found by one step of a fresh ``MjData`` with a callback that records
+    ``data.time``; None where a call is off the grid of half steps or the step does not
+    end one step later.  The native controller counts its calls against this."""
+    probe = mujoco.MjData(model)
+    times: list[float] = []
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(lambda m, d: times.append(float(d.time)))
+    try:
+        mujoco.mj_step(model, probe)
+    finally:
+        mujoco.set_mjcb_control(previous)
+    half = timestep / 2
+    halves = [round(t / half) for t in times]
+    on_grid = all(abs(k * half - t) <= 1e-6 * half for k, t in zip(halves, times, strict=True))
+    if not times or not on_grid or abs(probe.time - timestep) > 1e-6 * half:
+        return None
+    return halves
+
+
 def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str], list[str]]:
     """The exported MJCF plus the runner's zero-gain state actuators."""
     root = ET.fromstring(to_mjcf(case, timestep=timestep))
@@ -246,6 +272,50 @@ def _controller(law: ClosedLoop, backend: str, n_motors: int, sources, plan, sca
     return numpy
 
 
+def _python_callback(evaluate, x, generator, states_at, data, per_motor, splits, failure):
+    """The controller as a Python ``mjcb_control``: the generator's states at
+    ``data.time``, `evaluate` (:func:`_controller`), and into ``data.ctrl`` each motor's
+    torque, copper-loss and viscous-loss powers and each split's demand (`splits`:
+    control, joint).  An exception is kept in `failure`, raised after ``mj_step``."""
+    xs = x[0]
+    ctrl, speed = data.ctrl, data.actuator_velocity  # views, as the sources
+    rows = [
+        (int(motor), int(heat), int(friction), float(kt), float(r), float(b))
+        for motor, heat, friction, kt, r, b in per_motor
+    ]
+
+    def control(m: Any, d: Any) -> None:
+        try:
+            t = float(d.time)
+            if states_at is not None:
+                for c, value in zip(generator, states_at(t), strict=True):
+                    xs[c] = value
+            torque, demand = evaluate(t, x)
+            for k, (motor, heat, friction, kt_k, r_k, b_k) in enumerate(rows):
+                ctrl[motor] = torque[k]
+                ctrl[heat] = copper_loss_power(torque[k], kt_k, r_k)
+                ctrl[friction] = viscous_loss_power(b_k, speed[motor])
+            for a, j in splits:
+                ctrl[a] = demand[j]
+        except BaseException as error:  # surfaced after mj_step returns
+            failure.append(error)
+
+    return control
+
+
+def _check_stage(stage: Any, per_step: int, steps: int, data: Any, timestep: float) -> None:
+    """That the native controller ran `per_step` stages in each of MuJoCo's `steps` steps
+    so far, within its grid, and that MuJoCo's clock is where they put it; else a
+    MujocoRunError (its stage times would be wrong)."""
+    clock_off = abs(float(data.time) - steps * timestep) > 1e-6 * timestep
+    if stage.overrun or stage.calls != per_step * steps or clock_off:
+        raise MujocoRunError(
+            f"the native controller ran {stage.calls} stages in {steps} MuJoCo steps "
+            f"(t = {float(data.time):.9g} s), not {per_step} per step of {timestep:g} s; "
+            "run with native=False"
+        )
+
+
 def mujoco_timestep(case: Case, options: SimOptions, factor: float = STABILITY_FACTOR) -> float:
     """RK4 step for MuJoCo: output step / 2^k with h ≤ factor / ``|λ|max`` (jointlab's rule)
     and h ≤ output step / :data:`SUBSTEPS_MIN`.
@@ -272,6 +342,7 @@ def simulate_mujoco(
     *,
     timestep: float | None = None,
     stability_factor: float = STABILITY_FACTOR,
+    native: bool | None = None,
 ) -> MujocoRun:
     """Run `case`'s controllers on its exported MJCF with ``mujoco.mj_step`` (RK4).
 
@@ -288,10 +359,22 @@ def simulate_mujoco(
         [s]
     stability_factor : float
         h ``|λ|max`` bound of the default step (:func:`mujoco_timestep`). [-]
+    native : bool, optional
+        The controller as a native ``mjcb_control`` (:meth:`jointlab.sim.kernel.Field.
+        native`: no Python runs in MuJoCo's step) or a Python callback.  By default
+        native where the compiled field covers the law and one probing step shows
+        MuJoCo calling the controller on the grid of half steps; True requires it.
 
     Returns
     -------
     MujocoRun
+
+    Raises
+    ------
+    MujocoRunError
+        Where the case or an option is not supported, `native` is True and cannot be
+        had, the run diverges, or the native controller's calls do not keep step with
+        MuJoCo's (the message says how).
     """
     mujoco = _mujoco()
     options = options or SimOptions()
@@ -368,68 +451,72 @@ def simulate_mujoco(
             plan.append((c, source, a))
             scales.append(n)
     sources = (data.qpos, data.qvel, data.act)
-    evaluate = _controller(
-        law,
-        options.backend,
-        len(drives),
-        sources,
-        np.array(plan, dtype=np.int64).reshape(-1, 3),
-        np.array(scales, dtype=float),
-    )
-    xs = x[0]
+    plan_array = np.array(plan, dtype=np.int64).reshape(-1, 3)
+    scale_array = np.array(scales, dtype=float)
     generator = cols(StateName.GENERATOR)
     halves = 2 * nsub * (options.n_samples - 1) + 1
-    states_at = _generator_at(case, nj, timestep / 2, halves) if generator else None
-    ctrl, speed = data.ctrl, data.actuator_velocity  # views, as `sources`
-    per_motor = list(
-        zip(
-            motors.tolist(),
-            heat_ids.tolist(),
-            friction_ids.tolist(),
-            kt.tolist(),
-            resistance.tolist(),
-            damping.tolist(),
-            strict=True,
-        )
+    split_joints = [j for j, joint in enumerate(case.joints) if joint.controller.split is not None]
+    covered = kernel.resolve(options.backend) == kernel.COMPILED
+    covered = covered and kernel.field_coverage(law) is None
+    stage_halves = (
+        _stage_halves(mujoco, model, timestep) if covered and native is not False else None
     )
-    splits = split_ids.tolist()
-
-    def control(m: Any, d: Any) -> None:
-        try:
-            t = float(d.time)
-            if states_at is not None:
-                for c, value in zip(generator, states_at(t), strict=True):
-                    xs[c] = value
-            torque, demand = evaluate(t, x)
-            for k, (motor, heat, friction, kt_k, r_k, b_k) in enumerate(per_motor):
-                ctrl[motor] = torque[k]
-                ctrl[heat] = copper_loss_power(torque[k], kt_k, r_k)
-                ctrl[friction] = viscous_loss_power(b_k, speed[motor])
-            if splits:
-                for a, value in zip(splits, demand, strict=True):
-                    ctrl[a] = value
-        except BaseException as error:  # surfaced after mj_step returns
-            failure.append(error)
+    if native and stage_halves is None:
+        why = "no compiled field covers this law" if not covered else "MuJoCo's calls are off grid"
+        raise MujocoRunError(f"native=True: {why} (SimOptions.backend={options.backend!r})")
+    if stage_halves is not None:
+        grid = _generator(case, np.arange(halves) * (timestep / 2), nj)
+        stage = kernel.field(law).native(
+            sources,
+            plan_array,
+            scale_array,
+            control=data.ctrl,
+            velocity=data.actuator_velocity,
+            motors=np.column_stack([motors, heat_ids, friction_ids, motors]),
+            losses=np.column_stack([kt, resistance, damping]),
+            splits=np.column_stack([split_ids, split_joints]).reshape(-1, 2),
+            generator=np.array(generator, dtype=np.int64),
+            grid=grid,
+            half=timestep / 2,
+            offsets=np.array(stage_halves),
+            per_step=2,
+        )
+        callback: Any = stage.callback
+    else:
+        stage = None
+        callback = _python_callback(
+            _controller(law, options.backend, len(drives), sources, plan_array, scale_array),
+            x,
+            generator,
+            _generator_at(case, nj, timestep / 2, halves) if generator else None,
+            data,
+            list(zip(motors, heat_ids, friction_ids, kt, resistance, damping, strict=True)),
+            list(zip(split_ids.tolist(), split_joints, strict=True)),
+            failure,
+        )
 
     q = np.zeros((options.n_samples, nj))
     steady_heat = steady_friction = np.zeros(len(drives))
-    previous = mujoco.get_mjcb_control()
-    mujoco.set_mjcb_control(control)
-    try:
-        for i in range(options.n_samples):
-            if i > 0:
-                for _ in range(nsub):
-                    mujoco.mj_step(model, data)
-                if failure:
-                    raise failure[0]
-            q[i] = data.qpos[link_q]
-            if not np.isfinite(q[i]).all():
-                raise MujocoRunError(f"MuJoCo run diverged at t = {i * options.output_step:g} s")
-            if i == options.steady_index:
-                steady_heat = data.act[heat_act].copy()
-                steady_friction = data.act[friction_act].copy()
-    finally:
-        mujoco.set_mjcb_control(previous)
+    with _CALLBACK:
+        previous = mujoco.get_mjcb_control()
+        mujoco.set_mjcb_control(callback)
+        try:
+            for i in range(options.n_samples):
+                if i > 0:
+                    mujoco.mj_step(model, data, nstep=nsub)
+                    if failure:
+                        raise failure[0]
+                    if stage is not None:
+                        _check_stage(stage, len(stage_halves or ()), i * nsub, data, timestep)
+                q[i] = data.qpos[link_q]
+                if not np.isfinite(q[i]).all():
+                    at = f"t = {i * options.output_step:g} s"
+                    raise MujocoRunError(f"MuJoCo run diverged at {at}")
+                if i == options.steady_index:
+                    steady_heat = data.act[heat_act].copy()
+                    steady_friction = data.act[friction_act].copy()
+        finally:
+            mujoco.set_mjcb_control(previous)
     heat, friction = data.act[heat_act].copy(), data.act[friction_act].copy()
     return MujocoRun(
         time=np.arange(options.n_samples) * options.output_step,
