@@ -25,6 +25,8 @@ study of Sec. 5.3.1 (the numpy backend on a 10-s chirp), and ``leg-squat`` for o
 squat of the thesis leg per actuator kind (``simulate_leg``, what ``jointlab simulate
 leg`` runs).  ``reproduce`` times the whole report with its figures rendered in the
 background against ``reproduce(background=False)``, each in a fresh process, alternated.
+``mujoco`` times the MuJoCo appendix's table with the native controller against the
+Python callback (``native=False``), likewise.
 """
 
 from __future__ import annotations
@@ -799,6 +801,67 @@ def run_reproduce(quick: bool, pairs: int) -> dict:
     }
 
 
+MUJOCO_RUN = """
+import json, resource, sys, time
+from jointlab.report.mujoco_appendix import cross_check_table
+from jointlab.sim import kernel
+kernel._build()  # the kernels loaded from numba's cache before the clock starts
+start = time.perf_counter()
+table = cross_check_table(quick=sys.argv[1] == "1", native=None if sys.argv[2] == "1" else False)
+seconds = time.perf_counter() - start
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({"seconds": seconds, "peak_memory_MB": peak, "table": table.to_dict("list")}))
+"""
+"""One MuJoCo appendix table in a fresh process (argv: quick, native); one JSON line."""
+
+
+def run_mujoco(quick: bool, pairs: int) -> dict:
+    """The MuJoCo appendix's table (`cross_check_table`: four arms and the DD leg, each
+    run on MuJoCo and on jointlab) with the controller as a native ``mjcb_control``
+    against the Python callback (``native=False``), each in a fresh process (kernels
+    loaded first), alternated `pairs` times; the tables' largest relative difference."""
+    runs: dict[str, list[dict]] = {"native": [], "python": []}
+    for _ in range(pairs):
+        for key, flag in (("python", "0"), ("native", "1")):
+            done = subprocess.run(
+                [sys.executable, "-c", MUJOCO_RUN, "1" if quick else "0", flag],
+                check=True,
+                capture_output=True,
+                text=True,
+            )
+            runs[key].append(json.loads(done.stdout.strip().splitlines()[-1]))
+    ours, theirs = runs["native"], runs["python"]
+    a, b = ours[0]["table"], theirs[0]["table"]
+    columns = ("heat_mujoco_J", "friction_mujoco_J")
+    differences = {
+        c: float(np.max(np.abs(np.subtract(a[c], b[c])) / np.abs(b[c]))) for c in columns
+    }
+    seconds = min(r["seconds"] for r in ours)
+    baseline = min(r["seconds"] for r in theirs)
+    return {
+        "name": "mujoco",
+        "candidates": len(a["design"]),
+        "simulations": 2 * len(a["design"]),
+        "seconds": seconds,
+        "quick": quick,
+        "pairs_seconds": [[y["seconds"], x["seconds"]] for x, y in zip(ours, theirs, strict=True)],
+        "designs": a["design"],
+        "max_rel_difference_to_baseline": differences,
+        "baseline": {
+            "name": "cross_check_table(native=False): MuJoCo's controller as a Python "
+            "callback of the compiled field, alternated with the timed runs, each in a "
+            "fresh process",
+            "seconds": baseline,
+        },
+        "speedup_vs_baseline": baseline / seconds,
+        "speedup_vs_numpy_rk4": None,
+        "speedup_vs_solve_ivp": None,
+        "max_rel_energy_error": max(differences.values()),
+        "peak_memory_MB": max(r["peak_memory_MB"] for r in ours),
+        "baseline_peak_memory_MB": max(r["peak_memory_MB"] for r in theirs),
+    }
+
+
 def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     """The workloads of a run, as (name, arguments of `run_one`)."""
     n = 100 if quick else 1000
@@ -815,6 +878,7 @@ def plan(quick: bool, subset: int) -> list[tuple[str, dict]]:
     out += [("qdd-sweep", {"size": size, "subset": 3}) for size in sizes]
     out.append(("qdd-sweep-dask", {"size": sizes[-1], "subset": 3}))
     out.append(("maxon-sea", {"quick": quick, "subset": 1}))
+    out.append(("mujoco", {"quick": quick, "pairs": 1 if quick else 2}))
     out.append(("reproduce", {"quick": quick, "pairs": 1 if quick else 2}))
     return out
 
@@ -843,6 +907,8 @@ def run_one(name: str, kw: dict) -> dict:
         return run_maxon_sea(kw["quick"], kw["subset"])
     if name == "reproduce":
         return run_reproduce(kw["quick"], kw["pairs"])
+    if name == "mujoco":
+        return run_mujoco(kw["quick"], kw["pairs"])
     raise ValueError(f"unknown workload {name!r}")
 
 
@@ -943,6 +1009,16 @@ def report(w: dict) -> None:
             f"figures in the background, {b['seconds']:.1f} s in process "
             f"({w['speedup_vs_baseline']:.2f}x; pairs {pairs}); the same thesis counts: "
             f"{w['same_thesis_counts']}; peak RSS {w['peak_memory_MB']:.0f} MB"
+        )
+        return
+    if w["name"] == "mujoco":
+        pairs = ", ".join(f"{a:.1f} → {b:.1f}" for a, b in w["pairs_seconds"])
+        print(
+            f"{w['name']}{' (quick)' if w['quick'] else ''}: the appendix's {w['candidates']} "
+            f"cross-checks in {w['seconds']:.1f} s with the native controller, "
+            f"{b['seconds']:.1f} s with the Python callback ({w['speedup_vs_baseline']:.2f}x; "
+            f"pairs {pairs}); MuJoCo's heat and friction within "
+            f"{w['max_rel_energy_error']:.1e} (relative) of the baseline's"
         )
         return
     if w["name"] == "leg-squat":

@@ -543,6 +543,7 @@ def cross_check(
     label: str = "",
     timestep: float | None = None,
     stability_factor: float = STABILITY_FACTOR,
+    native: bool | None = None,
 ) -> dict[str, Any]:
     """Run `case` on MuJoCo and on jointlab's :func:`simulate`; one row of figures.
 
@@ -557,6 +558,8 @@ def cross_check(
         MuJoCo's RK4 step. [s]
     stability_factor : float
         h ``|λ|max`` bound of the default step. [-]
+    native : bool, optional
+        MuJoCo's controller callback (:func:`simulate_mujoco`).
 
     Returns
     -------
@@ -569,7 +572,9 @@ def cross_check(
     ours = simulate(case, options)
     if ours.status[0] != "ok":
         raise MujocoRunError(f"jointlab's simulation failed: {ours.message[0]}")
-    run = simulate_mujoco(case, options, timestep=timestep, stability_factor=stability_factor)
+    run = simulate_mujoco(
+        case, options, timestep=timestep, stability_factor=stability_factor, native=native
+    )
     heat, friction = ours.heat("steady")[0], ours.friction("steady")[0]
     diff = run.q - ours.series[StateName.Q][0]
     return {

@@ -26,7 +26,7 @@ class _Plan:
     stability_factor: float
 
 
-def cross_check_table(quick: bool = True):
+def cross_check_table(quick: bool = True, native: bool | None = None):
     """The cross-check table: DD, QDD, SEA and redundant arms and the DD leg.
 
     Parameters
@@ -35,6 +35,10 @@ def cross_check_table(quick: bool = True):
         Short runs (arm 1 s, steady from 0.5 s; the leg's 1.5-s high-speed cycle) at
         MuJoCo steps h ≤ 1/|λ|max; otherwise the thesis's 5-s arm test and the 4.5-s
         high-speed squat at the runner's default step.
+    native : bool, optional
+        MuJoCo's controller callback (:func:`jointlab.interop.closed_loop.
+        simulate_mujoco`): native by default where it can be had, False for the Python
+        callback.
 
     Returns
     -------
@@ -52,7 +56,11 @@ def cross_check_table(quick: bool = True):
     arm = SimOptions(duration=plan.arm_duration, steady_from=0.5)
     rows = [
         cross_check(
-            thesis_case(kind), arm, label=f"arm {kind}", stability_factor=plan.stability_factor
+            thesis_case(kind),
+            arm,
+            label=f"arm {kind}",
+            stability_factor=plan.stability_factor,
+            native=native,
         )
         for kind in ACTUATOR_KINDS
     ]
@@ -67,6 +75,7 @@ def cross_check_table(quick: bool = True):
             leg,
             label="leg dd",
             stability_factor=plan.stability_factor,
+            native=native,
         )
     )
     table = pd.DataFrame(rows)
