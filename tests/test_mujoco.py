@@ -587,3 +587,26 @@ def test_the_generator_states_are_read_off_the_half_step_grid():
     for t in (37.5 * half, 101 * half, -half):  # off it, or past its end: at t itself
         assert at(t) == pytest.approx([ref.value(t) - ref.offset, ref.derivative(t)], rel=1e-15)
     assert at(37.5 * half) != at(37 * half)
+
+
+def test_runs_in_two_threads_take_turns_with_the_one_callback():
+    """MuJoCo has one mjcb_control per process: two threads' runs (native and Python
+    callbacks) hold it in turn and give the serial runs, instead of stepping each
+    other's controller."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from jointlab.interop.closed_loop import simulate_mujoco
+
+    cases = {"qdd": thesis_case("qdd"), "sea": thesis_case("sea")}
+    runs = {
+        "qdd": lambda: simulate_mujoco(cases["qdd"], SHORT),
+        "sea": lambda: simulate_mujoco(cases["sea"], replace(SHORT, backend="numpy")),
+    }
+    serial = {name: run() for name, run in runs.items()}
+    with ThreadPoolExecutor(2) as pool:
+        futures = {name: pool.submit(run) for name, run in runs.items()}
+        together = {name: future.result() for name, future in futures.items()}
+    for name in runs:
+        np.testing.assert_array_equal(together[name].q, serial[name].q)
+        np.testing.assert_array_equal(together[name].heat_full, serial[name].heat_full)
+    assert mujoco.get_mjcb_control() is None

@@ -13,7 +13,11 @@ full evaluation runs.  Where the compiled backend covers the law
 squat), the runner calls the compiled field of the same model functions instead
 (:func:`jointlab.sim.kernel.field`), the same numbers (to rounding) without numpy's
 dispatch on a batch of one; ``SimOptions(backend="numpy")``
-keeps ``evaluate``.  MuJoCo's state (``data.qpos``, ``data.qvel``, ``data.act``) is
+keeps ``evaluate``.  There the controller is by default a native ``mjcb_control``
+(:meth:`jointlab.sim.kernel.Field.native`): a C function, so that no Python runs inside
+``mj_step``; it times its stages by counting them, against the pattern one probing step
+finds (:func:`_stage_halves`), and the runner checks the count and MuJoCo's clock after
+every output sample.  MuJoCo's state (``data.qpos``, ``data.qvel``, ``data.act``) is
 gathered into jointlab's by one plan of (state entry, source, index) rows, inside the
 compiled call (:meth:`jointlab.sim.kernel.Field.gather`) or in Python for ``evaluate``.
 
@@ -165,12 +169,13 @@ def _stage_halves(mujoco: Any, model: Any, timestep: float) -> list[int] | None:
     end one step later.  The native controller counts its calls against this."""
     probe = mujoco.MjData(model)
     times: list[float] = []
-    previous = mujoco.get_mjcb_control()
-    mujoco.set_mjcb_control(lambda m, d: times.append(float(d.time)))
-    try:
-        mujoco.mj_step(model, probe)
-    finally:
-        mujoco.set_mjcb_control(previous)
+    with _CALLBACK:
+        previous = mujoco.get_mjcb_control()
+        mujoco.set_mjcb_control(lambda m, d: times.append(float(d.time)))
+        try:
+            mujoco.mj_step(model, probe)
+        finally:
+            mujoco.set_mjcb_control(previous)
     half = timestep / 2
     halves = [round(t / half) for t in times]
     on_grid = all(abs(k * half - t) <= 1e-6 * half for k, t in zip(halves, times, strict=True))
@@ -428,7 +433,6 @@ def simulate_mujoco(
     data.qpos[link_q] = x0[0, full.slices[StateName.Q]]
     if len(rotors):
         data.qpos[rotor_q] = x0[0, full.slices[StateName.THETA]] / rotor_ratio
-    mujoco.mj_forward(model, data)
     x = np.zeros((1, law.n_state))
     failure: list[BaseException] = []
 
@@ -499,8 +503,12 @@ def simulate_mujoco(
     steady_heat = steady_friction = np.zeros(len(drives))
     with _CALLBACK:
         previous = mujoco.get_mjcb_control()
-        mujoco.set_mjcb_control(callback)
         try:
+            # the initial forward pass without a controller (mj_forward calls any
+            # mjcb_control set, and this run's only from its first step on)
+            mujoco.set_mjcb_control(None)
+            mujoco.mj_forward(model, data)
+            mujoco.set_mjcb_control(callback)
             for i in range(options.n_samples):
                 if i > 0:
                     mujoco.mj_step(model, data, nstep=nsub)
