@@ -299,6 +299,41 @@ def test_cli_bad_input_exits_2_naming_the_argument(tmp_path, capsys):
     assert "--actuator" in capsys.readouterr().err
 
 
+def test_cli_check_runs_the_design_on_mujoco_before_writing(tmp_path, capsys, monkeypatch):
+    """--check: the design's closed loop on MuJoCo against jointlab (the row of
+    jl.cross_check, as JSON with --json); exit 0 within the targets, 1 (the file still
+    written) where the check misses them, 2 with nothing written where it cannot run."""
+    import json
+
+    from jointlab.interop import closed_loop
+    from jointlab.report import mujoco_appendix
+
+    out = tmp_path / "qdd.xml"
+    argv = ["export", "mjcf", "--actuator", "qdd", "--out", str(out), "--check", "--json"]
+    assert export_cli.run(_parse(argv)) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["out"] == str(out) and mujoco.MjModel.from_xml_path(str(out)).nu == 1
+    row = printed["check"]
+    assert row["design"] == "qdd" and row["within_targets"] is True
+    assert row["heat_mujoco_J"] == pytest.approx(row["heat_jointlab_J"], rel=1e-6)
+    assert 0 < row["rms_q_diff_rad"] < 1e-6
+    out.unlink()
+    tight = {**mujoco_appendix.TARGETS, "heat_rel_diff": 1e-12}  # a target it cannot meet
+    monkeypatch.setattr(mujoco_appendix, "TARGETS", tight)
+    assert export_cli.run(_parse(argv[:-1])) == 1
+    text = capsys.readouterr().out
+    assert "MISSES the targets" in text and out.exists()
+    out.unlink()
+
+    def missing():
+        raise MujocoRunError("the MuJoCo runner needs the 'mujoco' package")
+
+    monkeypatch.setattr(closed_loop, "_mujoco", missing)
+    assert export_cli.run(_parse(argv)) == 2
+    assert "needs the 'mujoco' package" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
 # --- report appendix ---------------------------------------------------------------------
 
 

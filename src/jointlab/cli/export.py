@@ -2,6 +2,8 @@
 
 A thin command: it builds the thesis's case for the chosen actuator (arm, or the leg with
 ``--leg``), asks :func:`jointlab.interop.to_mjcf` for the text and writes it atomically.
+With ``--check`` it first runs the design's closed loop on MuJoCo against jointlab's own
+simulation (:func:`jointlab.interop.cross_check`) and prints that row.
 Register it with ``export.add_parser(subparsers)``; the parsed arguments carry
 ``handler=run``.
 """
@@ -9,6 +11,7 @@ Register it with ``export.add_parser(subparsers)``; the parsed arguments carry
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -79,8 +82,34 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         metavar="FILE",
         help="a design TOML (actuator, part ids, α's, cutoff) for the arm's joint",
     )
+    mjcf.add_argument(
+        "--check",
+        action="store_true",
+        help="before writing, run the design's closed loop on MuJoCo (RK4, jointlab's "
+        "controller) and on jointlab, and print the cross-check; exit 1 when it misses "
+        "the targets (heat and friction within 1 %%, RMS link-angle difference < 1e-3 rad)",
+    )
+    mjcf.add_argument("--json", action="store_true", help="print JSON: out, check")
     mjcf.set_defaults(handler=run)
     return mjcf
+
+
+def check_design(case: Case, leg: bool) -> dict:
+    """The cross-check row of `case` (:func:`jointlab.interop.cross_check`) with
+    ``within_targets``: the arm on the thesis's 5-s test (steady window from 0.5 s), the
+    leg over its whole squat from the profile's posture."""
+    from jointlab.interop.closed_loop import cross_check
+    from jointlab.report.mujoco_appendix import TARGETS
+    from jointlab.sim.simulate import SimOptions
+
+    if leg:
+        duration = float(case.reference.duration)  # type: ignore[attr-defined]
+        options = SimOptions(duration=duration, steady_from=0.0, initial_angle="reference")
+    else:
+        options = SimOptions()
+    row = cross_check(case, options)
+    row["within_targets"] = all(row[key] < limit for key, limit in TARGETS.items())
+    return row
 
 
 def design_case(args: argparse.Namespace) -> Case:
@@ -160,13 +189,28 @@ def _check(args: argparse.Namespace) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the MJCF; 0 on success, 2 (with a message naming the argument) on bad input."""
+    """Write the MJCF; 0 on success (and, with --check, within the targets), 1 where the
+    check misses them (the file is written), 2 (with a message naming the argument, and
+    nothing written) on bad input or where the check cannot run."""
     try:
         out = _check(args)
-        text = to_mjcf(design_case(args), timestep=args.timestep)
+        case = design_case(args)
+        text = to_mjcf(case, timestep=args.timestep)
+        row = check_design(case, args.leg) if getattr(args, "check", False) else None
         atomic_write_text(out, text)
     except (JointlabError, ValueError, OSError) as error:
         print(f"jointlab export mjcf: error: {error}", file=sys.stderr)
         return 2
-    print(f"wrote {out}")
-    return 0
+    if getattr(args, "json", False):
+        print(json.dumps({"out": str(out), "check": row}, indent=2))
+    else:
+        print(f"wrote {out}")
+        if row is not None:
+            print(
+                f"MuJoCo cross-check ({row['design']}, window {row['window_s']} s): heat "
+                f"{row['heat_jointlab_J']:.6g} J (jointlab) / {row['heat_mujoco_J']:.6g} J "
+                f"(MuJoCo), {row['heat_rel_diff']:.1e} apart; friction "
+                f"{row['friction_rel_diff']:.1e} apart; RMS Δq {row['rms_q_diff_rad']:.1e} "
+                f"rad; {'within' if row['within_targets'] else 'MISSES'} the targets"
+            )
+    return 0 if row is None or row["within_targets"] else 1
