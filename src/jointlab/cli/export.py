@@ -103,8 +103,12 @@ def check_design(case: Case, leg: bool) -> dict:
     from jointlab.sim.simulate import SimOptions
 
     if leg:
-        duration = float(case.reference.duration)  # type: ignore[attr-defined]
-        options = SimOptions(duration=duration, steady_from=0.0, initial_angle="reference")
+        from jointlab.models.squat import SquatProfile
+
+        profile = case.reference
+        if not isinstance(profile, SquatProfile):  # leg_case's reference is its squat
+            raise ExportArgumentError("--check with --leg: the leg's reference is not a squat")
+        options = SimOptions(duration=profile.duration, steady_from=0.0, initial_angle="reference")
     else:
         options = SimOptions()
     row = cross_check(case, options)
