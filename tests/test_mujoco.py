@@ -299,6 +299,21 @@ def test_cli_bad_input_exits_2_naming_the_argument(tmp_path, capsys):
     assert "--actuator" in capsys.readouterr().err
 
 
+def test_a_run_that_would_take_too_many_mujoco_steps_is_refused_first():
+    """A tiny MuJoCo step (or a stiff loop's) would take hours: refused before the model
+    is built, naming the step count and how to allow it; SimOptions.max_steps sets the
+    limit."""
+    from jointlab.interop.closed_loop import simulate_mujoco
+
+    case = thesis_case("qdd")
+    with pytest.raises(MujocoRunError, match=r"5e\+08 RK4 steps of 1e-08 s.*max_steps=500000000"):
+        simulate_mujoco(case, SimOptions(), timestep=1e-8)
+    with pytest.raises(MujocoRunError, match=r"800 RK4 steps.*over the limit of 100"):
+        simulate_mujoco(case, replace(SHORT, max_steps=100))
+    run = simulate_mujoco(case, replace(SHORT, max_steps=800))  # exactly allowed
+    assert run.q.shape == (SHORT.n_samples, 1)
+
+
 def test_cli_check_runs_the_design_on_mujoco_before_writing(tmp_path, capsys, monkeypatch):
     """--check: the design's closed loop on MuJoCo against jointlab (the row of
     jl.cross_check, as JSON with --json); exit 0 within the targets, 1 (the file still

@@ -65,6 +65,11 @@ SUBSTEPS_MIN = 4
 arm's would otherwise step once per 1-ms sample)."""
 
 
+MAX_STEPS = 10_000_000
+"""MuJoCo RK4 steps a run may take unless ``SimOptions.max_steps`` allows more: about
+five minutes at some 30 µs a step (the appendix's five runs take 118,000 in all)."""
+
+
 class MujocoRunError(JointlabError, ValueError):
     """A case or option the MuJoCo runner does not support; the message names it."""
 
@@ -377,9 +382,10 @@ def simulate_mujoco(
     Raises
     ------
     MujocoRunError
-        Where the case or an option is not supported, `native` is True and cannot be
-        had, the run diverges, or the native controller's calls do not keep step with
-        MuJoCo's (the message says how).
+        Where the case or an option is not supported, the run would take more MuJoCo
+        steps than :data:`MAX_STEPS` (or ``options.max_steps``, where given), `native`
+        is True and cannot be had, the run diverges, or the native controller's calls do
+        not keep step with MuJoCo's (the message says how).
     """
     mujoco = _mujoco()
     options = options or SimOptions()
@@ -390,6 +396,15 @@ def simulate_mujoco(
     if not (timestep > 0 and nsub >= 1 and math.isclose(nsub * timestep, options.output_step)):
         raise MujocoRunError(
             f"timestep must divide options.output_step ({options.output_step}), got {timestep!r}"
+        )
+    steps = nsub * (options.n_samples - 1)
+    limit = MAX_STEPS if options.max_steps is None else options.max_steps
+    if steps > limit:
+        raise MujocoRunError(
+            f"this MuJoCo run would take {steps:.3g} RK4 steps of {timestep:.3g} s "
+            f"({options.duration:g} s), over the limit of {limit:.3g} (about 30 µs each): "
+            "the closed loop is that stiff, or the timestep that small. Pass a larger "
+            f"timestep, or allow it with SimOptions(max_steps={steps})"
         )
     xml, split_names, heat_names, friction_names = _runner_xml(case, timestep)
     model = mujoco.MjModel.from_xml_string(xml)
