@@ -738,6 +738,17 @@ def run_leg(quick: bool) -> dict:
     }
 
 
+def _child(arguments: list[str]) -> dict:
+    """Run this Python with `arguments` in a fresh process; the JSON of its last line."""
+    done = subprocess.run([sys.executable, *arguments], check=True, capture_output=True, text=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _pairs(w: dict) -> str:
+    """A workload's alternated pairs, "baseline → ours" each."""
+    return ", ".join(f"{a:.1f} → {b:.1f}" for a, b in w["pairs_seconds"])
+
+
 REPRODUCE_RUN = """
 import json, resource, sys, time
 from jointlab.report.reproduce import reproduce
@@ -760,13 +771,7 @@ def run_reproduce(quick: bool, pairs: int) -> dict:
         for k in range(pairs):
             for key, flag in (("in_process", "0"), ("background", "1")):
                 out = os.path.join(folder, f"{key}{k}")
-                done = subprocess.run(
-                    [sys.executable, "-c", REPRODUCE_RUN, out, "1" if quick else "0", flag],
-                    check=True,
-                    capture_output=True,
-                    text=True,
-                )
-                runs[key].append(json.loads(done.stdout.strip().splitlines()[-1]))
+                runs[key].append(_child(["-c", REPRODUCE_RUN, out, "1" if quick else "0", flag]))
     ours, theirs = runs["background"], runs["in_process"]
     same = all(
         (a["numbers"], a["within_1pct"], a["within_5pct"], a["beyond_5pct"])
@@ -823,13 +828,7 @@ def run_mujoco(quick: bool, pairs: int) -> dict:
     runs: dict[str, list[dict]] = {"native": [], "python": []}
     for _ in range(pairs):
         for key, flag in (("python", "0"), ("native", "1")):
-            done = subprocess.run(
-                [sys.executable, "-c", MUJOCO_RUN, "1" if quick else "0", flag],
-                check=True,
-                capture_output=True,
-                text=True,
-            )
-            runs[key].append(json.loads(done.stdout.strip().splitlines()[-1]))
+            runs[key].append(_child(["-c", MUJOCO_RUN, "1" if quick else "0", flag]))
     ours, theirs = runs["native"], runs["python"]
     a, b = ours[0]["table"], theirs[0]["table"]
     columns = ("heat_mujoco_J", "friction_mujoco_J")
@@ -947,13 +946,7 @@ def main(argv=None) -> int:
     subset = args.baseline_subset or (3 if args.quick else 12)
     workloads = []
     for name, kw in plan(args.quick, subset):
-        done = subprocess.run(
-            [sys.executable, __file__, "--only", name, "--kwargs", json.dumps(kw)],
-            check=True,
-            capture_output=True,
-            text=True,
-        )
-        workloads.append(json.loads(done.stdout.strip().splitlines()[-1]))
+        workloads.append(_child([__file__, "--only", name, "--kwargs", json.dumps(kw)]))
         if not args.json:
             report(workloads[-1])
     local = [w for w in workloads if w["name"] == "qdd-sweep"][-1]
@@ -1003,7 +996,7 @@ def report(w: dict) -> None:
         )
         return
     if w["name"] == "reproduce":
-        pairs = ", ".join(f"{a:.1f} → {b:.1f}" for a, b in w["pairs_seconds"])
+        pairs = _pairs(w)
         print(
             f"{w['name']}{' (quick)' if w['quick'] else ''}: {w['seconds']:.1f} s with the "
             f"figures in the background, {b['seconds']:.1f} s in process "
@@ -1012,7 +1005,7 @@ def report(w: dict) -> None:
         )
         return
     if w["name"] == "mujoco":
-        pairs = ", ".join(f"{a:.1f} → {b:.1f}" for a, b in w["pairs_seconds"])
+        pairs = _pairs(w)
         print(
             f"{w['name']}{' (quick)' if w['quick'] else ''}: the appendix's {w['candidates']} "
             f"cross-checks in {w['seconds']:.1f} s with the native controller, "
