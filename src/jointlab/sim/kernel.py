@@ -73,6 +73,7 @@ import importlib.util
 import os
 import sys
 import warnings
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -516,23 +517,29 @@ def _cache_dir() -> str:
     return str(Path(base) / f"jointlab-kernel-{digest.hexdigest()[:16]}")
 
 
-def _build() -> dict[str, Any]:
-    """The compiled loops (:mod:`jointlab.sim.kernel_numba`), imported on first use with
-    numba's disk cache in :func:`_cache_dir`: the first run on a machine compiles them,
-    later processes load them."""
-    if "jointlab.sim.kernel_numba" not in sys.modules:
+def _import_cached(name: str, cache_dir: Callable[[], str]) -> Any:
+    """Module `name` of numba functions, imported once with numba's disk cache in
+    `cache_dir()` (its functions' caches are placed where they are defined)."""
+    if name not in sys.modules:
         import numba
 
         config: Any = numba.config
         with warnings.catch_warnings():  # an unwritable cache only costs compile time
             warnings.simplefilter("ignore", numba.NumbaWarning)
             saved = config.CACHE_DIR
-            config.CACHE_DIR = _cache_dir()
+            config.CACHE_DIR = cache_dir()
             try:
-                importlib.import_module("jointlab.sim.kernel_numba")
+                importlib.import_module(name)
             finally:
                 config.CACHE_DIR = saved
-    return sys.modules["jointlab.sim.kernel_numba"].KERNELS
+    return sys.modules[name]
+
+
+def _build() -> dict[str, Any]:
+    """The compiled loops (:mod:`jointlab.sim.kernel_numba`), imported on first use with
+    numba's disk cache in :func:`_cache_dir`: the first run on a machine compiles them,
+    later processes load them."""
+    return _import_cached("jointlab.sim.kernel_numba", _cache_dir).KERNELS
 
 
 def _physics_data(system: ClosedLoop) -> tuple[np.ndarray, np.ndarray]:

@@ -9,15 +9,15 @@ calls it at each stage: the compiled integrators' own field (:mod:`jointlab.sim.
 from __future__ import annotations
 
 import hashlib
-import importlib
+import math
 import sys
-import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from jointlab.checks import is_number
 from jointlab.errors import ParameterError
 from jointlab.sim.system import ClosedLoop
 
@@ -108,20 +108,9 @@ def _engine_cache_dir() -> str:
 def _build_engine() -> Any:
     """:mod:`jointlab.sim.kernel_engine`, imported on first use with numba's disk cache in
     :func:`_engine_cache_dir` (after the kernels, :func:`jointlab.sim.kernel._build`)."""
-    _kernel()._build()
-    if "jointlab.sim.kernel_engine" not in sys.modules:
-        import numba
-
-        config: Any = numba.config
-        with warnings.catch_warnings():  # an unwritable cache only costs compile time
-            warnings.simplefilter("ignore", numba.NumbaWarning)
-            saved = config.CACHE_DIR
-            config.CACHE_DIR = _engine_cache_dir()
-            try:
-                importlib.import_module("jointlab.sim.kernel_engine")
-            finally:
-                config.CACHE_DIR = saved
-    return sys.modules["jointlab.sim.kernel_engine"]
+    kernel = _kernel()
+    kernel._build()
+    return kernel._import_cached("jointlab.sim.kernel_engine", _engine_cache_dir)
 
 
 def field_coverage(system: ClosedLoop) -> str | None:
@@ -360,7 +349,7 @@ class Field:
         if grid.ndim != 2 or grid.shape[1] != len(generator) or len(grid) < 1:
             problem = f"must be (H ≥ 1, {len(generator)})"
             raise ParameterError("grid", grid.shape, problem)
-        if not (np.isfinite(half) and half > 0):
+        if not (is_number(half) and math.isfinite(half) and half > 0):
             raise ParameterError("half", half, "must be a positive number of seconds")
         if not (isinstance(per_step, int | np.integer) and per_step >= 1):
             raise ParameterError("per_step", per_step, "must be an int ≥ 1")
