@@ -234,22 +234,22 @@ def _runner_xml(case: Case, timestep: float) -> tuple[str, list[str], list[str],
     return ET.tostring(root, encoding="unicode"), split, heat, friction
 
 
-def _controller(law: ClosedLoop, backend: str, n_motors: int, sources, plan, scales):
+def _controller(law: ClosedLoop, compiled: bool, n_motors: int, sources, plan, scales):
     """The controller's law for a batch of one: ``(t, x) -> (motor torques, demand)``,
     x of shape (1, n_state), its entries of `plan` first gathered from MuJoCo's arrays
     `sources` (``x[plan[j, 0]] = scales[j] * sources[plan[j, 1]][plan[j, 2]]``). [N·m]
 
     The compiled field (:meth:`jointlab.sim.kernel.Field.gather`: the gather and the field
-    in one compiled call) where `backend` resolves to the compiled backend and
-    :func:`jointlab.sim.kernel.field_coverage` covers `law`, else the same gather in Python
-    and :meth:`ClosedLoop.evaluate`; the same numbers either way (to rounding).
+    in one compiled call) where `compiled` (the run's backend is the compiled one and
+    :func:`jointlab.sim.kernel.field_coverage` covers `law`), else the same gather in
+    Python and :meth:`ClosedLoop.evaluate`; the same numbers either way (to rounding).
 
     Parameters
     ----------
     law : ClosedLoop
         The controller's closed loop (batch of one).
-    backend : str
-        ``SimOptions.backend``.
+    compiled : bool
+        Whether the compiled field covers the law on the run's backend.
     n_motors : int
         Motors of the case.
     sources : tuple of ndarray
@@ -257,12 +257,12 @@ def _controller(law: ClosedLoop, backend: str, n_motors: int, sources, plan, sca
     plan, scales : ndarray
         The gather's rows (state entry, source, index) and factors.
     """
-    if kernel.resolve(backend) == kernel.COMPILED and kernel.field_coverage(law) is None:
-        compiled = kernel.field(law)
-        stage = compiled.gather(sources, plan, scales)
+    if compiled:
+        field = kernel.field(law)
+        stage = field.gather(sources, plan, scales)
         dx = np.zeros(law.n_state)
-        torques = [compiled.signal_index("motor_torque", k) for k in range(n_motors)]
-        demands = [compiled.signal_index("demand", j) for j in range(law.params.n_joints)]
+        torques = [field.signal_index("motor_torque", k) for k in range(n_motors)]
+        demands = [field.signal_index("demand", j) for j in range(law.params.n_joints)]
 
         def fast(t: float, x: np.ndarray) -> tuple[list[float], list[float]]:
             sig = stage(t, x[0], dx)
@@ -504,7 +504,7 @@ def simulate_mujoco(
     else:
         stage = None
         callback = _python_callback(
-            _controller(law, options.backend, len(drives), sources, plan_array, scale_array),
+            _controller(law, covered, len(drives), sources, plan_array, scale_array),
             x,
             generator,
             _generator_at(case, nj, timestep / 2, halves) if generator else None,
