@@ -135,6 +135,7 @@ def test_native_refuses_what_it_would_read_out_of_bounds():
         ({"generator": np.array([99, 100])}, r"generator must be in 0…"),
         ({"grid": np.ones((3, 1))}, r"grid must be \(H ≥ 1, 2\)"),
         ({"half": 0.0}, "half must be a positive number"),
+        ({"half": "1e-4"}, "half must be a positive number"),
         ({"per_step": 0}, "per_step must be an int ≥ 1"),
         ({"offsets": np.array([0, -1])}, "offsets must be ≥ 1 ints ≥ 0"),
         ({"plan": np.array([[0, 0, 99]]), "scales": np.ones(1)}, r"plan\[0\] is out of range"),
