@@ -165,7 +165,16 @@ def max_rel_error(ours, theirs, floor: float) -> float:
 
 
 def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> dict:
-    """Time `cases` under each scenario as jointlab batches and against both baselines."""
+    """Time `cases` under each scenario as jointlab batches and against both baselines.
+
+    The compiled kernels are loaded (or compiled) first, on two cases per scenario,
+    and that time is reported apart (``kernel_load_seconds``), as maxon-qdd and
+    leg-squat do: each scenario's structure has kernels of its own, whose loading from
+    numba's disk cache is a once-per-process cost, not the batch's."""
+    start = time.perf_counter()
+    for options in scenarios:
+        jl.simulate(cases[:2], options)
+    load_seconds = time.perf_counter() - start
     start = time.perf_counter()
     batches = [jl.simulate(cases, options) for options in scenarios]
     seconds = time.perf_counter() - start
@@ -189,6 +198,7 @@ def run_workload(name, cases, subset, scenarios=MOTION, baseline=BASELINE) -> di
         "simulations": len(cases) * len(scenarios),
         "seconds": seconds,
         "candidates_per_second": len(cases) / seconds,
+        "kernel_load_seconds": load_seconds,
         "diverged": int(sum((b.status != "ok").sum() for b in batches)),
         "integrators": sorted({str(m) for b in batches for m in b.method}),
         "substeps_per_sample": sorted({int(n) for b in batches for n in b.substeps}),
