@@ -6,9 +6,11 @@ cache folder before importing this module.
 The loops step a block of candidates together, lane by lane (:data:`jointlab.sim.
 kernel.LANES` of them): every state, stage and parameter is a row over the block's
 lanes, and each operation is a loop over the lanes, which the compiler may turn into
-vector instructions (it does for the integrators' updates; its cost model keeps the
-arm's arithmetic scalar).  Each lane's arithmetic is the one-candidate arithmetic, in
-the same order, so a lane's numbers do not depend on its neighbours.  The arm's field
+vector instructions (it does for the integrators' updates, and for the arm's arithmetic
+under the rigid drive's structure, :func:`rigid_position_lanes`; under the others the
+branches on the structure's run-time fields keep that loop scalar).  Each lane's
+arithmetic is the one-candidate arithmetic, in the same order, so a lane's numbers do
+not depend on its neighbours.  The arm's field
 (:func:`arm_lanes`) copies the lanes' parameters and states into fixed rows of one
 scratch array, takes the calls of each lane's inputs (its reference, noise, load and
 gravity moment), then runs the model's arithmetic (:func:`arm_core`) over the lanes on
@@ -120,6 +122,7 @@ loop_forces, loop_rates = _model.loop_forces, _model.loop_rates
 joint_rates, motor_rates = _model.joint_rates, _model.motor_rates
 reflected_inertia = _model.reflected_inertia
 n_joint_acc, n_motor_acc = len(JOINT_ACCUMULATORS), len(MOTOR_ACCUMULATORS)
+POSITION = _model.DEMAND_CODES["position"]
 OPTIONS = {"cache": True, "_nrt": False, "error_model": "numpy"}
 
 
@@ -297,13 +300,35 @@ def arm_core(sc, b, st, locked):
 
 
 @njit(**OPTIONS)
+def core_lanes(sc, nb, st, locked):
+    """:func:`arm_core` on lanes 0…nb−1 of the scratch `sc`.  The structure's fields
+    are run-time values here, and the branches on them keep the compiler from
+    vectorising the loop (its remark: too many memory checks needed)."""
+    for b in range(nb):
+        arm_core(sc, b, st, locked)
+
+
+@njit(**OPTIONS)
+def rigid_position_lanes(sc, nb, coulomb_speed, error_form):
+    """:func:`core_lanes` for a rigid drive alone under position demand, without the
+    split, Coulomb friction or a held link (the DD and QDD arm, the sweeps' and
+    selections' usual structure): the same model's arithmetic with that structure as
+    constants, so that its branches fold away and the compiler vectorises the loop
+    over the lanes (8 wide under AVX-512).  The same numbers, bit for bit: each lane's
+    operations and their order are those of the scalar loop."""
+    st = _model.Structure(POSITION, True, False, False, False, coulomb_speed, error_form)
+    for b in range(nb):
+        arm_core(sc, b, st, False)
+
+
+@njit(**OPTIONS)
 def arm_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
     """The arm's field on lanes 0…nb−1 (candidates i0…i0+nb−1) at (t, x): the rates into
     dx, the signals into the scratch's signal rows.  First the lanes' parameters and
     states into the scratch's rows (``lanes``' flat scratch), then each lane's inputs
     (calls: its reference, noise, load and the arm's gravity moment), then the
-    arithmetic over the lanes (vectorised), then the rates into their state rows
-    (``lanes``' map, −1: absent)."""
+    arithmetic over the lanes (:func:`rigid_position_lanes` or :func:`core_lanes`), then
+    the rates into their state rows (``lanes``' map, −1: absent)."""
     sc, p, slots = lanes[1], lanes[3], lanes[4]
     for k in range(CORE_PARAMS):
         for b in range(nb):
@@ -330,8 +355,10 @@ def arm_lanes(t, x, dx, i0, nb, table, st, locked, layout, tape, lanes):
         sc[cell(u0, b)], sc[cell(u0 + 1, b)], sc[cell(u0 + 2, b)] = ref, ref_rate, noise
         sc[cell(u0 + 3, b)], sc[cell(u0 + 4, b)] = noise_rate, load
         sc[cell(u0 + 5, b)] = arm_bias(row[GRAVITY], sc[cell(x0, b)])
-    for b in range(nb):
-        arm_core(sc, b, st, locked)
+    if st.demand == POSITION and st.rigid and not (st.elastic or st.split or st.coulomb or locked):
+        rigid_position_lanes(sc, nb, st.coulomb_speed, st.error_form)
+    else:
+        core_lanes(sc, nb, st, locked)
     for k in range(slots.shape[0]):
         r = slots[k]
         if r >= 0:
