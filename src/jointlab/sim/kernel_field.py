@@ -166,7 +166,7 @@ class Field:
         # what the compiled field takes after (t, x, dx), the same at every call: the
         # parameter row, the structure's plain ints, bools and floats, the locked link,
         # the layout, the lanes' scratch and the tape's arrays one by one
-        self._tail = (
+        self._tail: tuple[Any, ...] = (
             row,
             *tuple(system.structure),
             bool(system.locked_link),

@@ -193,8 +193,11 @@ class Params:
         elastic = self.elastic is not None
         return replace(
             self,
-            robot=type(first.robot).pack([c.robot for c in part]),
-            reference=type(first.reference).pack([c.reference for c in part], nj),
+            robot=type(first.robot).pack([c.robot for c in part]),  # type: ignore[misc]
+            reference=type(first.reference).pack(
+                [c.reference for c in part],  # type: ignore[misc]
+                nj,
+            ),
             kp=self.kp[index],
             kd=self.kd[index],
             rigid=None if self.rigid is None else self.rigid.take(index),
