@@ -58,7 +58,9 @@ Step = tuple[np.ndarray, np.ndarray, Signals | None]
 """What a stepper returns: the new state, the field f there, and its signals if asked."""
 
 
-def _end(system: ClosedLoop, t: float, x: np.ndarray, signals: bool) -> tuple:
+def _end(
+    system: ClosedLoop, t: float, x: np.ndarray, signals: bool
+) -> tuple[np.ndarray, Signals | None]:
     if signals:
         f, sig = system.evaluate(t, x, signals=True)
         return f, sig
@@ -255,11 +257,14 @@ def adams_weights(phis: Sequence[np.ndarray], order: int) -> list[np.ndarray]:
     N(t_n + s) ≈ Σ_k c_k(τ) ∇^k N_n, c_k(τ) = τ(τ+1)…(τ+k−1)/k!, and
     ∫₀¹ e^{(1−τ)hL} τ^m dτ = m! φ_{m+1}(hL).  `phis` holds φ_1 … φ_p.
     """
-    g = []
+    g: list[np.ndarray] = []
     for k in range(order):
         c = P.polyfromroots(-np.arange(k)) / math.factorial(k)  # c_k, lowest power first
-        g.append(sum(c[m] * math.factorial(m) * phis[m] for m in range(k + 1)))
-    return [sum((-1) ** j * math.comb(k, j) * g[k] for k in range(j, order)) for j in range(order)]
+        g.append(np.asarray(sum(c[m] * math.factorial(m) * phis[m] for m in range(k + 1))))
+    return [
+        np.asarray(sum((-1) ** j * math.comb(k, j) * g[k] for k in range(j, order)))
+        for j in range(order)
+    ]
 
 
 class ExponentialRK4:
