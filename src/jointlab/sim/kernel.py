@@ -454,17 +454,20 @@ def _lanes(
     starts: bool = False,
 ) -> tuple:
     """Scratch of one compiled loop over blocks of `lanes` (at most :data:`LANES`)
-    candidates (kernel_numba): the block's states and stages (work: 18 × n_state ×
-    lanes); the arm field's scratch (:data:`SCRATCH_ROWS` × :data:`LANES`, flat) and its
-    signal rows, a view of it (a chain has signal rows of its own); the candidates'
-    parameters by column (``table`` transposed), the rate
-    rows' state rows (:func:`_slots`), the dead lanes and their first dead sample, and
-    for ETDAB4 (``etd``: order, nonlinear rows, matrix width) the history, the lanes'
-    step matrices and Jacobian rows, and the ETDRK4 start's matrices; last, a chain's
-    one-lane state and rates."""
+    candidates (kernel_numba): the block's states and stages, and last its running
+    peaks of the motors' |torque| and |speed| (work: 19 × n_state × lanes; each motor
+    has five accumulator states, so n_state ≥ 2 motors); the arm field's scratch
+    (:data:`SCRATCH_ROWS` × :data:`LANES`, flat) and its signal rows, a view of it (a
+    chain has signal rows of its own); the candidates' parameters by column (``table``
+    transposed), the rate rows' state rows (:func:`_slots`), the dead lanes and their
+    first dead sample, and for ETDAB4 (``etd``: order, nonlinear rows, matrix width)
+    the history, the lanes' step matrices and Jacobian rows, and the ETDRK4 start's
+    matrices; last, a chain's one-lane state and rates."""
     if not 1 <= lanes <= LANES:
         raise AssertionError(f"a block has 1 … {LANES} lanes, not {lanes}")
     n, n_dyn = system.n_state, system.n_dynamic
+    if n < 2 * system.n_motors:
+        raise AssertionError(f"{n} states cannot hold the peaks of {system.n_motors} motors")
     order, r, width = etd
     chain = _is_chain(system)
     n_signals = len(signals(system.params.n_joints if chain else 1))
@@ -472,7 +475,7 @@ def _lanes(
     scratch = np.zeros((SCRATCH_ROWS, LANES))
     rows = scratch[SCRATCH_SIGNALS:]
     return (
-        np.zeros((18, n, lanes)),
+        np.zeros((19, n, lanes)),
         scratch.reshape(-1),
         np.zeros((n_signals, lanes)) if chain else rows,
         np.ascontiguousarray(table.T),

@@ -456,20 +456,50 @@ def take(i, k, x, lane, sig, slot, kept):
 
 
 @njit(inline="always", **OPTIONS)
-def take_lanes(i0, nb, k, x, sig, dead, kept):
+def peak_lanes(nb, sig, dead, peaks, n_motors):
+    """The block's running peaks (row 2m: motor m's |torque|, 2m + 1: its |speed|, the
+    rows of the signals) with this sample of the live lanes: :func:`take_peaks`'s max,
+    in a lane loop the compiler vectorises; a dead lane keeps its value."""
+    for m in range(2 * n_motors):
+        for b in range(nb):
+            got = max(peaks[m, b], abs(sig[m, b]))
+            peaks[m, b] = got if dead[b] == 0 else peaks[m, b]
+
+
+@njit(inline="always", **OPTIONS)
+def keep_peaks(i0, nb, peaks, kept):
+    """The block's running peaks into its candidates' rows of the peak arrays, once, at
+    the end of the block's live samples (the rows were 0 until then, the collector's
+    start; :func:`dead_samples` goes on from there with :func:`take_peaks`)."""
+    n_motors, peak_t, peak_w = kept[3], kept[7], kept[8]
+    for b in range(nb):
+        for m in range(n_motors):
+            peak_t[i0 + b, m] = peaks[2 * m, b]
+            peak_w[i0 + b, m] = peaks[2 * m + 1, b]
+
+
+@njit(inline="always", **OPTIONS)
+def start_peaks(nb, peaks):
+    """The block's running peaks at 0, as the collector's peak arrays start."""
+    for m in range(peaks.shape[0]):
+        for b in range(nb):
+            peaks[m, b] = 0.0
+
+
+@njit(inline="always", **OPTIONS)
+def take_lanes(i0, nb, k, x, sig, dead, kept, peaks):
     """Sample k of every live lane of the block (candidates i0…i0+nb−1): what
-    :func:`take` does, with the lane loop inside each part, and the first part's loop
-    run only at the samples where it does something (recording, physics checks, the
-    steady window's start, the last sample)."""
+    :func:`take` does, with the lane loop inside each part, the first part's loop run
+    only at the samples where it does something (recording, physics checks, the steady
+    window's start, the last sample), and the peaks kept in the block's rows `peaks`
+    (:func:`peak_lanes`, written out by :func:`keep_peaks`)."""
     steady_index, last, rec_rows, physics = kept[1], kept[2], kept[10], kept[12]
     if rec_rows.shape[0] > 0 or physics[0][0] != 0 or k == steady_index or k == last:
         for b in range(nb):
             if dead[b] == 0:
                 take_sample(i0 + b, k, x, b, sig, b, kept)
     if k >= steady_index:
-        for b in range(nb):
-            if dead[b] == 0:
-                take_peaks(i0 + b, sig, b, kept)
+        peak_lanes(nb, sig, dead, peaks, kept[3])
 
 
 @njit(**OPTIONS)
@@ -541,12 +571,14 @@ def run_rk4(
     work, sig, dead, since = lanes[0], lanes[2], lanes[5], lanes[6]
     n, width = work.shape[1], work.shape[2]
     x, f, y, k2, k3, k4 = work[0], work[1], work[2], work[4], work[5], work[6]
+    peaks = work[18]  # the block's running peaks (take_lanes)
     n_dyn = kept[0]
     for i0 in range(0, batch, width):
         nb = min(width, batch - i0)
         start_block(i0, nb, x0, x, dead)
         lanes_rate(0.0, x, f, i0, nb, table, st, locked, layout, tape, lanes)
-        take_lanes(i0, nb, 0, x, sig, dead, kept)
+        start_peaks(nb, peaks)
+        take_lanes(i0, nb, 0, x, sig, dead, kept, peaks)
         for k in range(1, n_samples):
             tk = k * dt
             for j in range(nsub):
@@ -570,7 +602,8 @@ def run_rk4(
                         )
                 lanes_rate(ts + h, x, f, i0, nb, table, st, locked, layout, tape, lanes)
             escape(i0, nb, k, x, n_dyn, dt, died, dead, since)
-            take_lanes(i0, nb, k, x, sig, dead, kept)
+            take_lanes(i0, nb, k, x, sig, dead, kept, peaks)
+        keep_peaks(i0, nb, peaks, kept)
         dead_samples(i0, nb, dead, since, dt, table, st, locked, layout, tape, lanes, kept)
 
 
@@ -705,6 +738,7 @@ def run_etdab4(
     n, width = work.shape[1], work.shape[2]
     r = rows.shape[0]
     x, f, y, g = work[0], work[1], work[2], work[3]
+    peaks = work[18]  # the block's running peaks (take_lanes)
     n_dyn = kept[0]
     for i0 in range(0, batch, width):
         nb = min(width, batch - i0)
@@ -721,7 +755,8 @@ def run_etdab4(
                 hist[q, b] = 0.0
         filled = 0
         lanes_rate(0.0, x, f, i0, nb, table, st, locked, layout, tape, lanes)
-        take_lanes(i0, nb, 0, x, sig, dead, kept)
+        start_peaks(nb, peaks)
+        take_lanes(i0, nb, 0, x, sig, dead, kept, peaks)
         for k in range(1, n_samples):
             tk = k * dt
             for j in range(nsub):
@@ -770,7 +805,8 @@ def run_etdab4(
                         x[c, b] = x[c, b] + (0.5 * h) * (f[c, b] + g[c, b])
                         f[c, b] = g[c, b]
             escape(i0, nb, k, x, n_dyn, dt, died, dead, since)
-            take_lanes(i0, nb, k, x, sig, dead, kept)
+            take_lanes(i0, nb, k, x, sig, dead, kept, peaks)
+        keep_peaks(i0, nb, peaks, kept)
         dead_samples(i0, nb, dead, since, dt, table, st, locked, layout, tape, lanes, kept)
 
 
