@@ -274,11 +274,9 @@ def _collection_paused() -> Iterator[None]:
     each time their count crosses the collector's threshold a collection walks every
     live object, the caller's cases included: on the 60,143 Maxon QDDs of the benchmark,
     0.5 s of collections (measured with ``gc.callbacks``), and single collections of
-    0.1 s within the SEA selection's 0.9 s.  When the block ends, one collection of
-    the youngest generation, which holds just what the block allocated (no collection
-    ran to age it), frees the block's own reference cycles, so that a sweep's memory
-    stays that of one chunk; it does not walk the caller's objects.  Left off where the
-    caller had it off.
+    0.1 s within the SEA selection's 0.9 s.  Nothing here needs the collector (the
+    setup makes no reference cycles, and numpy arrays are not tracked by it); it
+    collects again once the block ends.  Left off where the caller had it off.
     """
     if not gc.isenabled():
         yield
@@ -288,7 +286,6 @@ def _collection_paused() -> Iterator[None]:
         yield
     finally:
         gc.enable()
-        gc.collect(0)
 
 
 def _integrate_chunk(
