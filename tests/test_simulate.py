@@ -427,33 +427,3 @@ def test_auto_uses_etdab4_for_slow_time_inputs_only(catalog):
     chirp = jl.thesis_case("sea", catalog=catalog, reference=jl.Chirp(1.0, 0.1, 100.0, 1.0))
     res = jl.simulate(chirp, jl.SimOptions(duration=0.1, steady_from=0.0, demand="torque"))
     assert res.method[0] == "rk4"
-
-
-@pytest.mark.parametrize("backend", ["numpy", "auto"])
-def test_simulate_pauses_the_collector_and_restores_it(catalog, backend):
-    """The cyclic collector is off while a chunk is set up and integrated (the progress
-    callback runs inside), on again afterwards, also after an error, and left off where
-    the caller had it off."""
-    import gc
-
-    case = jl.thesis_case("qdd", catalog=catalog)
-    options = jl.SimOptions(duration=0.05, steady_from=0.0, record=False, backend=backend)
-    seen: list[bool] = []
-    assert gc.isenabled()
-    jl.simulate([case, case], options, progress=lambda f: seen.append(gc.isenabled()))
-    assert seen and seen[-1] is True  # the last report (1.0) comes after the chunks
-    assert False in seen[:-1]
-    assert gc.isenabled()
-
-    def fail(fraction):
-        raise RuntimeError("stop")
-
-    with pytest.raises(RuntimeError, match="stop"):
-        jl.simulate([case, case], options, progress=fail)
-    assert gc.isenabled()
-    gc.disable()
-    try:
-        jl.simulate(case, options)
-        assert not gc.isenabled()
-    finally:
-        gc.enable()

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
 import functools
-import gc
 import math
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from typing import Literal, get_args
@@ -210,8 +208,7 @@ def simulate(
     options = options or SimOptions()
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-    with _collection_paused():
-        surveyed = Surveyed(cases)  # check_structure; pack() below reads these parts
+    surveyed = Surveyed(cases)  # check_structure; pack() below reads these parts
     if options.method in EXPONENTIAL:
         for i, case in enumerate(cases):
             if any(j.controller.saturate for j in case.joints):
@@ -262,39 +259,7 @@ def simulate_chunk(
         Picklable; ``ChunkMetrics.concatenate`` joins chunks, ``.result(cases)`` makes
         the :class:`BatchResult`.
     """
-    with _collection_paused():
-        return _integrate_chunk(list(cases), options, progress, budget)
-
-
-@contextlib.contextmanager
-def _collection_paused() -> Iterator[None]:
-    """Python's cyclic garbage collector off for the block, where it was on.
-
-    Surveying and packing a batch allocates tens of thousands of small containers, and
-    each time their count crosses the collector's threshold a collection walks every
-    live object, the caller's cases included: on the 60,143 Maxon QDDs of the benchmark,
-    0.5 s of collections (measured with ``gc.callbacks``), and single collections of
-    0.1 s within the SEA selection's 0.9 s.  Nothing here needs the collector (the
-    setup makes no reference cycles, and numpy arrays are not tracked by it); it
-    collects again once the block ends.  Left off where the caller had it off.
-    """
-    if not gc.isenabled():
-        yield
-        return
-    gc.disable()
-    try:
-        yield
-    finally:
-        gc.enable()
-
-
-def _integrate_chunk(
-    cases: list[Case],
-    options: SimOptions,
-    progress: Callable[[float], None] | None,
-    budget: float | None,
-) -> ChunkMetrics:
-    """:func:`simulate_chunk`, with the collector paused."""
+    cases = list(cases)
     params = pack(cases)
     system = ClosedLoop(params, options.demand, options.locked_link, options.locked_joints)
     x0 = system.initial_state(options.initial_angle)
