@@ -407,7 +407,13 @@ def simulate_mujoco(
             f"timestep, or allow it with SimOptions(max_steps={steps})"
         )
     xml, split_names, heat_names, friction_names = _runner_xml(case, timestep)
-    model = mujoco.MjModel.from_xml_string(xml)
+    with _CALLBACK:  # compiling the model runs MuJoCo's forward pass: no one's controller
+        previous = mujoco.get_mjcb_control()
+        mujoco.set_mjcb_control(None)
+        try:
+            model = mujoco.MjModel.from_xml_string(xml)
+        finally:
+            mujoco.set_mjcb_control(previous)
     data = mujoco.MjData(model)
 
     params = pack([case])
