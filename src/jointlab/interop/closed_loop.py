@@ -38,9 +38,11 @@ They exist only in the runner's copy of the model, not in the exported file.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import threading
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -167,6 +169,19 @@ _CALLBACK = threading.Lock()
 """Held while a run's controller is MuJoCo's ``mjcb_control``, which is one per process."""
 
 
+@contextlib.contextmanager
+def _control_callback(mujoco: Any, callback: Any) -> Iterator[None]:
+    """MuJoCo's ``mjcb_control`` set to `callback` (None: no controller) for the block,
+    under :data:`_CALLBACK`, and the one before put back after it."""
+    with _CALLBACK:
+        previous = mujoco.get_mjcb_control()
+        mujoco.set_mjcb_control(callback)
+        try:
+            yield
+        finally:
+            mujoco.set_mjcb_control(previous)
+
+
 def _stage_halves(mujoco: Any, model: Any, timestep: float) -> list[int] | None:
     """The half steps at which ``mj_step`` calls the controller within one step (RK4: 0,
     1, 1, 2), found by one step of a fresh ``MjData`` with a callback that records
@@ -174,13 +189,8 @@ def _stage_halves(mujoco: Any, model: Any, timestep: float) -> list[int] | None:
     end one step later.  The native controller counts its calls against this."""
     probe = mujoco.MjData(model)
     times: list[float] = []
-    with _CALLBACK:
-        previous = mujoco.get_mjcb_control()
-        mujoco.set_mjcb_control(lambda m, d: times.append(float(d.time)))
-        try:
-            mujoco.mj_step(model, probe)
-        finally:
-            mujoco.set_mjcb_control(previous)
+    with _control_callback(mujoco, lambda m, d: times.append(float(d.time))):
+        mujoco.mj_step(model, probe)
     half = timestep / 2
     halves = [round(t / half) for t in times]
     on_grid = all(abs(k * half - t) <= 1e-6 * half for k, t in zip(halves, times, strict=True))
@@ -407,13 +417,8 @@ def simulate_mujoco(
             f"timestep, or allow it with SimOptions(max_steps={steps})"
         )
     xml, split_names, heat_names, friction_names = _runner_xml(case, timestep)
-    with _CALLBACK:  # compiling the model runs MuJoCo's forward pass: no one's controller
-        previous = mujoco.get_mjcb_control()
-        mujoco.set_mjcb_control(None)
-        try:
-            model = mujoco.MjModel.from_xml_string(xml)
-        finally:
-            mujoco.set_mjcb_control(previous)
+    with _control_callback(mujoco, None):  # compiling runs MuJoCo's forward pass: no controller
+        model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
 
     params = pack([case])
@@ -522,30 +527,25 @@ def simulate_mujoco(
 
     q = np.zeros((options.n_samples, nj))
     steady_heat = steady_friction = np.zeros(len(drives))
-    with _CALLBACK:
-        previous = mujoco.get_mjcb_control()
-        try:
-            # the initial forward pass without a controller (mj_forward calls any
-            # mjcb_control set, and this run's only from its first step on)
-            mujoco.set_mjcb_control(None)
-            mujoco.mj_forward(model, data)
-            mujoco.set_mjcb_control(callback)
-            for i in range(options.n_samples):
-                if i > 0:
-                    mujoco.mj_step(model, data, nstep=nsub)
-                    if failure:
-                        raise failure[0]
-                    if stage is not None:
-                        _check_stage(stage, len(stage_halves or ()), i * nsub, data, timestep)
-                q[i] = data.qpos[link_q]
-                if not np.isfinite(q[i]).all():
-                    at = f"t = {i * options.output_step:g} s"
-                    raise MujocoRunError(f"MuJoCo run diverged at {at}")
-                if i == options.steady_index:
-                    steady_heat = data.act[heat_act].copy()
-                    steady_friction = data.act[friction_act].copy()
-        finally:
-            mujoco.set_mjcb_control(previous)
+    # the initial forward pass without a controller (mj_forward calls any mjcb_control
+    # set, and this run's only from its first step on)
+    with _control_callback(mujoco, None):
+        mujoco.mj_forward(model, data)
+        mujoco.set_mjcb_control(callback)
+        for i in range(options.n_samples):
+            if i > 0:
+                mujoco.mj_step(model, data, nstep=nsub)
+                if failure:
+                    raise failure[0]
+                if stage is not None:
+                    _check_stage(stage, len(stage_halves or ()), i * nsub, data, timestep)
+            q[i] = data.qpos[link_q]
+            if not np.isfinite(q[i]).all():
+                at = f"t = {i * options.output_step:g} s"
+                raise MujocoRunError(f"MuJoCo run diverged at {at}")
+            if i == options.steady_index:
+                steady_heat = data.act[heat_act].copy()
+                steady_friction = data.act[friction_act].copy()
     heat, friction = data.act[heat_act].copy(), data.act[friction_act].copy()
     return MujocoRun(
         time=np.arange(options.n_samples) * options.output_step,
